@@ -1,0 +1,43 @@
+#pragma once
+// Spheres in typed structure-of-arrays storage.
+// Each field is a contiguous array indexed by the storage index i in [0, size()). Storage order
+// changes (spatial sorting, removal); the global id `id[i]` never does. Ghost copies for periodic
+// boundaries live past size() (see NeighbourGrid) and are not part of this store's real particles.
+#include <vector>
+
+#include "dem/types.h"
+
+namespace dem {
+
+struct ParticleStore {
+  // kinematics
+  std::vector<Vec3> x;      ///< centre position (m)
+  std::vector<Vec3> v;      ///< velocity (m/s)
+  std::vector<Vec3> w;      ///< angular velocity (rad/s)
+  // loads, rebuilt each step
+  std::vector<Vec3> f;      ///< force (N)
+  std::vector<Vec3> t;      ///< torque (N m)
+  // properties
+  std::vector<double> r;        ///< radius (m)
+  std::vector<double> m;        ///< mass (kg)
+  std::vector<double> inv_m;    ///< 1/m (1/kg)
+  std::vector<double> inv_I;    ///< 1/I with I = 2/5 m r^2 for a solid sphere (1/(kg m^2))
+  std::vector<int> material;    ///< index into the MaterialTable
+  std::vector<ParticleId> id;   ///< global stable id
+  std::vector<int> contacts;    ///< number of active contacts (particles and walls) after the last force evaluation
+
+  std::size_t size() const { return x.size(); }
+  bool empty() const { return x.empty(); }
+
+  /// Appends one sphere of density rho (kg/m^3); returns its storage index.
+  std::size_t add(ParticleId pid, const Vec3& pos, const Vec3& vel, double radius, double rho,
+                  int mat);
+  /// Removes the particles whose keep[i] is false, preserving the order of the others.
+  void compact(const std::vector<char>& keep);
+  /// Reorders every field so that new index k holds old index perm[k].
+  void permute(const std::vector<std::size_t>& perm);
+  void reserve(std::size_t n);
+  void clear();
+};
+
+}  // namespace dem

@@ -1,0 +1,18 @@
+# aval_add_test(NAME <exe> SOURCES <files> LIBS <targets> LABELS <labels>)
+# One GoogleTest executable per physics topic; each TEST becomes a CTest test.
+function(aval_add_test)
+  cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${T_NAME} ${T_SOURCES})
+  target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(${T_NAME} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS "${T_LABELS}")
+endfunction()
+
+add_subdirectory(dem)
+if(AVAL_WITH_DEALII)
+  foreach(sub structure coupling apps)
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+      add_subdirectory(${sub})
+    endif()
+  endforeach()
+endif()

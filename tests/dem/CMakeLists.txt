@@ -1,0 +1,5 @@
+file(GLOB DEM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src ${DEM_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  aval_add_test(NAME dem_${name} SOURCES ${src} LIBS dem LABELS dem)
+endforeach()
