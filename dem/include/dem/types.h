@@ -1,6 +1,7 @@
 #pragma once
 // Basic types of the DEM engine: SI units throughout (m, kg, s, N).
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <stdexcept>
 #include <string>

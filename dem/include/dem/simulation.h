@@ -1,0 +1,141 @@
+#pragma once
+// The DEM system and its time loop.
+//
+// One step (velocity Verlet with angular velocities, as LAMMPS' nve/sphere):
+//   1. kick:  v += dt/2 (f/m + g),  w += dt/2 t/I;   drift: x += dt v
+//   2. walls move; walls whose removal time has passed vanish
+//   3. if any particle moved more than skin/2 since the last build (or particles were added or
+//      removed, or walls changed): outflow removal, spatial sort, ghosts, lists, history transfer
+//   4. forward ghost exchange; contact forces: particle pairs, then walls
+//   5. kick:  v += dt/2 (f/m + g),  w += dt/2 t/I;   energy ledger; stability guards
+// Forces use the half-step velocities, so the tangential spring increment v_t dt is the actual
+// relative displacement of the step. Contact laws are chosen once at setup (NormalLawKind and
+// whether any pair has friction): the pair loop is a template instantiation, with no virtual call.
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dem/contact_laws.h"
+#include "dem/energy.h"
+#include "dem/materials.h"
+#include "dem/neighbour.h"
+#include "dem/particles.h"
+#include "dem/walls.h"
+
+namespace dem {
+
+struct SimulationParams {
+  double dt = 1e-6;                       ///< time step (s)
+  Vec3 gravity = Vec3(0, 0, -9.81);       ///< m/s^2
+  Vec3 domain_lo = Vec3::Constant(-1);    ///< particles must stay inside [lo, hi] (m)
+  Vec3 domain_hi = Vec3::Constant(1);
+  std::array<bool, 3> periodic{false, false, false};
+  bool outflow = false;          ///< particles leaving the domain are removed (else: error)
+  double skin = 0;               ///< Verlet skin (m); <= 0 means 0.2 * mean diameter at setup
+  int sort_every = 20;           ///< spatial re-sort every this many list builds (0: never)
+  NormalLawKind normal_law = NormalLawKind::WaltonBraun;
+  bool track_energy = false;
+  double max_dt_fraction = 0.5;  ///< refuse dt above this fraction of the critical step
+  double max_overlap_fraction = 0.5;  ///< stop when an overlap exceeds this fraction of the radius
+  double energy_jump_factor = 10;     ///< stop when KE grows by more than this factor in one step
+                                      ///< (above a floor of N m g r_mean)
+};
+
+/// Why the critical step is what it is.
+struct TimeStepLimit {
+  double dt_critical = 0;  ///< s
+  double omega = 0;        ///< highest contact angular frequency (rad/s)
+  std::string reason;      ///< which pair, branch and mass set it
+};
+
+class Simulation {
+ public:
+  Simulation(const SimulationParams& params, const PairTable& pairs,
+             std::vector<Material> materials);
+  ~Simulation();
+
+  // --- scene building
+  /// Adds a sphere of the given material (its density sets the mass); returns its global id.
+  ParticleId add_particle(const Vec3& x, const Vec3& v, double radius, int material);
+  WallSet& walls() { return walls_; }
+  const WallSet& walls() const { return walls_; }
+  /// Marks particles for removal (by storage index) at the next step.
+  void remove_particles(const std::vector<std::size_t>& indices);
+
+  // --- running
+  /// Validates the time step, builds the lists and computes the initial forces.
+  void setup();
+  void step();
+  void run(long steps);
+
+  // --- state
+  const ParticleStore& particles() const { return p_; }
+  ParticleStore& particles_mutable() { return p_; }  ///< changing x/v between steps is allowed
+  double time() const { return time_; }
+  long step_count() const { return step_; }
+  const SimulationParams& params() const { return prm_; }
+  const PairTable& pairs() const { return pairs_; }
+  const std::vector<Material>& materials() const { return materials_; }
+  const EnergyLedger& energy() const { return ledger_; }
+  TimeStepLimit time_step_limit() const;
+  long list_builds() const { return builds_; }
+  std::size_t removed_count() const { return removed_total_; }
+  std::size_t inserted_count() const { return inserted_total_; }
+  /// Log of removals: (id, reason) for the last removals (bounded).
+  const std::vector<std::string>& removal_log() const { return removal_log_; }
+  /// Number of active particle-particle contacts of each particle (fills particles().contacts).
+  void update_contact_counts();
+  /// Every active particle pair contact: (storage i, storage j, overlap, normal force).
+  struct PairContact { std::size_t i, j; Vec3 point; Vec3 force_on_i; };
+  std::vector<PairContact> pair_contacts() const;
+  /// Forces used in the last step on every particle (N), walls excluded.
+  const PairList& pair_list() const { return pairs_list_; }
+  const WallList& wall_list() const { return wall_list_; }
+  /// Requests a list rebuild at the next step (e.g. after moving particles by hand).
+  void invalidate_lists() { need_rebuild_ = true; }
+  void set_dt(double dt);
+
+  // --- checkpoint: the whole state, so that a resumed run repeats the uninterrupted one bitwise
+  void save_checkpoint(const std::string& path) const;
+  void load_checkpoint(const std::string& path);
+
+ private:
+  void rebuild();
+  void compute_forces();
+  void kick(bool second);
+  void check_time_step() const;
+  [[noreturn]] void fail(const std::string& what, std::size_t i) const;
+
+  SimulationParams prm_;
+  PairTable pairs_;
+  std::vector<Material> materials_;
+  ParticleStore p_;
+  WallSet walls_;
+  GhostLayer ghosts_;
+  PairList pairs_list_;
+  WallList wall_list_;
+  std::vector<Vec3> x_at_build_;
+  double wall_disp_since_build_ = 0;
+  bool need_rebuild_ = true;
+  bool setup_done_ = false;
+  double time_ = 0;
+  long step_ = 0;
+  long builds_ = 0;
+  ParticleId next_id_ = 0;
+  std::vector<char> remove_mark_;
+  std::size_t removed_total_ = 0, inserted_total_ = 0;
+  std::vector<std::string> removal_log_;
+  EnergyLedger ledger_;
+  double last_kinetic_ = 0;
+  double reference_kinetic_ = 0;
+  double energy_floor_ = 0;  ///< N m g r: scale below which KE jumps are not checked
+  double skin_ = 0;
+
+  struct Kernels;  // the instantiated pair and wall loops, chosen at setup
+  std::unique_ptr<Kernels> kernels_;
+  struct ThreadBuffers;
+  std::unique_ptr<ThreadBuffers> buf_;
+};
+
+}  // namespace dem

@@ -1,0 +1,282 @@
+#include "dem/neighbour.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+
+namespace dem {
+
+namespace {
+
+/// A uniform grid over a bounding box with cells of at least `cell` (m).
+struct Grid {
+  Vec3 lo;
+  double inv_h = 1;
+  std::array<int, 3> n{1, 1, 1};
+  std::vector<std::uint32_t> cell_start;  ///< size ncells + 1
+  std::vector<std::uint32_t> items;       ///< item indices sorted by cell
+
+  int coord(double x, int k) const {
+    int c = int((x - lo[k]) * inv_h);
+    return std::clamp(c, 0, n[k] - 1);
+  }
+  std::size_t cell_of(const Vec3& x) const {
+    return (std::size_t(coord(x[2], 2)) * n[1] + coord(x[1], 1)) * n[0] + coord(x[0], 0);
+  }
+
+  void build(const std::vector<Vec3>& xs, std::size_t count, double cell,
+             const std::function<const Vec3&(std::size_t)>& pos) {
+    Vec3 blo = Vec3::Constant(std::numeric_limits<double>::infinity()), bhi = -blo;
+    for (std::size_t i = 0; i < count; ++i) {
+      blo = blo.cwiseMin(pos(i));
+      bhi = bhi.cwiseMax(pos(i));
+    }
+    if (count == 0) blo = bhi = Vec3::Zero();
+    lo = blo;
+    inv_h = 1.0 / cell;
+    std::size_t total = 1;
+    for (int k = 0; k < 3; ++k) {
+      n[k] = std::max(1, int((bhi[k] - blo[k]) * inv_h) + 1);
+      total *= std::size_t(n[k]);
+    }
+    if (total > (std::size_t(1) << 28)) {
+      std::ostringstream s;
+      s << "neighbour grid: " << total << " cells of " << cell
+        << " m are too many; particles span " << (bhi - blo).transpose()
+        << " m (a particle far from the others? check the domain and outflow settings)";
+      throw Error(s.str());
+    }
+    cell_start.assign(total + 1, 0);
+    std::vector<std::uint32_t> cid(count);
+    for (std::size_t i = 0; i < count; ++i) {
+      cid[i] = std::uint32_t(cell_of(pos(i)));
+      ++cell_start[cid[i] + 1];
+    }
+    std::partial_sum(cell_start.begin(), cell_start.end(), cell_start.begin());
+    items.resize(count);
+    std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
+    for (std::size_t i = 0; i < count; ++i) items[fill[cid[i]]++] = std::uint32_t(i);
+    (void)xs;
+  }
+};
+
+}  // namespace
+
+std::vector<std::size_t> cell_order(const ParticleStore& p, double cell) {
+  Grid g;
+  g.build(p.x, p.size(), cell, [&](std::size_t i) -> const Vec3& { return p.x[i]; });
+  return std::vector<std::size_t>(g.items.begin(), g.items.end());
+}
+
+void build_ghosts(ParticleStore& p, const NeighbourSettings& s, double cutoff, GhostLayer& g) {
+  g.clear();
+  const std::size_t n = p.size();
+  for (int k = 0; k < 3; ++k) {
+    if (!s.periodic[k]) continue;
+    const double L = s.hi[k] - s.lo[k];
+    if (L < 2.0 * cutoff) {
+      std::ostringstream m;
+      m << "periodic axis " << k << ": box length " << L
+        << " m is shorter than twice the neighbour cutoff " << cutoff << " m";
+      throw Error(m.str());
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      double& xk = p.x[i][k];
+      if (xk >= s.hi[k] || xk < s.lo[k]) xk -= L * std::floor((xk - s.lo[k]) / L);
+    }
+  }
+  for (int k = 0; k < 3; ++k) {
+    if (!s.periodic[k]) continue;
+    const double L = s.hi[k] - s.lo[k];
+    const std::size_t existing = g.size();
+    auto consider = [&](const Vec3& x, std::uint32_t owner, const Vec3& shift) {
+      if (x[k] < s.lo[k] + cutoff) {
+        Vec3 sh = shift;
+        sh[k] += L;
+        g.owner.push_back(owner);
+        g.shift.push_back(sh);
+        g.x.push_back(x + Vec3::Unit(k) * L);
+      }
+      if (x[k] >= s.hi[k] - cutoff) {
+        Vec3 sh = shift;
+        sh[k] -= L;
+        g.owner.push_back(owner);
+        g.shift.push_back(sh);
+        g.x.push_back(x - Vec3::Unit(k) * L);
+      }
+    };
+    for (std::size_t i = 0; i < n; ++i) consider(p.x[i], std::uint32_t(i), Vec3::Zero());
+    for (std::size_t q = 0; q < existing; ++q) consider(g.x[q], g.owner[q], g.shift[q]);
+  }
+}
+
+void build_pair_list(const ParticleStore& p, const GhostLayer& gh, double skin, PairList& list) {
+  const std::size_t n = p.size(), total = n + gh.size();
+  double rmax = 0;
+  for (double r : p.r) rmax = std::max(rmax, r);
+  const double cell = 2 * rmax + skin;
+  auto pos = [&](std::size_t k) -> const Vec3& { return k < n ? p.x[k] : gh.x[k - n]; };
+  auto owner = [&](std::size_t k) -> std::size_t { return k < n ? k : gh.owner[k - n]; };
+  Grid g;
+  g.build(p.x, total, cell > 0 ? cell : 1.0, pos);
+
+  std::vector<std::uint32_t> count(n, 0);
+  auto visit = [&](std::size_t i, auto&& emit) {
+    const Vec3& xi = p.x[i];
+    const ParticleId idi = p.id[i];
+    const int cx = g.coord(xi[0], 0), cy = g.coord(xi[1], 1), cz = g.coord(xi[2], 2);
+    for (int z = std::max(cz - 1, 0); z <= std::min(cz + 1, g.n[2] - 1); ++z)
+      for (int y = std::max(cy - 1, 0); y <= std::min(cy + 1, g.n[1] - 1); ++y)
+        for (int x = std::max(cx - 1, 0); x <= std::min(cx + 1, g.n[0] - 1); ++x) {
+          const std::size_t c = (std::size_t(z) * g.n[1] + y) * g.n[0] + x;
+          for (std::uint32_t q = g.cell_start[c]; q < g.cell_start[c + 1]; ++q) {
+            const std::size_t k = g.items[q];
+            const std::size_t o = owner(k);
+            if (p.id[o] <= idi) continue;  // kept in the row of the smaller id; no self-images
+            const double rc = p.r[i] + p.r[o] + skin;
+            if ((pos(k) - xi).squaredNorm() < rc * rc) emit(k);
+          }
+        }
+  };
+#pragma omp parallel for schedule(static) if (n >= 2000)
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t c = 0;
+    visit(i, [&](std::size_t) { ++c; });
+    count[i] = c;
+  }
+  list.start.assign(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) list.start[i + 1] = list.start[i] + count[i];
+  list.j.resize(list.start[n]);
+  list.state.assign(list.start[n], ContactState{});
+#pragma omp parallel for schedule(static) if (n >= 2000)
+  for (std::size_t i = 0; i < n; ++i) {
+    std::size_t e = list.start[i];
+    visit(i, [&](std::size_t k) { list.j[e++] = std::uint32_t(k); });
+  }
+}
+
+void build_wall_list(const ParticleStore& p, const WallSet& walls, double skin, WallList& list) {
+  const std::size_t n = p.size();
+  list.start.assign(n + 1, 0);
+  list.wall.clear();
+  list.prim.clear();
+  list.rows_with_walls.clear();
+  double rmax = 0;
+  for (double r : p.r) rmax = std::max(rmax, r);
+  // per wall primitive bounds, expanded by the reach
+  struct Prim { int w, k; Vec3 lo, hi; };
+  std::vector<Prim> prims;
+  for (int w = 0; w < int(walls.size()); ++w) {
+    if (!walls.walls[w].active) continue;
+    for (int k = 0; k < walls.primitives(w); ++k) {
+      Prim q{w, k, Vec3::Zero(), Vec3::Zero()};
+      walls.bounds(w, k, q.lo, q.hi);
+      q.lo.array() -= rmax + skin;
+      q.hi.array() += rmax + skin;
+      prims.push_back(q);
+    }
+  }
+  std::vector<std::vector<std::pair<int, int>>> rows(n);
+#pragma omp parallel for schedule(static) if (n >= 2000)
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& x = p.x[i];
+    for (const Prim& q : prims) {
+      if ((x.array() < q.lo.array()).any() || (x.array() > q.hi.array()).any()) continue;
+      const WallHit h = closest_on_wall(walls, q.w, q.k, x);
+      if (h.distance < p.r[i] + skin) rows[i].push_back({q.w, q.k});
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    list.start[i + 1] = list.start[i] + rows[i].size();
+    if (!rows[i].empty()) list.rows_with_walls.push_back(std::uint32_t(i));
+    for (auto& e : rows[i]) {
+      list.wall.push_back(e.first);
+      list.prim.push_back(e.second);
+    }
+  }
+  list.state.assign(list.wall.size(), ContactState{});
+}
+
+namespace {
+template <class PartnerKey>
+HistorySnapshot make_snapshot(const std::vector<std::size_t>& start,
+                              const std::vector<ContactState>& state, const ParticleStore& p,
+                              ParticleId id_bound, PartnerKey key) {
+  HistorySnapshot s;
+  s.row_of_id.assign(id_bound, -1);
+  const std::size_t rows = start.empty() ? 0 : start.size() - 1;
+  s.start.assign(1, 0);
+  for (std::size_t i = 0; i < rows && i < p.size(); ++i) {
+    bool any = false;
+    for (std::size_t e = start[i]; e < start[i + 1]; ++e)
+      if (state[e].active()) {
+        s.partner.push_back(key(e));
+        s.state.push_back(state[e]);
+        any = true;
+      }
+    if (any) {
+      s.row_of_id[p.id[i]] = std::int64_t(s.start.size()) - 1;
+      s.start.push_back(s.partner.size());
+    }
+  }
+  return s;
+}
+
+template <class PartnerKey>
+std::size_t apply_snapshot(const HistorySnapshot& s, const ParticleStore& p,
+                           const std::vector<std::size_t>& start, std::vector<ContactState>& state,
+                           PartnerKey key) {
+  std::size_t moved = 0;
+  const std::size_t rows = start.empty() ? 0 : start.size() - 1;
+  for (std::size_t i = 0; i < rows; ++i) {
+    const ParticleId id = p.id[i];
+    if (id >= s.row_of_id.size() || s.row_of_id[id] < 0) continue;
+    const std::size_t r = std::size_t(s.row_of_id[id]);
+    for (std::size_t e = start[i]; e < start[i + 1]; ++e) {
+      const ParticleId k = key(e);
+      for (std::size_t q = s.start[r]; q < s.start[r + 1]; ++q)
+        if (s.partner[q] == k) {
+          state[e] = s.state[q];
+          ++moved;
+          break;
+        }
+    }
+  }
+  return moved;
+}
+}  // namespace
+
+HistorySnapshot snapshot(const PairList& l, const ParticleStore& p, const GhostLayer& g,
+                         ParticleId id_bound) {
+  const std::size_t n = p.size();
+  return make_snapshot(l.start, l.state, p, id_bound, [&](std::size_t e) {
+    const std::size_t k = l.j[e];
+    return p.id[k < n ? k : g.owner[k - n]];
+  });
+}
+
+HistorySnapshot snapshot(const WallList& l, const ParticleStore& p, ParticleId id_bound) {
+  return make_snapshot(l.start, l.state, p, id_bound, [&](std::size_t e) {
+    return (ParticleId(l.wall[e]) << 32) | ParticleId(std::uint32_t(l.prim[e]));
+  });
+}
+
+std::size_t transfer(const HistorySnapshot& s, const ParticleStore& p, const GhostLayer& g,
+                     PairList& l) {
+  const std::size_t n = p.size();
+  return apply_snapshot(s, p, l.start, l.state, [&](std::size_t e) {
+    const std::size_t k = l.j[e];
+    return p.id[k < n ? k : g.owner[k - n]];
+  });
+}
+
+std::size_t transfer(const HistorySnapshot& s, const ParticleStore& p, WallList& l) {
+  return apply_snapshot(s, p, l.start, l.state, [&](std::size_t e) {
+    return (ParticleId(l.wall[e]) << 32) | ParticleId(std::uint32_t(l.prim[e]));
+  });
+}
+
+}  // namespace dem

@@ -1,0 +1,481 @@
+#include "dem/simulation.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "kernels.h"
+
+namespace dem {
+
+using detail::Buffers;
+using detail::Context;
+
+struct Simulation::ThreadBuffers : Buffers {};
+
+struct Simulation::Kernels {
+  void (*pairs)(Context&) = nullptr;
+  void (*walls)(Context&) = nullptr;
+  bool friction = true;
+};
+
+namespace {
+template <class Model, bool Energy>
+void choose(void (*&pairs)(Context&), void (*&walls)(Context&)) {
+  pairs = &detail::pair_forces<Model, Energy>;
+  walls = &detail::wall_forces<Model, Energy>;
+}
+
+template <class Normal>
+void choose_friction(bool friction, bool energy, void (*&pairs)(Context&),
+                     void (*&walls)(Context&)) {
+  if (friction) {
+    using M = ContactModel<Normal, RegularizedCoulomb>;
+    energy ? choose<M, true>(pairs, walls) : choose<M, false>(pairs, walls);
+  } else {
+    using M = ContactModel<Normal, Frictionless>;
+    energy ? choose<M, true>(pairs, walls) : choose<M, false>(pairs, walls);
+  }
+}
+
+std::string vec_str(const Vec3& v) {
+  std::ostringstream s;
+  s << "(" << v[0] << ", " << v[1] << ", " << v[2] << ")";
+  return s.str();
+}
+}  // namespace
+
+Simulation::Simulation(const SimulationParams& params, const PairTable& pairs,
+                       std::vector<Material> materials)
+    : prm_(params), pairs_(pairs), materials_(std::move(materials)),
+      kernels_(std::make_unique<Kernels>()), buf_(std::make_unique<ThreadBuffers>()) {
+  if (int(materials_.size()) != pairs_.size()) {
+    std::ostringstream s;
+    s << "Simulation: " << materials_.size() << " materials but the pair table has "
+      << pairs_.size();
+    throw Error(s.str());
+  }
+  for (int k = 0; k < 3; ++k)
+    if (!(prm_.domain_hi[k] > prm_.domain_lo[k])) {
+      std::ostringstream s;
+      s << "Simulation: domain_hi[" << k << "] = " << prm_.domain_hi[k]
+        << " must exceed domain_lo[" << k << "] = " << prm_.domain_lo[k];
+      throw Error(s.str());
+    }
+  if (!(prm_.dt > 0) || !std::isfinite(prm_.dt)) {
+    std::ostringstream s;
+    s << "Simulation: parameter 'dt' = " << prm_.dt << " s must be a finite value > 0";
+    throw Error(s.str());
+  }
+  if (!(prm_.max_dt_fraction > 0 && prm_.max_dt_fraction <= 1)) {
+    std::ostringstream s;
+    s << "Simulation: parameter 'max_dt_fraction' = " << prm_.max_dt_fraction
+      << " must be in (0, 1]";
+    throw Error(s.str());
+  }
+}
+
+Simulation::~Simulation() = default;
+
+ParticleId Simulation::add_particle(const Vec3& x, const Vec3& v, double radius, int material) {
+  std::ostringstream s;
+  if (!(radius > 0) || !std::isfinite(radius)) {
+    s << "add_particle: radius = " << radius << " m; allowed: a finite value > 0";
+    throw Error(s.str());
+  }
+  if (material < 0 || material >= int(materials_.size())) {
+    s << "add_particle: material = " << material << "; allowed: 0.." << materials_.size() - 1;
+    throw Error(s.str());
+  }
+  if (!x.allFinite() || !v.allFinite()) {
+    s << "add_particle: position " << vec_str(x) << " or velocity " << vec_str(v)
+      << " is not finite";
+    throw Error(s.str());
+  }
+  for (int k = 0; k < 3; ++k)
+    if (x[k] < prm_.domain_lo[k] || x[k] > prm_.domain_hi[k]) {
+      s << "add_particle: position " << vec_str(x) << " is outside the domain "
+        << vec_str(prm_.domain_lo) << " - " << vec_str(prm_.domain_hi);
+      throw Error(s.str());
+    }
+  const double rho = materials_[material].density;
+  if (!(rho > 0)) {
+    s << "add_particle: material '" << materials_[material].name << "' density = " << rho
+      << " kg/m^3; allowed: > 0";
+    throw Error(s.str());
+  }
+  const ParticleId pid = next_id_++;
+  const std::size_t i = p_.add(pid, x, v, radius, rho, material);
+  remove_mark_.push_back(0);
+  x_at_build_.push_back(x);
+  ++inserted_total_;
+  if (prm_.track_energy && setup_done_)
+    ledger_.inserted += 0.5 * p_.m[i] * v.squaredNorm() - p_.m[i] * prm_.gravity.dot(x);
+  need_rebuild_ = true;
+  if (setup_done_) check_time_step();
+  return pid;
+}
+
+void Simulation::remove_particles(const std::vector<std::size_t>& indices) {
+  for (std::size_t i : indices)
+    if (i < p_.size()) remove_mark_[i] = 1;
+  need_rebuild_ = true;
+}
+
+TimeStepLimit Simulation::time_step_limit() const {
+  TimeStepLimit lim;
+  const bool hyst = prm_.normal_law == NormalLawKind::WaltonBraun;
+  const int nm = int(materials_.size());
+  std::vector<double> mmin(nm, std::numeric_limits<double>::infinity());
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    mmin[p_.material[i]] = std::min(mmin[p_.material[i]], p_.m[i]);
+  std::vector<char> wall_mat(nm, 0);
+  for (const auto& w : walls_.walls)
+    if (w.material >= 0 && w.material < nm) wall_mat[w.material] = 1;
+  double best = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < nm; ++a) {
+    if (!std::isfinite(mmin[a])) continue;
+    for (int b = 0; b < nm; ++b) {
+      if (!pairs_.is_set(a, b)) continue;
+      const PairParams& pp = pairs_(a, b);
+      const double kn = hyst ? pp.kn2 : pp.kn1;
+      const double ks = hyst ? pp.ks2 : pp.ks1;
+      auto consider = [&](double inv_mass, const char* partner) {
+        // normal mode, and the tangential mode (translation + rotation of spheres: 1/m + r^2/I =
+        // 3.5/m per sphere)
+        const double wn = std::sqrt(kn * inv_mass);
+        const double wt = std::sqrt(ks * 3.5 * inv_mass);
+        double dtn = 2.0 / wn;
+        if (!hyst) {
+          const double z = pp.damping_ratio;
+          dtn *= std::sqrt(1 + z * z) - z;
+        }
+        const double dtt = wt > 0 ? 2.0 / wt : std::numeric_limits<double>::infinity();
+        const double d = std::min(dtn, dtt);
+        if (d < best) {
+          best = d;
+          std::ostringstream s;
+          s << "pair " << materials_[a].name << "-" << materials_[b].name << " (" << partner
+            << "), " << (dtn <= dtt ? "normal" : "tangential") << " stiffness "
+            << (dtn <= dtt ? kn : ks) << " N/m" << (hyst ? " (stiffest branch k2)" : "")
+            << ", smallest mass " << mmin[a] << " kg";
+          lim.reason = s.str();
+          lim.omega = dtn <= dtt ? wn : wt;
+        }
+      };
+      if (std::isfinite(mmin[b])) consider(1.0 / mmin[a] + 1.0 / mmin[b], "particle-particle");
+      if (wall_mat[b]) consider(1.0 / mmin[a], "particle-wall");
+    }
+  }
+  lim.dt_critical = best;
+  return lim;
+}
+
+void Simulation::check_time_step() const {
+  const TimeStepLimit lim = time_step_limit();
+  if (!std::isfinite(lim.dt_critical)) return;
+  const double allowed = prm_.max_dt_fraction * lim.dt_critical;
+  if (prm_.dt > allowed) {
+    std::ostringstream s;
+    s << "time step dt = " << prm_.dt << " s is above the allowed " << allowed
+      << " s = max_dt_fraction " << prm_.max_dt_fraction << " x critical step "
+      << lim.dt_critical << " s (set by " << lim.reason << "); choose dt <= " << allowed << " s";
+    throw Error(s.str());
+  }
+}
+
+void Simulation::set_dt(double dt) {
+  const double old = prm_.dt;
+  prm_.dt = dt;
+  try {
+    if (!(dt > 0) || !std::isfinite(dt)) throw Error("set_dt: dt must be finite and > 0");
+    check_time_step();
+  } catch (...) {
+    prm_.dt = old;
+    throw;
+  }
+}
+
+void Simulation::setup() {
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    const int m = walls_.walls[w].material;
+    if (m < 0 || m >= int(materials_.size())) {
+      std::ostringstream s;
+      s << "wall '" << walls_.walls[w].name << "': material = " << m << "; allowed: 0.."
+        << materials_.size() - 1;
+      throw Error(s.str());
+    }
+  }
+  check_time_step();
+  if (prm_.skin <= 0) {
+    double rs = 0;
+    for (double r : p_.r) rs += r;
+    skin_ = p_.empty() ? 1e-3 : 0.2 * 2 * rs / double(p_.size());
+  } else {
+    skin_ = prm_.skin;
+  }
+  bool friction = false;
+  for (int a = 0; a < pairs_.size(); ++a)
+    for (int b = 0; b < pairs_.size(); ++b)
+      if (pairs_.is_set(a, b) && pairs_(a, b).mu > 0 && pairs_(a, b).ks1 > 0) friction = true;
+  kernels_->friction = friction;
+  if (prm_.normal_law == NormalLawKind::WaltonBraun)
+    choose_friction<WaltonBraun>(friction, prm_.track_energy, kernels_->pairs, kernels_->walls);
+  else
+    choose_friction<LinearSpringDashpot>(friction, prm_.track_energy, kernels_->pairs,
+                                         kernels_->walls);
+  walls_.update_active(time_);
+  need_rebuild_ = true;
+  rebuild();
+  compute_forces();
+  if (prm_.track_energy) {
+    double kt = 0, kr = 0, pg = 0;
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      kt += 0.5 * p_.m[i] * p_.v[i].squaredNorm();
+      kr += 0.5 / p_.inv_I[i] * p_.w[i].squaredNorm();
+      pg -= p_.m[i] * prm_.gravity.dot(p_.x[i]);
+    }
+    ledger_.kinetic_translation = kt;
+    ledger_.kinetic_rotation = kr;
+    ledger_.gravity = pg;
+    ledger_.inserted = ledger_.mechanical();  // the initial state counts as inserted energy
+  }
+  last_kinetic_ = 0;
+  for (std::size_t i = 0; i < p_.size(); ++i) last_kinetic_ += 0.5 * p_.m[i] * p_.v[i].squaredNorm();
+  setup_done_ = true;
+}
+
+[[noreturn]] void Simulation::fail(const std::string& what, std::size_t i) const {
+  std::ostringstream s;
+  s << "simulation stopped at step " << step_ << ", t = " << time_ << " s: " << what;
+  if (i < p_.size())
+    s << "; particle id " << p_.id[i] << " at x = " << vec_str(p_.x[i]) << " m, v = "
+      << vec_str(p_.v[i]) << " m/s, radius " << p_.r[i] << " m";
+  throw Error(s.str());
+}
+
+void Simulation::kick(bool second) {
+  const std::size_t n = p_.size();
+  const double hdt = 0.5 * prm_.dt;
+  const Vec3 g = prm_.gravity;
+  const bool rot = kernels_->friction;
+  if (!second) {
+    double disp2 = 0;
+    long out = -1;
+    const Vec3 lo = prm_.domain_lo, hi = prm_.domain_hi;
+    const std::array<bool, 3> per = prm_.periodic;
+    const double dt = prm_.dt;
+#pragma omp parallel for schedule(static) reduction(max : disp2) if (n >= detail::kParallelMin)
+    for (std::size_t i = 0; i < n; ++i) {
+      p_.v[i] += hdt * (p_.f[i] * p_.inv_m[i] + g);
+      if (rot) p_.w[i] += hdt * p_.inv_I[i] * p_.t[i];
+      p_.x[i] += dt * p_.v[i];
+      disp2 = std::max(disp2, (p_.x[i] - x_at_build_[i]).squaredNorm());
+      for (int k = 0; k < 3; ++k)
+        if (!per[k] && !(p_.x[i][k] >= lo[k] && p_.x[i][k] <= hi[k])) {
+          remove_mark_[i] = 1;
+#pragma omp atomic write
+          out = long(i);
+        }
+    }
+    if (out >= 0) {
+      if (!prm_.outflow) {
+        const std::size_t i = std::size_t(out);
+        fail(std::string(p_.x[i].allFinite() ? "a particle left the domain " : "non-finite position ") +
+                 vec_str(prm_.domain_lo) + " - " + vec_str(prm_.domain_hi) +
+                 " (enable outflow to remove such particles)",
+             i);
+      }
+      need_rebuild_ = true;
+    }
+    const double d = std::sqrt(disp2);
+    if (2 * d > skin_ || d + wall_disp_since_build_ > skin_) need_rebuild_ = true;
+    return;
+  }
+  double kt = 0, kr = 0, pg = 0;
+  long bad = -1;
+  const bool energy = prm_.track_energy;
+#pragma omp parallel for schedule(static) reduction(+ : kt, kr, pg) if (n >= detail::kParallelMin)
+  for (std::size_t i = 0; i < n; ++i) {
+    p_.v[i] += hdt * (p_.f[i] * p_.inv_m[i] + g);
+    if (rot) p_.w[i] += hdt * p_.inv_I[i] * p_.t[i];
+    const double v2 = p_.v[i].squaredNorm();
+    if (!std::isfinite(v2)) {
+#pragma omp atomic write
+      bad = long(i);
+    }
+    kt += 0.5 * p_.m[i] * v2;
+    if (energy) {
+      kr += 0.5 / p_.inv_I[i] * p_.w[i].squaredNorm();
+      pg -= p_.m[i] * g.dot(p_.x[i]);
+    }
+  }
+  if (bad >= 0) fail("non-finite velocity (the run went unstable)", std::size_t(bad));
+  // energy jump guard: a blow-up grows exponentially, physics does not multiply KE per step
+  const double floor_e = energy_floor_;
+  // reference: the largest KE of the recent past (decays by 0.1 % a step), so that the KE a
+  // collision stores and gives back never looks like a jump
+  reference_kinetic_ = std::max(last_kinetic_, reference_kinetic_ * 0.999);
+  if (kt > prm_.energy_jump_factor * reference_kinetic_ + floor_e) {
+    std::size_t imax = 0;
+    for (std::size_t i = 1; i < n; ++i)
+      if (p_.v[i].squaredNorm() > p_.v[imax].squaredNorm()) imax = i;
+    std::ostringstream s;
+    s << "kinetic energy jumped from " << reference_kinetic_ << " J (recent maximum) to " << kt
+      << " J in one step (factor above energy_jump_factor " << prm_.energy_jump_factor
+      << "); the fastest particle is reported";
+    fail(s.str(), imax);
+  }
+  last_kinetic_ = kt;
+  if (energy) {
+    ledger_.kinetic_translation = kt;
+    ledger_.kinetic_rotation = kr;
+    ledger_.gravity = pg;
+  }
+}
+
+void Simulation::rebuild() {
+  const ParticleId bound = next_id_;
+  HistorySnapshot sp = snapshot(pairs_list_, p_, ghosts_, bound);
+  HistorySnapshot sw = snapshot(wall_list_, p_, bound);
+  // removal (outflow or requested)
+  bool any = false;
+  for (char c : remove_mark_) any = any || c;
+  if (any) {
+    std::vector<char> keep(p_.size());
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      keep[i] = !remove_mark_[i];
+      if (remove_mark_[i]) {
+        ++removed_total_;
+        if (prm_.track_energy)
+          ledger_.removed += 0.5 * p_.m[i] * p_.v[i].squaredNorm() +
+                             0.5 / p_.inv_I[i] * p_.w[i].squaredNorm() -
+                             p_.m[i] * prm_.gravity.dot(p_.x[i]);
+        if (removal_log_.size() < 1000) {
+          std::ostringstream s;
+          s << "t = " << time_ << " s: particle id " << p_.id[i] << " removed at "
+            << vec_str(p_.x[i]) << " (left the domain or was removed by the scene)";
+          removal_log_.push_back(s.str());
+        }
+      }
+    }
+    p_.compact(keep);
+    remove_mark_.assign(p_.size(), 0);
+  }
+  double rmax = 0;
+  for (double r : p_.r) rmax = std::max(rmax, r);
+  const double cutoff = 2 * rmax + skin_;
+  if (prm_.sort_every > 0 && builds_ % prm_.sort_every == 0 && !p_.empty())
+    p_.permute(cell_order(p_, cutoff));
+  NeighbourSettings ns;
+  ns.skin = skin_;
+  ns.lo = prm_.domain_lo;
+  ns.hi = prm_.domain_hi;
+  ns.periodic = prm_.periodic;
+  build_ghosts(p_, ns, cutoff, ghosts_);
+  build_pair_list(p_, ghosts_, skin_, pairs_list_);
+  build_wall_list(p_, walls_, skin_, wall_list_);
+  transfer(sp, p_, ghosts_, pairs_list_);
+  transfer(sw, p_, wall_list_);
+  x_at_build_ = p_.x;
+  energy_floor_ = 0;
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    energy_floor_ += p_.m[i] * std::max(prm_.gravity.norm(), 1.0) * p_.r[i];
+  wall_disp_since_build_ = 0;
+  need_rebuild_ = false;
+  ++builds_;
+}
+
+void Simulation::compute_forces() {
+  const std::size_t n = p_.size();
+  for (std::size_t q = 0; q < ghosts_.size(); ++q)
+    ghosts_.x[q] = p_.x[ghosts_.owner[q]] + ghosts_.shift[q];
+  buf_->resize(omp_get_max_threads(), n, walls_.size());  // sized for the most threads
+  Context c{p_, ghosts_, pairs_list_, wall_list_, walls_, pairs_.data(), pairs_.size(),
+            prm_.dt, prm_.max_overlap_fraction, *buf_};
+  kernels_->pairs(c);
+  kernels_->walls(c);
+  for (auto& w : walls_.walls) {
+    w.force = w.torque = Vec3::Zero();
+    w.n_contacts = 0;
+    if (w.record_contacts) w.contacts.clear();
+  }
+  ContactEnergy e;
+  for (std::size_t t = 0; t < buf_->wall.size(); ++t) {
+    e += buf_->energy[t];
+    for (std::size_t w = 0; w < walls_.size(); ++w) {
+      const auto& a = buf_->wall[t][w];
+      Wall& wall = walls_.walls[w];
+      wall.force += a.force;
+      wall.torque += a.torque;
+      wall.n_contacts += a.n;
+      wall.work += a.work;
+      if (prm_.track_energy) ledger_.wall_work += a.work;
+    }
+  }
+  // recorded contacts, in thread order (deterministic at a fixed thread count)
+  for (std::size_t t = 0; t < buf_->records.size(); ++t)
+    for (const auto& r : buf_->records[t]) walls_.walls[r.wall].contacts.push_back(r);
+  for (const auto& v : buf_->violation)
+    if (v.set) {
+      std::ostringstream s;
+      s << "overlap " << v.delta << " m with " << v.partner << " exceeds max_overlap_fraction "
+        << prm_.max_overlap_fraction << " of the radius (time step too large, or a wall "
+        << "passed through?)";
+      fail(s.str(), v.i);
+    }
+  if (prm_.track_energy) {
+    ledger_.stored = e.stored;
+    ledger_.dissipated_normal += e.normal_loss;
+    ledger_.dissipated_friction += e.friction_loss;
+    ledger_.stiffness_switch += e.switch_loss;
+  }
+}
+
+void Simulation::step() {
+  if (!setup_done_) setup();
+  kick(false);
+  wall_disp_since_build_ += walls_.advance(prm_.dt);
+  time_ += prm_.dt;
+  ++step_;
+  if (walls_.update_active(time_)) need_rebuild_ = true;
+  if (need_rebuild_) rebuild();
+  compute_forces();
+  kick(true);
+}
+
+void Simulation::run(long steps) {
+  for (long s = 0; s < steps; ++s) step();
+}
+
+void Simulation::update_contact_counts() {
+  std::fill(p_.contacts.begin(), p_.contacts.end(), 0);
+  const std::size_t n = p_.size();
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t q = pairs_list_.start[i]; q < pairs_list_.start[i + 1]; ++q)
+      if (pairs_list_.state[q].active()) {
+        const std::size_t k = pairs_list_.j[q];
+        ++p_.contacts[i];
+        ++p_.contacts[k < n ? k : ghosts_.owner[k - n]];
+      }
+}
+
+std::vector<Simulation::PairContact> Simulation::pair_contacts() const {
+  std::vector<PairContact> out;
+  const std::size_t n = p_.size();
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t q = pairs_list_.start[i]; q < pairs_list_.start[i + 1]; ++q) {
+      const ContactState& s = pairs_list_.state[q];
+      if (!s.active()) continue;
+      const std::size_t k = pairs_list_.j[q];
+      const std::size_t o = k < n ? k : ghosts_.owner[k - n];
+      const Vec3 xj = k < n ? p_.x[k] : ghosts_.x[k - n];
+      const Vec3 nrm = (p_.x[i] - xj).normalized();
+      out.push_back({i, o, p_.x[i] - p_.r[i] * nrm, s.fn * nrm + s.ft});
+    }
+  return out;
+}
+
+}  // namespace dem
