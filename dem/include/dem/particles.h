@@ -24,7 +24,7 @@ struct ParticleStore {
   std::vector<double> inv_I;    ///< 1/I with I = 2/5 m r^2 for a solid sphere (1/(kg m^2))
   std::vector<int> material;    ///< index into the MaterialTable
   std::vector<ParticleId> id;   ///< global stable id
-  std::vector<int> contacts;    ///< number of active contacts (particles and walls) after the last force evaluation
+  std::vector<int> contacts;    ///< particle-particle contacts, filled by Simulation::update_contact_counts()
 
   std::size_t size() const { return x.size(); }
   bool empty() const { return x.empty(); }

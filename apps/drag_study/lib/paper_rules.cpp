@@ -1,0 +1,203 @@
+#include "paper_rules.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <string>
+#include <utility>
+
+namespace drag {
+
+namespace {
+
+using dem::Error;
+
+std::string num(double v) { return std::to_string(v); }
+
+void require_positive(const char* what, double v) {
+  if (!(v > 0.0)) throw Error(std::string(what) + " = " + num(v) + ": must be > 0");
+}
+
+// Median of v[i0..i1] (inclusive).
+double median(const std::vector<double>& v, std::size_t i0, std::size_t i1) {
+  std::vector<double> a(v.begin() + static_cast<long>(i0), v.begin() + static_cast<long>(i1) + 1);
+  const std::size_t mid = a.size() / 2;
+  std::nth_element(a.begin(), a.begin() + static_cast<long>(mid), a.end());
+  const double hi = a[mid];
+  if (a.size() % 2 == 1) return hi;
+  const double lo = *std::max_element(a.begin(), a.begin() + static_cast<long>(mid));
+  return 0.5 * (lo + hi);
+}
+
+// Longest run of consecutive samples in [i0, i1] with |y - level| <= tol |level| (inclusive
+// bounds); empty (first > second) when none.
+std::pair<std::size_t, std::size_t> longest_run_near(const std::vector<double>& t,
+                                                     const std::vector<double>& y,
+                                                     std::size_t i0, std::size_t i1,
+                                                     double level, double tol) {
+  std::pair<std::size_t, std::size_t> best{1, 0};
+  double best_len = -1.0;
+  std::size_t start = i0;
+  bool in_run = false;
+  for (std::size_t i = i0; i <= i1; ++i) {
+    const bool near = std::abs(y[i] - level) <= tol * std::abs(level);
+    if (near && !in_run) start = i;
+    in_run = near;
+    if (near && t[i] - t[start] > best_len) {
+      best_len = t[i] - t[start];
+      best = {start, i};
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+
+std::vector<double> paper_ds_over_lo() { return {2.5, 5.0, 7.5, 10.0, 12.5}; }
+
+MeasurementWindow window_at(double ds, double l_o, double x_face, double z_centre, double side) {
+  require_positive("obstacle width l_o", l_o);
+  require_positive("measurement window side", side);
+  return MeasurementWindow{ds / l_o, ds, dem::centred_window(x_face - ds, z_centre, side, side)};
+}
+
+std::vector<MeasurementWindow> measurement_windows(const std::vector<double>& ds_over_lo,
+                                                   double l_o, double x_face, double z_centre,
+                                                   double side) {
+  std::vector<MeasurementWindow> out;
+  out.reserve(ds_over_lo.size());
+  for (double r : ds_over_lo) out.push_back(window_at(r * l_o, l_o, x_face, z_centre, side));
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+SteadyPhase detect_steady_phase(const std::vector<double>& t, const std::vector<double>& y,
+                                const SteadyPhaseOptions& opt) {
+  if (t.size() != y.size())
+    throw Error("detect_steady_phase: " + std::to_string(t.size()) + " times but " +
+                std::to_string(y.size()) + " values");
+  if (t.size() < 3)
+    throw Error("detect_steady_phase: " + std::to_string(t.size()) +
+                " samples; at least 3 are needed");
+  std::vector<double> clean(y);
+  for (double& v : clean)
+    if (std::isnan(v)) v = 0.0;
+  const std::vector<double> avg = dem::moving_average(t, clean, opt.smoothing_window);
+
+  const double peak = *std::max_element(avg.begin(), avg.end());
+  if (!(peak > 0.0))
+    throw Error("detect_steady_phase: the smoothed signal is never positive (max " + num(peak) +
+                "); no flow to analyse");
+  std::size_t ia = 0, ib = avg.size() - 1;
+  while (avg[ia] < opt.active_fraction * peak) ++ia;
+  while (avg[ib] < opt.active_fraction * peak) --ib;
+  const double duration = t[ib] - t[ia];
+
+  SteadyPhase out;
+  double level = median(avg, ia, ib);
+  std::pair<std::size_t, std::size_t> run{1, 0};
+  for (int pass = 0; pass < 3; ++pass) {
+    const auto next = longest_run_near(t, avg, ia, ib, level, opt.tolerance);
+    if (next.first > next.second) break;
+    const bool same = next == run;
+    run = next;
+    level = median(avg, run.first, run.second);
+    if (same) break;
+  }
+  if (run.first <= run.second && duration > 0.0 &&
+      t[run.second] - t[run.first] >= opt.min_fraction * duration) {
+    out.t0 = t[run.first];
+    out.t1 = t[run.second];
+    out.level = level;
+    return out;
+  }
+  out.fallback = true;
+  out.t0 = t[ia] + 0.2 * duration;
+  out.t1 = t[ib] - 0.2 * duration;
+  std::size_t j0 = ia, j1 = ib;
+  while (j0 < ib && t[j0] < out.t0) ++j0;
+  while (j1 > j0 && t[j1] > out.t1) --j1;
+  out.level = median(avg, j0, j1);
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+std::optional<double> detect_influence_zone(const std::vector<double>& distance,
+                                            const std::vector<double>& velocity,
+                                            const InfluenceZoneOptions& opt) {
+  if (distance.size() != velocity.size())
+    throw Error("detect_influence_zone: " + std::to_string(distance.size()) +
+                " distances but " + std::to_string(velocity.size()) + " velocities");
+  if (distance.size() < 3)
+    throw Error("detect_influence_zone: " + std::to_string(distance.size()) +
+                " points; at least 3 are needed");
+  std::vector<std::size_t> order(distance.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return distance[a] < distance[b]; });
+  std::vector<double> d, u;
+  for (std::size_t i : order) {
+    d.push_back(distance[i]);
+    u.push_back(velocity[i]);
+  }
+
+  std::size_t far = 0;
+  while (far + 1 < d.size() && d[far] < opt.plateau_from * d.back()) ++far;
+  const double plateau = median(u, far, u.size() - 1);
+  if (!(plateau > 0.0))
+    throw Error("detect_influence_zone: plateau velocity " + num(plateau) +
+                " m/s (median beyond " + num(opt.plateau_from * d.back()) +
+                "); it must be > 0 (downstream flow)");
+  const double threshold = (1.0 - opt.drop) * plateau;
+
+  if (u[0] >= threshold) return std::nullopt;
+  for (std::size_t i = 1; i < u.size(); ++i) {
+    if (u[i] < threshold) continue;
+    const double s = (threshold - u[i - 1]) / (u[i] - u[i - 1]);
+    return d[i - 1] + s * (d[i] - d[i - 1]);
+  }
+  return std::nullopt;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+double reference_height(double h_top, double h_o) { return std::min(h_top, h_o); }
+
+double drag_coefficient(double force, double rho_glass, double phi_mean, double ux_mean,
+                        double l_o, double h_ref) {
+  const double dynamic = 0.5 * rho_glass * phi_mean * ux_mean * ux_mean * l_o * h_ref;
+  if (!(dynamic > 0.0))
+    throw Error("drag_coefficient: 0.5 rho <Phi> <U_x>^2 l_o h_ref = " + num(dynamic) +
+                " N (rho " + num(rho_glass) + ", <Phi> " + num(phi_mean) + ", <U_x> " +
+                num(ux_mean) + ", l_o " + num(l_o) + ", h_ref " + num(h_ref) +
+                "); it must be > 0");
+  return force / dynamic;
+}
+
+double normal_gravity(double g, double slope_deg) { return g * std::cos(slope_deg * M_PI / 180.0); }
+
+double froude_number(double ux, double h_f, double g, double slope_deg) {
+  require_positive("flow thickness h_f", h_f);
+  const double gn = normal_gravity(g, slope_deg);
+  require_positive("normal gravity g cos(slope)", gn);
+  return ux / std::sqrt(gn * h_f);
+}
+
+double pressure_coefficient(double force, double rho, double v, double h, double w) {
+  const double denom = rho * v * v * h * w;
+  if (!(denom > 0.0))
+    throw Error("pressure_coefficient: rho v^2 h w = " + num(denom) + " N (rho " + num(rho) +
+                ", v " + num(v) + ", h " + num(h) + ", w " + num(w) + "); it must be > 0");
+  return force / denom;
+}
+
+double thibert_drag_coefficient(double froude) {
+  require_positive("Froude number", froude);
+  return 10.8 * std::pow(froude, -1.3);
+}
+
+}  // namespace drag

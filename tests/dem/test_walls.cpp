@@ -1,0 +1,145 @@
+// Sphere-wall impacts: planes, rectangles, boxes (faces, edges, corners) and triangle meshes.
+#include <gtest/gtest.h>
+
+#include "test_util.h"
+
+using namespace dem;
+using namespace dem::testing;
+
+namespace {
+
+struct Impact {
+  Vec3 v_after;
+  double duration;
+};
+
+/// Fires a grain (material 0) at velocity v0 from x0 towards wall `add_wall` (material 1, the
+/// canal wall pair of Table 1(b)); returns the velocity after the contact ends.
+template <class AddWall>
+Impact wall_impact(const Vec3& x0, const Vec3& v0, AddWall add_wall, double dt_fraction = 0.02,
+                   NormalLawKind law = NormalLawKind::WaltonBraun, bool friction = false) {
+  auto prm = basic_params(1e-9, Vec3::Zero(), 0.2);
+  prm.normal_law = law;
+  Simulation sim(prm, paper_pairs(friction), paper_materials());
+  add_wall(sim.walls());
+  sim.add_particle(x0, v0, kRadius, 0);
+  sim.set_dt(dt_fraction * sim.time_step_limit().dt_critical);
+  sim.setup();
+  double t_on = -1, t_off = -1;
+  const double dist = 0.01;  // scenes start within 1 cm of the wall
+  const double t_end = dist / v0.norm() + 3 * wb_duration(964, 0.5, sphere_mass());
+  while (sim.time() < t_end) {
+    sim.step();
+    int n = 0;  // contacts carrying a force (a Walton-Braun contact unloads to zero force
+                // at delta_0 = delta_max (1 - e^2) while the grain still overlaps)
+    for (const auto& w : sim.walls().walls) n += w.force.norm() > 0;
+    if (n > 0 && t_on < 0) t_on = sim.time();
+    if (n == 0 && t_on >= 0 && t_off < 0) t_off = sim.time();
+  }
+  return {sim.particles().v[0], t_off - t_on};
+}
+
+}  // namespace
+
+// Normal impact on a plane with the grain-wall pair: e_n = 0.5 and the Walton-Braun duration
+// with m* = m (the wall is the infinite-mass, infinite-radius limit of a grain).
+TEST(PlaneWall, NormalImpactRestitutionAndDuration) {
+  for (double v : {0.05, 0.5, 2.0}) {  // 2 m/s overlaps the soft wall by 0.33 r
+    const Impact im = wall_impact(Vec3(0, 0, kRadius + 1e-4), Vec3(0, 0, -v), [](WallSet& w) {
+      w.add(Plane{Vec3::Zero(), Vec3::UnitZ()}, 1, "base");
+    });
+    EXPECT_NEAR(im.v_after[2] / v, 0.5, 0.5 * 0.005) << "v = " << v;
+    EXPECT_NEAR(im.v_after[0], 0.0, 1e-12);
+    const double expected = wb_duration(964, 0.5, sphere_mass());
+    EXPECT_NEAR(im.duration, expected, 0.02 * expected) << "v = " << v;
+  }
+}
+
+TEST(RectangleWall, FaceAndEdgeImpacts) {
+  auto rect = [](WallSet& w) {
+    Rectangle r;
+    r.half_u = r.half_v = 0.01;
+    w.add(r, 1, "plate");
+  };
+  const Impact face = wall_impact(Vec3(0.005, 0, kRadius + 1e-4), Vec3(0, 0, -1), rect);
+  EXPECT_NEAR(face.v_after[2], 0.5, 0.0025);
+  // hitting the straight edge x = 0.01 along the edge's outward diagonal: rebounds along it
+  const Vec3 dir = Vec3(1, 0, 1).normalized();
+  const Vec3 x0 = Vec3(0.01, 0, 0) + (kRadius + 1e-4) * dir;
+  const Impact edge = wall_impact(x0, -1.0 * dir, rect);
+  EXPECT_NEAR(edge.v_after.dot(dir), 0.5, 0.0025);
+  EXPECT_NEAR((edge.v_after - edge.v_after.dot(dir) * dir).norm(), 0.0, 1e-9);
+}
+
+// An oriented box (the obstacle at 45 deg yaw): a face, an edge and a corner impact each rebound
+// with e_n along the contact normal (grain-obstacle pair).
+TEST(BoxWall, FaceEdgeCornerImpactsAtYaw45) {
+  Box b;
+  b.half = Vec3(0.02, 0.02, 0.02);
+  b.rot = Eigen::AngleAxisd(M_PI / 4, Vec3::UnitZ()).toRotationMatrix();
+  auto add = [&](WallSet& w) { w.add(b, 2, "obstacle"); };
+  const Vec3 face_n = b.rot.col(0);
+  const Vec3 edge_n = (b.rot.col(0) + b.rot.col(1)).normalized();
+  const Vec3 corner_n = (b.rot.col(0) + b.rot.col(1) + b.rot.col(2)).normalized();
+  const Vec3 face_p = b.rot * Vec3(0.02, 0.005, 0.0);
+  const Vec3 edge_p = b.rot * Vec3(0.02, 0.02, 0.0);
+  const Vec3 corner_p = b.rot * Vec3(0.02, 0.02, 0.02);
+  struct Case { const char* name; Vec3 p, n; };
+  for (const Case& c : {Case{"face", face_p, face_n}, Case{"edge", edge_p, edge_n},
+                        Case{"corner", corner_p, corner_n}}) {
+    const Vec3 x0 = c.p + (kRadius + 1e-4) * c.n;
+    const Impact im = wall_impact(x0, -2.0 * c.n, add);
+    EXPECT_NEAR(im.v_after.dot(c.n), 1.0, 0.005) << c.name;
+    EXPECT_NEAR((im.v_after - im.v_after.dot(c.n) * c.n).norm(), 0.0, 1e-9) << c.name;
+  }
+}
+
+// A mesh wall gives the same rebound as the analytic wall it copies, wherever it is hit:
+// a face interior, a shared edge and a shared vertex of the triangulation.
+TEST(MeshWall, SameReboundAsPlaneAtFaceEdgeAndVertex) {
+  Rectangle r;
+  r.half_u = r.half_v = 0.02;
+  const TriangleMesh m = make_rectangle_mesh(r, 4, 4);  // vertices every 1 cm
+  auto add = [&](WallSet& w) { w.add(m, 1, "mesh"); };
+  const Impact plane = wall_impact(Vec3(0, 0, kRadius + 1e-4), Vec3(0, 0, -1), [](WallSet& w) {
+    w.add(Plane{Vec3::Zero(), Vec3::UnitZ()}, 1, "base");
+  });
+  for (const Vec3& at : {Vec3(0.0033, 0.0012, 0), Vec3(0.005, 0.005, 0) /*diagonal edge*/,
+                         Vec3(0.0, 0.005, 0) /*grid edge*/, Vec3(0.0, 0.0, 0) /*vertex*/}) {
+    const Impact im = wall_impact(at + Vec3(0, 0, kRadius + 1e-4), Vec3(0, 0, -1), add);
+    EXPECT_NEAR(im.v_after[2], plane.v_after[2], 1e-9) << "at " << at.transpose();
+    EXPECT_NEAR(im.duration, plane.duration, 1e-12) << "at " << at.transpose();
+    EXPECT_NEAR(im.v_after.head<2>().norm(), 0.0, 1e-9) << "at " << at.transpose();
+  }
+}
+
+// A moving wall: the contact uses the wall velocity, so a grain at rest hit by a plane moving at
+// U leaves at (1 + e) U.
+TEST(PlaneWall, MovingWallVelocityEntersTheContact) {
+  auto prm = basic_params(1e-9, Vec3::Zero(), 0.2);
+  Simulation sim(prm, paper_pairs(false), paper_materials());
+  const int w = sim.walls().add(Plane{Vec3(0, 0, -1e-4), Vec3::UnitZ()}, 1, "piston");
+  sim.walls().walls[w].velocity = Vec3(0, 0, 1.0);
+  sim.add_particle(Vec3(0, 0, kRadius), Vec3::Zero(), kRadius, 0);
+  sim.set_dt(0.02 * sim.time_step_limit().dt_critical);
+  sim.setup();
+  while (sim.time() < 5e-3) sim.step();
+  EXPECT_NEAR(sim.particles().v[0][2], 1.5, 1.5 * 0.005);
+}
+
+// A gate that vanishes at a given time releases the grains it held.
+TEST(RectangleWall, GateRemovedAtTime) {
+  auto prm = basic_params(1e-9, Vec3(0, 0, -9.81), 0.2);
+  Simulation sim(prm, paper_pairs(false), paper_materials());
+  Rectangle gate;
+  gate.half_u = gate.half_v = 0.05;
+  const int g = sim.walls().add(gate, 1, "gate");
+  sim.walls().walls[g].remove_at = 0.02;
+  sim.add_particle(Vec3(0, 0, kRadius - 1e-5), Vec3::Zero(), kRadius, 0);
+  sim.set_dt(0.05 * sim.time_step_limit().dt_critical);
+  sim.setup();
+  while (sim.time() < 0.0199) sim.step();
+  EXPECT_GT(sim.particles().x[0][2], 0.0);
+  while (sim.time() < 0.05) sim.step();
+  EXPECT_LT(sim.particles().x[0][2], kRadius - 0.004);  // free fall of 1/2 g (0.03 s)^2 = 4.4 mm
+}
