@@ -216,10 +216,16 @@ void Simulation::setup() {
   } else {
     skin_ = prm_.skin;
   }
+  // friction (and so rotation) only if a pair that can occur has it
+  std::vector<char> used_by_particles(materials_.size(), 0), used(materials_.size(), 0);
+  for (int m : p_.material) used_by_particles[m] = used[m] = 1;
+  for (const auto& w : walls_.walls) used[w.material] = 1;
   bool friction = false;
   for (int a = 0; a < pairs_.size(); ++a)
     for (int b = 0; b < pairs_.size(); ++b)
-      if (pairs_.is_set(a, b) && pairs_(a, b).mu > 0 && pairs_(a, b).ks1 > 0) friction = true;
+      if (used_by_particles[a] && used[b] && pairs_.is_set(a, b) && pairs_(a, b).mu > 0 &&
+          pairs_(a, b).ks1 > 0)
+        friction = true;
   kernels_->friction = friction;
   if (prm_.normal_law == NormalLawKind::WaltonBraun)
     choose_friction<WaltonBraun>(friction, prm_.track_energy, kernels_->pairs, kernels_->walls);

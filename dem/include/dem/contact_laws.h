@@ -119,7 +119,7 @@ struct RegularizedCoulomb {
       if (m2 > 0) ft *= std::sqrt(mag2 / m2);
     }
     if constexpr (Energy) {
-      if (was_unloading != s.unloading && mag2 > 0) {
+      if (was_unloading != s.unloading && mag2 > 0 && p.ks1 > 0) {
         const double ks_old = was_unloading ? p.ks2 : p.ks1;
         e.switch_loss += 0.5 * mag2 * (1.0 / ks_old - 1.0 / ks);
       }
@@ -132,7 +132,8 @@ struct RegularizedCoulomb {
       if constexpr (Energy) e.friction_loss += cap * (f - cap) / ks;  // cap times slip distance
       ft *= (f > 0 ? cap / f : 0.0);
     }
-    if constexpr (Energy) e.stored += 0.5 * ft.squaredNorm() / ks;
+    if constexpr (Energy)
+      if (ks > 0) e.stored += 0.5 * ft.squaredNorm() / ks;
     s.ft = ft;
     return ft;
   }
