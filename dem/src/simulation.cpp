@@ -78,6 +78,8 @@ Simulation::Simulation(const SimulationParams& params, const PairTable& pairs,
 }
 
 Simulation::~Simulation() = default;
+Simulation::Simulation(Simulation&&) noexcept = default;
+Simulation& Simulation::operator=(Simulation&&) noexcept = default;
 
 ParticleId Simulation::add_particle(const Vec3& x, const Vec3& v, double radius, int material) {
   std::ostringstream s;
@@ -269,7 +271,7 @@ void Simulation::kick(bool second) {
   const bool rot = kernels_->friction;
   if (!second) {
     double disp2 = 0;
-    long out = -1;
+    long out = -1, bad = -1;
     const Vec3 lo = prm_.domain_lo, hi = prm_.domain_hi;
     const std::array<bool, 3> per = prm_.periodic;
     const double dt = prm_.dt;
@@ -278,7 +280,12 @@ void Simulation::kick(bool second) {
       p_.v[i] += hdt * (p_.f[i] * p_.inv_m[i] + g);
       if (rot) p_.w[i] += hdt * p_.inv_I[i] * p_.t[i];
       p_.x[i] += dt * p_.v[i];
-      disp2 = std::max(disp2, (p_.x[i] - x_at_build_[i]).squaredNorm());
+      const double d2 = (p_.x[i] - x_at_build_[i]).squaredNorm();
+      if (!std::isfinite(d2)) {
+#pragma omp atomic write
+        bad = long(i);
+      }
+      disp2 = std::max(disp2, d2);
       for (int k = 0; k < 3; ++k)
         if (!per[k] && !(p_.x[i][k] >= lo[k] && p_.x[i][k] <= hi[k])) {
           remove_mark_[i] = 1;
@@ -286,14 +293,12 @@ void Simulation::kick(bool second) {
           out = long(i);
         }
     }
+    if (bad >= 0) fail("non-finite position or velocity (the run went unstable)", std::size_t(bad));
     if (out >= 0) {
-      if (!prm_.outflow) {
-        const std::size_t i = std::size_t(out);
-        fail(std::string(p_.x[i].allFinite() ? "a particle left the domain " : "non-finite position ") +
-                 vec_str(prm_.domain_lo) + " - " + vec_str(prm_.domain_hi) +
-                 " (enable outflow to remove such particles)",
-             i);
-      }
+      if (!prm_.outflow)
+        fail("a particle left the domain " + vec_str(prm_.domain_lo) + " - " +
+                 vec_str(prm_.domain_hi) + " (enable outflow to remove such particles)",
+             std::size_t(out));
       need_rebuild_ = true;
     }
     const double d = std::sqrt(disp2);

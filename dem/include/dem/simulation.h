@@ -54,6 +54,8 @@ class Simulation {
   Simulation(const SimulationParams& params, const PairTable& pairs,
              std::vector<Material> materials);
   ~Simulation();
+  Simulation(Simulation&&) noexcept;
+  Simulation& operator=(Simulation&&) noexcept;
 
   // --- scene building
   /// Adds a sphere of the given material (its density sets the mass); returns its global id.

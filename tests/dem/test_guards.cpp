@@ -1,0 +1,112 @@
+// Bad input gets a clear error naming the parameter, its value and what is allowed; a run that
+// goes wrong stops at once with a diagnostic.
+#include <gtest/gtest.h>
+
+#include "test_util.h"
+
+using namespace dem;
+using namespace dem::testing;
+
+namespace {
+/// Runs f, expects a dem::Error whose message contains every one of `words`.
+template <class F>
+void expect_error(F&& f, std::initializer_list<const char*> words) {
+  try {
+    f();
+    FAIL() << "no error thrown";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    for (const char* w : words) EXPECT_NE(m.find(w), std::string::npos) << "message: " << m;
+  }
+}
+Simulation make(double dt = 1e-6) {
+  return Simulation(basic_params(dt), paper_pairs(), paper_materials());
+}
+}  // namespace
+
+TEST(BadInput, RadiusMustBePositive) {
+  auto sim = make();
+  expect_error([&] { sim.add_particle(Vec3::Zero(), Vec3::Zero(), 0.0, 0); }, {"radius", "0", "> 0"});
+  expect_error([&] { sim.add_particle(Vec3::Zero(), Vec3::Zero(), -1e-3, 0); }, {"radius", "-0.001"});
+}
+
+TEST(BadInput, RestitutionRange) {
+  expect_error([] { make_pair_params(25000, 0.0, 5250, 30); }, {"e_n", "(0, 1]"});
+  expect_error([] { make_pair_params(25000, 1.2, 5250, 30); }, {"e_n", "1.2"});
+}
+
+TEST(BadInput, FrictionAngleRange) {
+  expect_error([] { make_pair_params(25000, 0.5, 5250, 95); }, {"phi", "95", "[0, 90)"});
+  expect_error([] { make_pair_params(25000, 0.5, 5250, -1); }, {"phi", "-1"});
+}
+
+TEST(BadInput, StiffnessAndMaterial) {
+  expect_error([] { make_pair_params(-5, 0.5, 5250, 30); }, {"kn1", "-5"});
+  auto sim = make();
+  expect_error([&] { sim.add_particle(Vec3::Zero(), Vec3::Zero(), kRadius, 7); }, {"material", "7"});
+}
+
+TEST(BadInput, ParticleOutsideDomain) {
+  auto sim = make();
+  expect_error([&] { sim.add_particle(Vec3(0.5, 0, 0), Vec3::Zero(), kRadius, 0); },
+               {"outside the domain", "0.5"});
+}
+
+// The engine computes the critical step from the stiffest branch (k2) and the smallest mass, and
+// refuses a larger step, naming both numbers.
+TEST(BadInput, TimeStepAboveCritical) {
+  auto sim = make(1e-4);
+  sim.add_particle(Vec3::Zero(), Vec3::Zero(), kRadius, 0);
+  const TimeStepLimit lim = sim.time_step_limit();
+  // grain-grain on k2 = 1e5 N/m with m* = m/2: 2 / sqrt(2 k2 / m)
+  EXPECT_NEAR(lim.dt_critical, 2.0 / std::sqrt(2 * 1e5 / sphere_mass()), 1e-12);
+  expect_error([&] { sim.setup(); }, {"dt = 0.0001", "critical step", "k2", "smallest mass"});
+  expect_error([&] { sim.set_dt(lim.dt_critical); }, {"max_dt_fraction"});
+  EXPECT_NO_THROW(sim.set_dt(0.4 * lim.dt_critical));
+}
+
+TEST(BadInput, WallIncludedInTimeStep) {
+  // a stiff wall pair is the stiffest contact: it sets the critical step
+  PairTable t(2);
+  t.set(0, 0, make_pair_params(1000, 0.5, 0, 0));
+  t.set(0, 1, make_pair_params(1e6, 0.5, 0, 0));
+  t.set(1, 1, make_pair_params(1000, 0.5, 0, 0));
+  Simulation sim(basic_params(1e-6), t, {{"grain", 2500, 1e7, 0.2}, {"steel", 7800, 1e9, 0.3}});
+  sim.walls().add(Plane{Vec3(0, 0, -0.05), Vec3::UnitZ()}, 1, "floor");
+  sim.add_particle(Vec3::Zero(), Vec3::Zero(), kRadius, 0);
+  const TimeStepLimit lim = sim.time_step_limit();
+  EXPECT_NEAR(lim.dt_critical, 2.0 / std::sqrt(4e6 / sphere_mass()), 1e-12);
+  EXPECT_NE(lim.reason.find("particle-wall"), std::string::npos) << lim.reason;
+}
+
+TEST(Stability, NonFiniteStateStops) {
+  auto sim = make(1e-6);
+  sim.add_particle(Vec3::Zero(), Vec3::Zero(), kRadius, 0);
+  sim.setup();
+  sim.particles_mutable().v[0] = Vec3(std::nan(""), 0, 0);
+  expect_error([&] { sim.step(); }, {"step 0", "particle id 0", "non-finite", "unstable"});
+}
+
+TEST(Stability, RunawayOverlapStops) {
+  auto sim = make(1e-6);
+  sim.add_particle(Vec3(-0.001, 0, 0), Vec3::Zero(), kRadius, 0);
+  sim.add_particle(Vec3(0.001, 0, 0), Vec3::Zero(), kRadius, 0);  // overlap 0.6 r
+  expect_error([&] { sim.setup(); }, {"overlap", "particle id 1", "max_overlap_fraction"});
+}
+
+TEST(Stability, LeavingTheDomainIsExplained) {
+  auto prm = basic_params(1e-6, Vec3::Zero(), 0.01);
+  Simulation sim(prm, paper_pairs(), paper_materials());
+  sim.add_particle(Vec3(0.0099, 0, 0), Vec3(10, 0, 0), kRadius, 0);
+  sim.setup();
+  expect_error([&] { sim.run(100); }, {"left the domain", "particle id 0", "outflow"});
+  // with outflow the particle is removed and the removal is logged with its id
+  prm.outflow = true;
+  Simulation s2(prm, paper_pairs(), paper_materials());
+  s2.add_particle(Vec3(0.0099, 0, 0), Vec3(10, 0, 0), kRadius, 0);
+  s2.run(100);
+  EXPECT_EQ(s2.particles().size(), 0u);
+  EXPECT_EQ(s2.removed_count(), 1u);
+  ASSERT_EQ(s2.removal_log().size(), 1u);
+  EXPECT_NE(s2.removal_log()[0].find("particle id 0"), std::string::npos);
+}

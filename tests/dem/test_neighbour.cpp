@@ -1,0 +1,169 @@
+// The broad phase: Verlet lists against brute force, periodic ghosts, history across rebuilds,
+// thread-count independence.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <random>
+
+#include "test_util.h"
+
+using namespace dem;
+using namespace dem::testing;
+
+namespace {
+
+/// A random dense packing with overlaps (up to 5 % of the radius), random velocities and spins.
+void random_packing(Simulation& sim, std::size_t n, double L, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1), s(-1, 1);
+  std::vector<Vec3> xs;
+  std::vector<double> rs;
+  while (xs.size() < n) {
+    const Vec3 x(L * u(rng), L * u(rng), L * u(rng));
+    const double r = kRadius * (1 + 0.1 * s(rng));
+    bool ok = true;
+    for (std::size_t k = 0; k < xs.size() && ok; ++k) {
+      Vec3 d = x - xs[k];
+      for (int a = 0; a < 3; ++a) d[a] -= L * std::round(d[a] / L);  // periodic-safe
+      ok = d.norm() > 0.95 * (r + rs[k]);
+    }
+    if (!ok) continue;
+    xs.push_back(x);
+    rs.push_back(r);
+    sim.add_particle(x, Vec3(s(rng), s(rng), s(rng)), r, 0);
+    sim.particles_mutable().w.back() = 100 * Vec3(s(rng), s(rng), s(rng));
+  }
+}
+
+/// All-pairs forces with fresh contacts, by the same law (minimum image when periodic).
+std::vector<Vec3> brute_force(const Simulation& sim, double L, bool periodic) {
+  const auto& p = sim.particles();
+  const PairParams& pp = sim.pairs()(0, 0);
+  std::vector<Vec3> f(p.size(), Vec3::Zero());
+  using Model = ContactModel<WaltonBraun, RegularizedCoulomb>;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      Vec3 d = p.x[i] - p.x[j];
+      if (periodic)
+        for (int a = 0; a < 3; ++a) d[a] -= L * std::round(d[a] / L);
+      const double dist = d.norm();
+      if (dist >= p.r[i] + p.r[j]) continue;
+      ContactGeometry g;
+      g.n = d / dist;
+      g.delta = p.r[i] + p.r[j] - dist;
+      g.m_eff = p.m[i] * p.m[j] / (p.m[i] + p.m[j]);
+      const Vec3 vrel = p.v[i] - p.v[j] - (p.r[i] * p.w[i] + p.r[j] * p.w[j]).cross(g.n);
+      g.vn = vrel.dot(g.n);
+      g.vt = vrel - g.vn * g.n;
+      ContactState s;
+      ContactEnergy e;
+      double fn;
+      // ids are the insertion order: the engine orients each pair from the smaller id
+      const bool flip = p.id[i] > p.id[j];
+      if (flip) {  // the same contact seen from j: normal and relative velocity reversed
+        g.n = -g.n;
+        g.vt = -g.vt;
+      }
+      const Vec3 fc = Model::force<false>(pp, g, s, sim.params().dt, e, fn);
+      f[i] += flip ? Vec3(-fc) : fc;
+      f[j] -= flip ? Vec3(-fc) : fc;
+    }
+  return f;
+}
+
+void compare_with_brute_force(bool periodic) {
+  const double L = 0.04;
+  auto prm = basic_params(1e-9, Vec3::Zero(), 1.0);
+  prm.domain_lo = Vec3::Zero();
+  prm.domain_hi = Vec3::Constant(periodic ? L : 1.0);
+  if (periodic) prm.periodic = {true, true, true};
+  prm.sort_every = 1;
+  Simulation sim(prm, single_pair(25000, 0.5, 5250, 30), single_material());
+  random_packing(sim, 400, L, periodic ? 5 : 6);
+  sim.set_dt(0.05 * sim.time_step_limit().dt_critical);
+  sim.setup();  // sorts the particles spatially, builds the lists, computes the forces
+  const std::vector<Vec3> ref = brute_force(sim, L, periodic);
+  double fscale = 0;
+  int touching = 0;
+  for (const Vec3& f : ref) {
+    fscale = std::max(fscale, f.norm());
+    touching += f.norm() > 0;
+  }
+  ASSERT_GT(touching, 100);
+  for (std::size_t i = 0; i < ref.size(); ++i)
+    EXPECT_NEAR((sim.particles().f[i] - ref[i]).norm(), 0.0, 1e-12 * fscale) << "particle " << i;
+}
+}  // namespace
+
+TEST(NeighbourList, SameForcesAsBruteForce) { compare_with_brute_force(false); }
+TEST(NeighbourList, SameForcesAsBruteForcePeriodic) { compare_with_brute_force(true); }
+
+// A sliding contact kept across many list rebuilds (tiny skin, re-sorted at every build)
+// evolves exactly as with a list that is never rebuilt.
+TEST(NeighbourList, HistorySurvivesRebuilds) {
+  auto run = [](double skin, long& builds) {
+    auto prm = basic_params(1e-9, Vec3(0, 0, -9.81), 0.5);
+    prm.skin = skin;
+    prm.sort_every = 1;
+    Simulation sim(prm, paper_pairs(true), paper_materials());
+    sim.walls().add(Plane{Vec3::Zero(), Vec3::UnitZ()}, 1, "base");
+    const double dz = sphere_mass() * 9.81 / 964;
+    // two beads side by side, pressed together, sliding along the base at different speeds
+    sim.add_particle(Vec3(0, 0, kRadius - dz), Vec3(0.3, 0.01, 0), kRadius, 0);
+    sim.add_particle(Vec3(0, 2 * kRadius - 2e-5, kRadius - dz), Vec3(0.5, -0.01, 0), kRadius, 0);
+    sim.set_dt(0.05 * sim.time_step_limit().dt_critical);
+    sim.setup();
+    double max_ft = 0;
+    for (int s = 0; s < 3000; ++s) {
+      sim.step();
+      for (const auto& st : sim.pair_list().state) max_ft = std::max(max_ft, st.ft.norm());
+    }
+    builds = sim.list_builds();
+    std::vector<Vec3> out;
+    for (std::size_t i = 0; i < 2; ++i)
+      out.push_back(sim.particles().x[sim.particles().id[i] == 0 ? i : 1 - i]);
+    out.push_back(Vec3(max_ft, 0, 0));
+    return out;
+  };
+  long b1 = 0, b2 = 0;
+  const auto many = run(1e-7, b1), none = run(0.05, b2);
+  EXPECT_GT(b1, 500);
+  EXPECT_LE(b2, 2);
+  EXPECT_GT(many[2][0], 0.0);  // the grain-grain spring was loaded
+  EXPECT_NEAR((many[0] - none[0]).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((many[1] - none[1]).norm(), 0.0, 1e-12);
+}
+
+// Results do not depend on the thread count beyond round-off.
+TEST(NeighbourList, ThreadCountIndependent) {
+  auto run = [](int threads) {
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(threads);
+    const double L = 0.08;
+    auto prm = basic_params(1e-9, Vec3(0, 0, -9.81), 1.0);
+    prm.domain_lo = Vec3(0, 0, -0.2);
+    prm.domain_hi = Vec3(L, L, 0.2);
+    prm.periodic = {true, true, false};
+    Simulation sim(prm, paper_pairs(true), paper_materials());
+    sim.walls().add(Plane{Vec3::Zero(), Vec3::UnitZ()}, 1, "base");
+    std::mt19937 rng(1);
+    std::uniform_real_distribution<double> u(0, 1);
+    const int nx = 15;  // 15 x 15 x 12 = 2700 beads: above the engine's threading threshold
+    for (int k = 0; k < 12; ++k)
+      for (int j = 0; j < nx; ++j)
+        for (int i = 0; i < nx; ++i)
+          sim.add_particle(Vec3((i + 0.5) * L / nx, (j + 0.5) * L / nx, 0.003 + k * 0.0053),
+                           Vec3(0.1 * u(rng), 0.1 * u(rng), -0.2), kRadius * (0.98 + 0.04 * u(rng)), 0);
+    sim.set_dt(0.1 * sim.time_step_limit().dt_critical);
+    sim.run(400);
+    std::vector<Vec3> x(sim.particles().size());
+    for (std::size_t i = 0; i < x.size(); ++i) x[sim.particles().id[i]] = sim.particles().x[i];
+    omp_set_num_threads(saved);
+    return x;
+  };
+  const auto a = run(1), b = run(2);
+  ASSERT_EQ(a.size(), b.size());
+  double worst = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) worst = std::max(worst, (a[i] - b[i]).norm());
+  EXPECT_LT(worst, 1e-12);
+}
