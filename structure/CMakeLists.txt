@@ -1,1 +1,19 @@
-# placeholder until structure/ lands
+# structure/: the obstacle as a deal.II linear elastic solid (elastodynamics, loads, surface,
+# stresses in VTU/PVD). Knows nothing of dem/. Always links the release deal.II library (also
+# in a Debug build of this project: the debug library is slow).
+if(NOT TARGET ${DEAL_II_TARGET_RELEASE})
+  # The imported target carries deal.II's own link dependencies (TBB, UMFPACK, ...).
+  include(${DEAL_II_TARGET_CONFIG})
+endif()
+
+add_library(structure STATIC
+  src/parameters.cc
+  src/mesh.cc
+  src/elastic_obstacle.cc
+  src/loads.cc
+  src/output.cc)
+target_include_directories(structure PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(structure SYSTEM PUBLIC ${DEAL_II_INCLUDE_DIRS})
+target_compile_definitions(structure PUBLIC ${DEAL_II_USER_DEFINITIONS})
+target_link_libraries(structure PUBLIC ${DEAL_II_TARGET_RELEASE})
+set_target_properties(structure PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,0 +1,202 @@
+// The obstacle as a linear elastic solid (deal.II, dim = 3, FE_Q(p)^3 on hexahedra):
+//
+//   rho u_tt - div sigma(u) = 0 in Omega,   sigma = C : sym(grad u)          (material.h)
+//   u = 0 on the base face (clamped),  sigma n = t on the other faces,
+//
+// discretized as  M a + C v + K u = f  with
+//   M_ij = int rho phi_i . phi_j,   K_ij = int sym(grad phi_i) : C : sym(grad phi_j),
+//   C    = alpha M + beta K (Rayleigh, optional),
+//   f_i  = sum_p phi_i(x_p) . F_p  (point forces, consistent nodal loads)
+//        + int_{Gamma_b} phi_i . t  (uniform traction or pressure t = -p n on a face).
+//
+// Time integration: Newmark average acceleration (beta = 1/4, gamma = 1/2), written in its
+// equivalent trapezoidal form with the load F held constant over the step:
+//   u_{n+1} - u_n = dt/2 (v_n + v_{n+1}),
+//   M (v_{n+1} - v_n)/dt + C (v_n + v_{n+1})/2 + K (u_n + u_{n+1})/2 = F,
+// i.e. with du = u_{n+1} - u_n
+//   (M + dt/2 C + dt^2/4 K) du = dt M v_n + dt^2/2 (F - K u_n),   v_{n+1} = 2 du/dt - v_n.
+// The effective matrix is assembled and factorized (UMFPACK) once per dt; a step is one
+// right-hand side and one back-substitution. The scheme has no numerical damping and gives the
+// exact discrete energy balance
+//   (E_kin + E_strain)_{n+1} - (E_kin + E_strain)_n = F . du - du . C du / dt,
+// which is what external_work() and damping_dissipation() accumulate.
+//
+// Static mode: K u = f (own factorization, made on first use).
+//
+// Clamp reaction: from the residual at the clamped DoFs, R = K u_bar + C v_bar + M a_bar - F
+// with the step averages u_bar = (u_n + u_{n+1})/2, v_bar = du/dt, a_bar = (v_{n+1} - v_n)/dt
+// (in a static solve R = K u - f). It is the force the clamp exerts on the obstacle (N); in a
+// static solve R = -(sum of applied loads).
+//
+// Point loads are given in the reference configuration; each is located on the nearest
+// exposed boundary face (within load_point_tolerance, else std::invalid_argument).
+#pragma once
+
+#include <structure/mesh.h>
+#include <structure/parameters.h>
+#include <structure/surface.h>
+
+#include <deal.II/base/point.h>
+#include <deal.II/base/tensor.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/mapping_q1.h>
+#include <deal.II/grid/tria.h>
+#include <deal.II/lac/sparse_direct.h>
+#include <deal.II/lac/sparse_matrix.h>
+#include <deal.II/lac/sparsity_pattern.h>
+#include <deal.II/lac/vector.h>
+
+#include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace structure
+{
+  /// A force (N) applied at a point (m) of the obstacle surface.
+  struct PointLoad
+  {
+    dealii::Point<3>     point;
+    dealii::Tensor<1, 3> force;
+  };
+
+  /// Resultant force (N) and moment (N m, about a given point) of a load set.
+  struct LoadResultant
+  {
+    dealii::Tensor<1, 3> force;
+    dealii::Tensor<1, 3> moment;
+  };
+
+  struct StressPeak
+  {
+    double           von_mises = 0.0; ///< Pa, largest over all quadrature points
+    dealii::Point<3> location;        ///< reference position of that quadrature point
+  };
+
+  /// A linear functional on the FE field evaluated at one point: u_c(x_p) = sum_k w_k U_{dof_k}
+  /// over the DoFs of component c. Its transpose gives the consistent nodal load of a force.
+  struct PointStencil
+  {
+    std::vector<dealii::types::global_dof_index> dofs;
+    std::vector<unsigned int>                    components;
+    std::vector<double>                          weights;
+    double distance = 0.0; ///< from the requested point to the surface (m)
+  };
+
+  class ElasticObstacle
+  {
+  public:
+    /// Validates prm (std::invalid_argument on bad input); prm must outlive the solver.
+    explicit ElasticObstacle(const Parameters &prm);
+
+    /// Mesh, DoFs, M and K, surface numbering, tip stencil. State u = v = 0, t = 0.
+    void setup();
+
+    // Loads: held until changed; point loads and surface loads add up.
+    void set_point_loads(const std::vector<PointLoad> &loads);
+    void add_point_loads(const std::vector<PointLoad> &loads);
+    /// Uniform traction t (Pa) on every face with boundary id b.
+    void add_surface_traction(dealii::types::boundary_id b, const dealii::Tensor<1, 3> &t);
+    /// Pressure p (Pa) on boundary id b: t = -p n (p > 0 pushes into the solid).
+    void add_surface_pressure(dealii::types::boundary_id b, double p);
+    void clear_loads();
+
+    /// K u = f with the current loads; sets u, v = 0 (static equilibrium as initial state).
+    void solve_static();
+    /// One Newmark step of length dt with the current loads held constant over the step.
+    void do_timestep(double dt);
+    /// Sets v = 0 and the time to zero, keeps u; resets the work and dissipation counters.
+    void restart_at_rest();
+
+    // State and energies (J); the balance is external_work = E_kin + E_strain - E_0 + D.
+    double time() const { return current_time; }
+    double kinetic_energy() const;  ///< 1/2 v.M v
+    double strain_energy() const;   ///< 1/2 u.K u
+    double external_work() const { return work_external; }    ///< sum F.(u_{n+1}-u_n)
+    double damping_dissipation() const { return work_damping; } ///< sum du.C du/dt
+    dealii::Tensor<1, 3> clamp_reaction() const { return reaction; }
+    dealii::Tensor<1, 3> tip_displacement() const;
+    dealii::Tensor<1, 3> displacement_at(const dealii::Point<3> &p) const;
+    const SurfaceMesh   &surface() const { return surface_mesh; }
+
+    /// Resultant of the assembled nodal load vector: sum_i f_i e_{c(i)} and
+    /// sum_i x_i x f_i e_{c(i)} about `about` (x_i the DoF support points).
+    LoadResultant load_resultant(const dealii::Point<3> &about) const;
+    StressPeak    peak_von_mises() const;
+
+    /// VTU of u, v, sigma, von Mises, principal stresses + the .pvd series (real times).
+    void output_results(unsigned int step, double time);
+    /// Appends t, tip u, clamp reaction, energies, work to <output_folder>/history.csv.
+    void write_history_row(double time);
+
+    /// Consistent nodal loads of a point force are stencil weights times F; throws
+    /// std::invalid_argument when the point is off the surface.
+    PointStencil locate_on_surface(const dealii::Point<3> &p) const;
+
+    const dealii::DoFHandler<3>  &get_dof_handler() const { return dof_handler; }
+    const dealii::Vector<double> &get_displacement() const { return displacement; }
+    const dealii::Vector<double> &get_velocity() const { return velocity; }
+    unsigned int                  n_dofs() const { return dof_handler.n_dofs(); }
+    unsigned int                  n_cells() const { return triangulation.n_active_cells(); }
+    const Parameters             &parameters() const { return prm; }
+
+  private:
+    void make_grid();
+    void setup_system();
+    void assemble_system();
+    void setup_surface();
+    void factorize_effective_matrix(double dt);
+    void assemble_load_vector();
+    void update_reaction(const dealii::Vector<double> &residual);
+    void update_surface();
+    void apply_clamp_to_matrix(dealii::SparseMatrix<double> &matrix) const;
+    void zero_clamped(dealii::Vector<double> &v) const;
+
+    const Parameters &prm;
+
+    dealii::Triangulation<3> triangulation;
+    dealii::FESystem<3>      fe;
+    dealii::DoFHandler<3>    dof_handler;
+    dealii::MappingQ1<3>     mapping;
+
+    dealii::SparsityPattern      sparsity_pattern;
+    dealii::SparseMatrix<double> mass_matrix;      // unconstrained
+    dealii::SparseMatrix<double> stiffness_matrix; // unconstrained
+    dealii::SparseMatrix<double> effective_matrix; // clamped rows/columns eliminated
+    dealii::SparseMatrix<double> static_matrix;
+    dealii::SparseDirectUMFPACK  effective_solver;
+    dealii::SparseDirectUMFPACK  static_solver;
+    double                       factorized_dt    = 0.0;
+    bool                         static_factored  = false;
+    std::vector<bool>            is_clamped;
+    std::vector<dealii::types::global_dof_index> clamped_dofs;
+    std::vector<unsigned int>    dof_component; // vector component (0, 1, 2) of each DoF
+
+    dealii::Vector<double> displacement;
+    dealii::Vector<double> velocity;
+    dealii::Vector<double> point_load_vector;
+    dealii::Vector<double> surface_load_vector;
+    dealii::Vector<double> load_vector; // sum of the two
+
+    struct ExposedFace
+    {
+      dealii::DoFHandler<3>::active_cell_iterator cell;
+      unsigned int                                face_no;
+      dealii::Point<3>                            lo, hi; // bounding box
+    };
+    std::vector<ExposedFace> exposed_faces;
+
+    SurfaceMesh                                           surface_mesh;
+    std::vector<std::array<dealii::types::global_dof_index, 3>> surface_vertex_dofs;
+    PointStencil                                          tip_stencil;
+
+    double               current_time  = 0.0;
+    double               work_external = 0.0;
+    double               work_damping  = 0.0;
+    dealii::Tensor<1, 3> reaction;
+
+    std::vector<std::pair<double, std::string>> pvd_records;
+    std::ofstream                               history_file;
+  };
+} // namespace structure

@@ -1,0 +1,297 @@
+// Setup, assembly and the two solves (static, Newmark step) of ElasticObstacle.
+#include <structure/elastic_obstacle.h>
+#include <structure/material.h>
+
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/full_matrix.h>
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace structure
+{
+  using namespace dealii;
+
+  namespace
+  {
+    const Parameters &
+    validated(const Parameters &prm)
+    {
+      validate(prm);
+      return prm;
+    }
+  } // namespace
+
+  ElasticObstacle::ElasticObstacle(const Parameters &parameters)
+    : prm(validated(parameters))
+    , fe(FE_Q<3>(prm.fe_degree), 3)
+    , dof_handler(triangulation)
+  {}
+
+  void
+  ElasticObstacle::setup()
+  {
+    make_grid();
+    setup_system();
+    assemble_system();
+    setup_surface();
+  }
+
+  void
+  ElasticObstacle::make_grid()
+  {
+    triangulation.clear();
+    make_obstacle_mesh(prm.geometry, prm.refinement, triangulation);
+  }
+
+  void
+  ElasticObstacle::setup_system()
+  {
+    dof_handler.distribute_dofs(fe);
+
+    const IndexSet clamped =
+      DoFTools::extract_boundary_dofs(dof_handler, ComponentMask(), {boundary::base});
+    is_clamped.assign(dof_handler.n_dofs(), false);
+    clamped_dofs.clear();
+    for (const auto i : clamped)
+      {
+        is_clamped[i] = true;
+        clamped_dofs.push_back(i);
+      }
+
+    dof_component.assign(dof_handler.n_dofs(), 0);
+    std::vector<types::global_dof_index> dof_indices(fe.n_dofs_per_cell());
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        cell->get_dof_indices(dof_indices);
+        for (unsigned int k = 0; k < dof_indices.size(); ++k)
+          dof_component[dof_indices[k]] = fe.system_to_component_index(k).first;
+      }
+
+    // Unconstrained pattern: the clamped rows are needed for the reaction.
+    DynamicSparsityPattern dsp(dof_handler.n_dofs());
+    DoFTools::make_sparsity_pattern(dof_handler, dsp);
+    sparsity_pattern.copy_from(dsp);
+
+    mass_matrix.reinit(sparsity_pattern);
+    stiffness_matrix.reinit(sparsity_pattern);
+    effective_matrix.reinit(sparsity_pattern);
+    static_matrix.reinit(sparsity_pattern);
+    factorized_dt   = 0.0;
+    static_factored = false;
+
+    for (auto *v : {&displacement, &velocity, &point_load_vector, &surface_load_vector,
+                    &load_vector})
+      v->reinit(dof_handler.n_dofs());
+    current_time  = 0.0;
+    work_external = 0.0;
+    work_damping  = 0.0;
+    reaction      = Tensor<1, 3>();
+  }
+
+  void
+  ElasticObstacle::assemble_system()
+  {
+    const double E = prm.material.youngs_modulus, nu = prm.material.poisson_ratio;
+    const SymmetricTensor<4, 3> C =
+      stress_strain_tensor(lame_lambda(E, nu), shear_modulus(E, nu));
+    const double rho = prm.material.density;
+
+    const QGauss<3> quadrature(fe.degree + 1);
+    FEValues<3>     fe_values(mapping, fe, quadrature,
+                          update_values | update_gradients | update_JxW_values);
+    const FEValuesExtractors::Vector u(0);
+
+    const unsigned int dofs_per_cell = fe.n_dofs_per_cell();
+    FullMatrix<double> cell_mass(dofs_per_cell, dofs_per_cell);
+    FullMatrix<double> cell_stiffness(dofs_per_cell, dofs_per_cell);
+    std::vector<types::global_dof_index> dof_indices(dofs_per_cell);
+    std::vector<SymmetricTensor<2, 3>>   eps(dofs_per_cell);
+    std::vector<Tensor<1, 3>>            phi(dofs_per_cell);
+
+    mass_matrix      = 0.0;
+    stiffness_matrix = 0.0;
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        fe_values.reinit(cell);
+        cell_mass      = 0.0;
+        cell_stiffness = 0.0;
+        for (const unsigned int q : fe_values.quadrature_point_indices())
+          {
+            for (unsigned int k = 0; k < dofs_per_cell; ++k)
+              {
+                eps[k] = fe_values[u].symmetric_gradient(k, q);
+                phi[k] = fe_values[u].value(k, q);
+              }
+            const double JxW = fe_values.JxW(q);
+            for (unsigned int i = 0; i < dofs_per_cell; ++i)
+              {
+                const SymmetricTensor<2, 3> C_eps_i = C * eps[i];
+                for (unsigned int j = 0; j <= i; ++j)
+                  {
+                    cell_stiffness(i, j) += (C_eps_i * eps[j]) * JxW;
+                    cell_mass(i, j) += rho * (phi[i] * phi[j]) * JxW;
+                  }
+              }
+          }
+        for (unsigned int i = 0; i < dofs_per_cell; ++i)
+          for (unsigned int j = 0; j < i; ++j)
+            {
+              cell_stiffness(j, i) = cell_stiffness(i, j);
+              cell_mass(j, i)      = cell_mass(i, j);
+            }
+        cell->get_dof_indices(dof_indices);
+        stiffness_matrix.add(dof_indices, cell_stiffness);
+        mass_matrix.add(dof_indices, cell_mass);
+      }
+  }
+
+  // Homogeneous Dirichlet rows/columns: zeroed, diagonal kept, so the clamped DoFs solve to 0
+  // when their right-hand side entries are zeroed.
+  void
+  ElasticObstacle::apply_clamp_to_matrix(SparseMatrix<double> &A) const
+  {
+    for (unsigned int i = 0; i < A.m(); ++i)
+      for (auto it = A.begin(i); it != A.end(i); ++it)
+        if ((is_clamped[i] || is_clamped[it->column()]) && it->column() != i)
+          it->value() = 0.0;
+  }
+
+  void
+  ElasticObstacle::zero_clamped(Vector<double> &v) const
+  {
+    for (unsigned int i = 0; i < v.size(); ++i)
+      if (is_clamped[i])
+        v[i] = 0.0;
+  }
+
+  void
+  ElasticObstacle::factorize_effective_matrix(double dt)
+  {
+    // S = M + dt/2 C + dt^2/4 K with C = alpha M + beta K.
+    const double cm = 1.0 + 0.5 * dt * prm.rayleigh_mass;
+    const double ck = 0.25 * dt * dt + 0.5 * dt * prm.rayleigh_stiffness;
+    effective_matrix.copy_from(mass_matrix);
+    effective_matrix *= cm;
+    effective_matrix.add(ck, stiffness_matrix);
+    apply_clamp_to_matrix(effective_matrix);
+    effective_solver.initialize(effective_matrix);
+    factorized_dt = dt;
+  }
+
+  void
+  ElasticObstacle::update_reaction(const Vector<double> &residual)
+  {
+    reaction = Tensor<1, 3>();
+    for (const auto i : clamped_dofs)
+      reaction[dof_component[i]] += residual[i];
+  }
+
+  void
+  ElasticObstacle::solve_static()
+  {
+    assemble_load_vector();
+    if (!static_factored)
+      {
+        static_matrix.copy_from(stiffness_matrix);
+        apply_clamp_to_matrix(static_matrix);
+        static_solver.initialize(static_matrix);
+        static_factored = true;
+      }
+    Vector<double> rhs(load_vector);
+    zero_clamped(rhs);
+    static_solver.solve(rhs);
+    displacement = rhs;
+    velocity     = 0.0;
+
+    // R = K u - f at the clamped DoFs.
+    Vector<double> residual(displacement.size());
+    stiffness_matrix.vmult(residual, displacement);
+    residual -= load_vector;
+    update_reaction(residual);
+    update_surface();
+  }
+
+  void
+  ElasticObstacle::restart_at_rest()
+  {
+    velocity      = 0.0;
+    current_time  = 0.0;
+    work_external = 0.0;
+    work_damping  = 0.0;
+  }
+
+  void
+  ElasticObstacle::do_timestep(double dt)
+  {
+    if (!(dt > 0.0))
+      throw std::invalid_argument("structure: do_timestep(dt): dt = " + std::to_string(dt) +
+                                  " is not allowed; it must be > 0");
+    if (std::abs(dt - factorized_dt) > 1e-12 * dt)
+      factorize_effective_matrix(dt);
+    assemble_load_vector();
+
+    // (M + dt/2 C + dt^2/4 K) du = dt M v_n + dt^2/2 (F - K u_n)
+    const unsigned int n = displacement.size();
+    Vector<double>     Mv(n), Ku(n), du(n);
+    mass_matrix.vmult(Mv, velocity);
+    stiffness_matrix.vmult(Ku, displacement);
+    du = load_vector;
+    du -= Ku;
+    du *= 0.5 * dt * dt;
+    du.add(dt, Mv);
+    zero_clamped(du);
+    effective_solver.solve(du);
+
+    Vector<double> v_new(velocity);
+    v_new *= -1.0;
+    v_new.add(2.0 / dt, du); // v_{n+1} = 2 du/dt - v_n
+
+    // Reaction over the step: R = K (u_bar + beta v_bar) + M (a_bar + alpha v_bar) - F,
+    // needed only in the clamped rows.
+    Vector<double> u_part(displacement), m_part(v_new);
+    u_part.add(0.5 + prm.rayleigh_stiffness / dt, du);
+    m_part -= velocity;
+    m_part *= 1.0 / dt;
+    m_part.add(prm.rayleigh_mass / dt, du);
+    reaction = Tensor<1, 3>();
+    for (const auto i : clamped_dofs)
+      {
+        double r = -load_vector[i];
+        for (auto it = stiffness_matrix.begin(i); it != stiffness_matrix.end(i); ++it)
+          r += it->value() * u_part[it->column()];
+        for (auto it = mass_matrix.begin(i); it != mass_matrix.end(i); ++it)
+          r += it->value() * m_part[it->column()];
+        reaction[dof_component[i]] += r;
+      }
+
+    // Energy audit: external work F.du and dissipation du.C du / dt.
+    work_external += load_vector * du;
+    if (prm.rayleigh_mass > 0.0 || prm.rayleigh_stiffness > 0.0)
+      work_damping += (prm.rayleigh_mass * mass_matrix.matrix_norm_square(du) +
+                       prm.rayleigh_stiffness * stiffness_matrix.matrix_norm_square(du)) /
+                      dt;
+
+    displacement += du;
+    velocity = v_new;
+    current_time += dt;
+    update_surface();
+  }
+
+  double
+  ElasticObstacle::kinetic_energy() const
+  {
+    return 0.5 * mass_matrix.matrix_norm_square(velocity);
+  }
+
+  double
+  ElasticObstacle::strain_energy() const
+  {
+    return 0.5 * stiffness_matrix.matrix_norm_square(displacement);
+  }
+} // namespace structure

@@ -1,0 +1,159 @@
+// Output of ElasticObstacle: VTU per output step with u, v, the stress tensor, von Mises and
+// principal stresses (DataPostprocessor on grad u), the .pvd series with real times, the CSV
+// history, and the peak von Mises stress over all quadrature points.
+#include <structure/elastic_obstacle.h>
+#include <structure/material.h>
+
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/numerics/data_out.h>
+#include <deal.II/numerics/data_postprocessor.h>
+
+#include <filesystem>
+#include <iomanip>
+#include <sstream>
+
+namespace structure
+{
+  using namespace dealii;
+
+  namespace
+  {
+    // sigma = C : sym(grad u) at the patch points, then its invariants.
+    class StressPostprocessor : public DataPostprocessor<3>
+    {
+    public:
+      explicit StressPostprocessor(const SymmetricTensor<4, 3> &C)
+        : C(C)
+      {}
+
+      void
+      evaluate_vector_field(const DataPostprocessorInputs::Vector<3> &inputs,
+                            std::vector<Vector<double>> &computed) const override
+      {
+        for (unsigned int p = 0; p < inputs.solution_gradients.size(); ++p)
+          {
+            Tensor<2, 3> grad;
+            for (unsigned int d = 0; d < 3; ++d)
+              grad[d] = inputs.solution_gradients[p][d];
+            const SymmetricTensor<2, 3> sigma = C * symmetrize(grad);
+            for (unsigned int i = 0; i < 3; ++i)
+              for (unsigned int j = 0; j < 3; ++j)
+                computed[p][3 * i + j] = sigma[i][j];
+            computed[p][9]        = von_mises_stress(sigma);
+            const auto principal = principal_stresses(sigma);
+            for (unsigned int k = 0; k < 3; ++k)
+              computed[p][10 + k] = principal[k];
+          }
+      }
+
+      std::vector<std::string>
+      get_names() const override
+      {
+        std::vector<std::string> names(9, "stress");
+        for (const char *n : {"von_mises", "principal_stress_1", "principal_stress_2",
+                              "principal_stress_3"})
+          names.emplace_back(n);
+        return names;
+      }
+
+      std::vector<DataComponentInterpretation::DataComponentInterpretation>
+      get_data_component_interpretation() const override
+      {
+        std::vector<DataComponentInterpretation::DataComponentInterpretation> i(
+          9, DataComponentInterpretation::component_is_part_of_tensor);
+        i.resize(13, DataComponentInterpretation::component_is_scalar);
+        return i;
+      }
+
+      UpdateFlags
+      get_needed_update_flags() const override
+      {
+        return update_gradients;
+      }
+
+    private:
+      const SymmetricTensor<4, 3> C;
+    };
+
+    SymmetricTensor<4, 3>
+    elasticity_of(const Material &m)
+    {
+      return stress_strain_tensor(lame_lambda(m.youngs_modulus, m.poisson_ratio),
+                                  shear_modulus(m.youngs_modulus, m.poisson_ratio));
+    }
+  } // namespace
+
+  void
+  ElasticObstacle::output_results(unsigned int step, double time)
+  {
+    std::filesystem::create_directories(prm.output_folder);
+    const StressPostprocessor stress(elasticity_of(prm.material));
+    const std::vector<DataComponentInterpretation::DataComponentInterpretation> vector3(
+      3, DataComponentInterpretation::component_is_part_of_vector);
+
+    DataOut<3> data_out;
+    data_out.attach_dof_handler(dof_handler);
+    data_out.add_data_vector(displacement, std::vector<std::string>(3, "displacement"),
+                             DataOut<3>::type_dof_data, vector3);
+    data_out.add_data_vector(velocity, std::vector<std::string>(3, "velocity"),
+                             DataOut<3>::type_dof_data, vector3);
+    data_out.add_data_vector(displacement, stress);
+    data_out.build_patches(mapping, fe.degree);
+    data_out.set_flags(DataOutBase::VtkFlags(time, step));
+
+    std::ostringstream name;
+    name << "obstacle_" << std::setw(6) << std::setfill('0') << step << ".vtu";
+    std::ofstream vtu(std::filesystem::path(prm.output_folder) / name.str());
+    data_out.write_vtu(vtu);
+
+    pvd_records.emplace_back(time, name.str());
+    std::ofstream pvd(std::filesystem::path(prm.output_folder) / "obstacle.pvd");
+    DataOutBase::write_pvd_record(pvd, pvd_records);
+  }
+
+  void
+  ElasticObstacle::write_history_row(double time)
+  {
+    if (!history_file.is_open())
+      {
+        std::filesystem::create_directories(prm.output_folder);
+        history_file.open(std::filesystem::path(prm.output_folder) / "history.csv");
+        history_file << "time_s,tip_ux_m,tip_uy_m,tip_uz_m,reaction_x_N,reaction_y_N,"
+                        "reaction_z_N,kinetic_J,strain_J,damping_dissipation_J,"
+                        "external_work_J\n";
+        history_file << std::setprecision(12);
+      }
+    const Tensor<1, 3> u = tip_displacement();
+    history_file << time << ',' << u[0] << ',' << u[1] << ',' << u[2] << ',' << reaction[0]
+                 << ',' << reaction[1] << ',' << reaction[2] << ',' << kinetic_energy() << ','
+                 << strain_energy() << ',' << work_damping << ',' << work_external << '\n';
+    history_file.flush();
+  }
+
+  StressPeak
+  ElasticObstacle::peak_von_mises() const
+  {
+    const SymmetricTensor<4, 3> C = elasticity_of(prm.material);
+    const QGauss<3>             quadrature(fe.degree + 1);
+    FEValues<3> fe_values(mapping, fe, quadrature, update_gradients | update_quadrature_points);
+    const FEValuesExtractors::Vector   u(0);
+    std::vector<SymmetricTensor<2, 3>> eps(quadrature.size());
+    StressPeak                         peak;
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        fe_values.reinit(cell);
+        fe_values[u].get_function_symmetric_gradients(displacement, eps);
+        for (const unsigned int q : fe_values.quadrature_point_indices())
+          {
+            const double s = von_mises_stress(C * eps[q]);
+            if (s > peak.von_mises)
+              {
+                peak.von_mises = s;
+                peak.location  = fe_values.quadrature_point(q);
+              }
+          }
+      }
+    return peak;
+  }
+} // namespace structure
