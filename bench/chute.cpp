@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
   // lattice spacing 1.1 d: n = nx * ny * nz with nz ~ depth_d / 1.1 * (packing ratio)
   const int nz = int(std::lround(depth_d * 0.6 / (M_PI / 6) / 1.1 / 1.1));  // ~ 20 d settled
   const int nxy = int(std::ceil(std::sqrt(double(n) / nz)));
-  const double h = 1.1 * d, L = nxy * h;
+  const double h = (argc > 6 ? std::atof(argv[6]) : 1.1) * d, L = nxy * h;  // lattice spacing
   SimulationParams prm;
   prm.dt = 5e-6;
   prm.gravity = Vec3(g * std::sin(angle), 0, -g * std::cos(angle));
@@ -48,6 +48,21 @@ int main(int argc, char** argv) {
       for (int i = 0; i < nxy && placed < n; ++i, ++placed)
         sim.add_particle(Vec3((i + 0.5) * h, (j + 0.5) * h, R + 0.001 + k * h) + 0.05 * R * Vec3(u(rng), u(rng), 0),
                          Vec3(0.1 * u(rng), 0.1 * u(rng), 0), R, 0);
+  if (const char* path = std::getenv("BENCH_WRITE_LAMMPS_DATA")) {
+    // the same initial state for the peers: LAMMPS/LIGGGHTS atom_style sphere data file
+    FILE* fd = std::fopen(path, "w");
+    const auto& p0 = sim.particles();
+    std::fprintf(fd, "chute benchmark initial state\n\n%zu atoms\n1 atom types\n\n", p0.size());
+    std::fprintf(fd, "0 %.10g xlo xhi\n0 %.10g ylo yhi\n%.10g %.10g zlo zhi\n\nAtoms # sphere\n\n", L, L,
+                 prm.domain_lo[2], prm.domain_hi[2]);
+    for (std::size_t i = 0; i < p0.size(); ++i)
+      std::fprintf(fd, "%zu 1 %.10g %.10g %.12g %.12g %.12g\n", i + 1, 2 * p0.r[i], rho, p0.x[i][0],
+                   p0.x[i][1], p0.x[i][2]);
+    std::fprintf(fd, "\nVelocities\n\n");
+    for (std::size_t i = 0; i < p0.size(); ++i)
+      std::fprintf(fd, "%zu %.12g %.12g %.12g 0 0 0\n", i + 1, p0.v[i][0], p0.v[i][1], p0.v[i][2]);
+    std::fclose(fd);
+  }
   sim.setup();
   sim.run(warm);
   const long builds0 = sim.list_builds();

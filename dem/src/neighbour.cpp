@@ -92,7 +92,8 @@ void build_ghosts(ParticleStore& p, const NeighbourSettings& s, double cutoff, G
     if (!s.periodic[k]) continue;
     const double L = s.hi[k] - s.lo[k];
     const std::size_t existing = g.size();
-    auto consider = [&](const Vec3& x, std::uint32_t owner, const Vec3& shift) {
+    // by value: push_back into g.x may reallocate while a ghost of a ghost is made
+    auto consider = [&](const Vec3 x, std::uint32_t owner, const Vec3 shift) {
       if (x[k] < s.lo[k] + cutoff) {
         Vec3 sh = shift;
         sh[k] += L;

@@ -269,29 +269,47 @@ void Simulation::kick(bool second) {
   const double hdt = 0.5 * prm_.dt;
   const Vec3 g = prm_.gravity;
   const bool rot = kernels_->friction;
+  // raw pointers: stores through them cannot alias the vectors' own fields, so the loops vectorise
+  Vec3* __restrict x = p_.x.data();
+  Vec3* __restrict v = p_.v.data();
+  Vec3* __restrict w = p_.w.data();
+  const Vec3* __restrict f = p_.f.data();
+  const Vec3* __restrict t = p_.t.data();
+  const double* __restrict inv_m = p_.inv_m.data();
+  const double* __restrict inv_I = p_.inv_I.data();
   if (!second) {
     double disp2 = 0;
     long out = -1, bad = -1;
     const Vec3 lo = prm_.domain_lo, hi = prm_.domain_hi;
-    const std::array<bool, 3> per = prm_.periodic;
+    // periodic axes never leave: open their bounds
+    Vec3 lo_chk = lo, hi_chk = hi;
+    for (int k = 0; k < 3; ++k)
+      if (prm_.periodic[k]) {
+        lo_chk[k] = -std::numeric_limits<double>::infinity();
+        hi_chk[k] = std::numeric_limits<double>::infinity();
+      }
     const double dt = prm_.dt;
+    const Vec3* __restrict x0 = x_at_build_.data();
 #pragma omp parallel for schedule(static) reduction(max : disp2) if (n >= detail::kParallelMin)
     for (std::size_t i = 0; i < n; ++i) {
-      p_.v[i] += hdt * (p_.f[i] * p_.inv_m[i] + g);
-      if (rot) p_.w[i] += hdt * p_.inv_I[i] * p_.t[i];
-      p_.x[i] += dt * p_.v[i];
-      const double d2 = (p_.x[i] - x_at_build_[i]).squaredNorm();
-      if (!std::isfinite(d2)) {
-#pragma omp atomic write
-        bad = long(i);
-      }
+      v[i] += hdt * (f[i] * inv_m[i] + g);
+      if (rot) w[i] += hdt * inv_I[i] * t[i];
+      x[i] += dt * v[i];
+      const double d2 = (x[i] - x0[i]).squaredNorm();
       disp2 = std::max(disp2, d2);
-      for (int k = 0; k < 3; ++k)
-        if (!per[k] && !(p_.x[i][k] >= lo[k] && p_.x[i][k] <= hi[k])) {
+      // one test catches both a non-finite value and a particle outside the domain
+      if (!(d2 < std::numeric_limits<double>::infinity()) || !(x[i][0] >= lo_chk[0]) ||
+          !(x[i][0] <= hi_chk[0]) || !(x[i][1] >= lo_chk[1]) || !(x[i][1] <= hi_chk[1]) ||
+          !(x[i][2] >= lo_chk[2]) || !(x[i][2] <= hi_chk[2])) {
+        if (!x[i].allFinite() || !v[i].allFinite()) {
+#pragma omp atomic write
+          bad = long(i);
+        } else {
           remove_mark_[i] = 1;
 #pragma omp atomic write
           out = long(i);
         }
+      }
     }
     if (bad >= 0) fail("non-finite position or velocity (the run went unstable)", std::size_t(bad));
     if (out >= 0) {
@@ -308,19 +326,20 @@ void Simulation::kick(bool second) {
   double kt = 0, kr = 0, pg = 0;
   long bad = -1;
   const bool energy = prm_.track_energy;
+  const double* __restrict m = p_.m.data();
 #pragma omp parallel for schedule(static) reduction(+ : kt, kr, pg) if (n >= detail::kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
-    p_.v[i] += hdt * (p_.f[i] * p_.inv_m[i] + g);
-    if (rot) p_.w[i] += hdt * p_.inv_I[i] * p_.t[i];
-    const double v2 = p_.v[i].squaredNorm();
-    if (!std::isfinite(v2)) {
+    v[i] += hdt * (f[i] * inv_m[i] + g);
+    if (rot) w[i] += hdt * inv_I[i] * t[i];
+    const double v2 = v[i].squaredNorm();
+    if (!(v2 < std::numeric_limits<double>::infinity())) {
 #pragma omp atomic write
       bad = long(i);
     }
-    kt += 0.5 * p_.m[i] * v2;
+    kt += 0.5 * m[i] * v2;
     if (energy) {
-      kr += 0.5 / p_.inv_I[i] * p_.w[i].squaredNorm();
-      pg -= p_.m[i] * g.dot(p_.x[i]);
+      kr += 0.5 / inv_I[i] * w[i].squaredNorm();
+      pg -= m[i] * g.dot(x[i]);
     }
   }
   if (bad >= 0) fail("non-finite velocity (the run went unstable)", std::size_t(bad));
