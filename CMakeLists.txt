@@ -24,7 +24,8 @@ endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 if(AVAL_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # -O1 keeps the sanitised physics tests fast enough for CI (as the sanitizer docs advise)
+  add_compile_options(-O1 -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
