@@ -252,6 +252,7 @@ void Simulation::setup() {
   }
   last_kinetic_ = 0;
   for (std::size_t i = 0; i < p_.size(); ++i) last_kinetic_ += 0.5 * p_.m[i] * p_.v[i].squaredNorm();
+  last_elastic_bound_ = elastic_bound_;
   setup_done_ = true;
 }
 
@@ -345,15 +346,18 @@ void Simulation::kick(bool second) {
   if (bad >= 0) fail("non-finite velocity (the run went unstable)", std::size_t(bad));
   // energy jump guard: a blow-up grows exponentially, physics does not multiply KE per step
   const double floor_e = energy_floor_;
-  // reference: the largest KE of the recent past (decays by 0.1 % a step), so that the KE a
-  // collision stores and gives back never looks like a jump
-  reference_kinetic_ = std::max(last_kinetic_, reference_kinetic_ * 0.999);
+  // reference: the largest KE of the recent past (decays by 0.1 % a step), plus what the contacts
+  // could give back (sum F_n^2 / 2 k_n^1 at the previous evaluation), so that a collision or the
+  // release of initial overlaps never looks like a jump
+  reference_kinetic_ = std::max(last_kinetic_ + last_elastic_bound_, reference_kinetic_ * 0.999);
+  last_elastic_bound_ = elastic_bound_;
   if (kt > prm_.energy_jump_factor * reference_kinetic_ + floor_e) {
     std::size_t imax = 0;
     for (std::size_t i = 1; i < n; ++i)
       if (p_.v[i].squaredNorm() > p_.v[imax].squaredNorm()) imax = i;
     std::ostringstream s;
-    s << "kinetic energy jumped from " << reference_kinetic_ << " J (recent maximum) to " << kt
+    s << "kinetic energy jumped from " << reference_kinetic_
+      << " J (recent maximum of kinetic plus contact elastic energy) to " << kt
       << " J in one step (factor above energy_jump_factor " << prm_.energy_jump_factor
       << "); the fastest particle is reported";
     fail(s.str(), imax);
@@ -456,6 +460,7 @@ void Simulation::compute_forces() {
         << "passed through?)";
       fail(s.str(), v.i);
     }
+  elastic_bound_ = e.elastic_bound;
   if (prm_.track_energy) {
     ledger_.stored = e.stored;
     ledger_.dissipated_normal += e.normal_loss;

@@ -53,11 +53,15 @@ struct ContactEnergy {
   double normal_loss = 0;     ///< dissipated by the normal law this step (J)
   double friction_loss = 0;   ///< dissipated by Coulomb sliding this step (J)
   double switch_loss = 0;     ///< stored tangential energy lost/gained at k_s^1 <-> k_s^2 switches (J)
+  /// sum of F_n^2 / (2 k_n^1) over contacts, always computed (two flops a contact): an upper
+  /// bound of the normal elastic energy the contacts can give back, for the energy-jump guard
+  double elastic_bound = 0;
   void operator+=(const ContactEnergy& o) {
     stored += o.stored;
     normal_loss += o.normal_loss;
     friction_loss += o.friction_loss;
     switch_loss += o.switch_loss;
+    elastic_bound += o.elastic_bound;
   }
 };
 
@@ -163,6 +167,7 @@ struct ContactModel {
     const double fn = Normal::template normal<Energy>(p, g, s, dt, e);
     fn_out = fn;
     s.fn = fn;
+    e.elastic_bound += fn * fn / (2 * p.kn1);
     Vec3 f = fn * g.n;
     if constexpr (Tangential::friction)
       f += Tangential::template tangential<Energy>(p, g, s, fn, was_unloading, dt, e);

@@ -131,6 +131,7 @@ class Simulation {
   EnergyLedger ledger_;
   double last_kinetic_ = 0;
   double reference_kinetic_ = 0;
+  double elastic_bound_ = 0, last_elastic_bound_ = 0;
   double energy_floor_ = 0;  ///< N m g r: scale below which KE jumps are not checked
   double skin_ = 0;
 
