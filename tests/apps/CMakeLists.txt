@@ -5,3 +5,9 @@ if(NOT TARGET drag_rules)
   add_subdirectory(${PROJECT_SOURCE_DIR}/apps/drag_study/lib ${CMAKE_CURRENT_BINARY_DIR}/drag_rules)
 endif()
 aval_add_test(NAME app_test_paper_rules SOURCES test_paper_rules.cpp LIBS drag_rules LABELS app)
+
+# The canal scene builder and the drag study's parameter handling (apps/common, apps/drag_study).
+if(TARGET canal_scene AND TARGET drag_study_app)
+  aval_add_test(NAME app_test_canal_scene SOURCES test_canal_scene.cpp
+                LIBS canal_scene drag_study_app LABELS app)
+endif()

@@ -1,0 +1,430 @@
+#include "parameters.h"
+
+#include <deal.II/base/patterns.h>
+#include <deal.II/base/utilities.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace drag_study {
+
+using dealii::ParameterHandler;
+namespace Patterns = dealii::Patterns;
+
+namespace {
+
+// The text of a deal.II exception without its file/line banner.
+std::string deal_message(const std::exception& e) {
+  std::string s = e.what();
+  const std::string key = "Additional information:";
+  const auto k = s.find(key);
+  if (k != std::string::npos) s = s.substr(k + key.size());
+  const auto end = s.find("\nStacktrace");
+  if (end != std::string::npos) s = s.substr(0, end);
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ' || s.back() == '-')) s.pop_back();
+  std::string out;
+  bool space = false;
+  for (char c : s) {
+    if (c == '\n' || c == ' ' || c == '\t') {
+      space = !out.empty();
+      continue;
+    }
+    if (space) out += ' ';
+    space = false;
+    out += c;
+  }
+  return out;
+}
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : s) {
+    if (c == sep) {
+      out.push_back(dealii::Utilities::trim(cur));
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  out.push_back(dealii::Utilities::trim(cur));
+  return out;
+}
+
+// Presets: overrides of the defaults (the defaults are the paper's scene).
+const std::vector<std::pair<std::string, std::string>>& quick_preset() {
+  static const std::vector<std::pair<std::string, std::string>> q = {
+      {"Canal/Tank length", "0.4"},
+      {"Canal/Flow zone length", "0.6"},
+      {"Canal/Wall height", "0.25"},
+      {"Grains/Number of particles", "10000"},
+      {"Time/Time step fraction", "0.2"},
+      {"Time/Deposition maximum time", "0.25"},
+      {"Time/Deposition minimum time", "0.05"},
+      {"Time/Deposition kinetic energy ratio", "1e-3"},
+      {"Time/Flow time", "0.8"},
+      {"Measurements/Moving average window", "0.05"},
+      {"Measurements/Fine window step", "0.5"},
+      {"Output/VTK interval", "0.1"},
+  };
+  return q;
+}
+
+}  // namespace
+
+Parameters::Parameters() {
+  std::vector<std::string> path;
+  auto enter = [&](const std::string& s) {
+    prm_.enter_subsection(s);
+    path.push_back(s);
+  };
+  auto leave = [&] {
+    prm_.leave_subsection();
+    path.pop_back();
+  };
+  auto entry = [&](const std::string& name, const std::string& def, const Patterns::PatternBase& pat,
+                   const std::string& doc) {
+    prm_.declare_entry(name, def, pat, doc);
+    std::string full;
+    for (const auto& p : path) full += p + "/";
+    pattern_of_[full + name] = pat.description(Patterns::PatternBase::Text);
+  };
+  const double inf = Patterns::Double::max_double_value;
+
+  enter("Canal");
+  entry("Slope", "43", Patterns::Double(1, 89),
+        "Canal inclination from horizontal (deg). Gravity in the canal frame is "
+        "9.81 (sin a, -cos a, 0).");
+  entry("Tank length", "1.0", Patterns::Double(0.05, 10),
+        "Tank length upstream of the gate (m); the tank spans x in [0, this].");
+  entry("Flow zone length", "1.0", Patterns::Double(0.1, 10),
+        "Length of the flow zone from the gate to the canal's end (m).");
+  entry("Width", "0.2", Patterns::Double(0.02, 2), "Canal width W (m); walls at z = 0 and z = W.");
+  entry("Wall height", "0.5", Patterns::Double(0.01, 5),
+        "Height of the lateral walls and of the gate (m). The tank lattice fills the tank up to "
+        "this height at most.");
+  leave();
+
+  enter("Obstacle");
+  entry("Present", "true", Patterns::Bool(), "Whether the obstacle is in the canal.");
+  entry("Shape", "frontal", Patterns::Selection("frontal|45deg"),
+        "frontal: a flat plate facing the flow; 45deg: a square prism (side l_o/sqrt 2) yawed "
+        "45 deg about y, an edge pointing upstream, projected width l_o.");
+  entry("Height", "0.04", Patterns::Double(0.001, 1), "Obstacle height h_o (m).");
+  entry("Width", "0.04", Patterns::Double(0.001, 1), "Obstacle width l_o across the flow (m).");
+  entry("Thickness", "0.02", Patterns::Double(0.001, 1),
+        "Frontal plate thickness along the flow (m); unused for 45deg.");
+  entry("Distance from canal end", "0.05", Patterns::Double(0.001, 10),
+        "Distance from the obstacle's upstream face (or edge) to the canal's end (m).");
+  leave();
+
+  enter("Grains");
+  entry("Mean radius", "2.466e-3", Patterns::Double(1e-4, 0.05), "Mean bead radius R_m (m).");
+  entry("Radius scatter", "0.02", Patterns::Double(0, 0.49),
+        "dR: radius uniform in [R_m (1 - dR), R_m (1 + dR)].");
+  entry("Density", "2500", Patterns::Double(1, 1e5), "Bead density (kg/m^3).");
+  entry("Number of particles", "135000", Patterns::Integer(0, 20000000),
+        "Beads placed in the tank; 0: computed from the fill volume and solid fraction.");
+  entry("Fill volume", "0.015", Patterns::Double(0, 10),
+        "Bulk volume of the deposit (m^3), used when Number of particles = 0 (paper: 15 l).");
+  entry("Fill solid fraction", "0.565", Patterns::Double(0.01, 0.74),
+        "Solid fraction of the deposit, used when Number of particles = 0.");
+  entry("Lattice spacing", "1.05", Patterns::Double(1.001, 3),
+        "Initial lattice step in units of the largest bead diameter (> 1: no overlap).");
+  entry("Jitter", "0.8", Patterns::Double(0, 0.999),
+        "Random displacement of each lattice site per axis, as a fraction of half the gap.");
+  entry("Seed", "1", Patterns::Integer(0), "Seed of the radius and jitter generator.");
+  leave();
+
+  enter("Contact");
+  entry("Normal law", "walton-braun", Patterns::Selection("walton-braun|spring-dashpot"),
+        "walton-braun: hysteretic spring of eqs (3)-(5); spring-dashpot: linear Hooke with "
+        "viscous damping from e_n (for comparisons with peers).");
+  entry("Pair source", "table", Patterns::Selection("table|local"),
+        "table: Table 1(b) pair values below; local: k_n^1, k_s^1 derived from Table 1(a) E, nu "
+        "and the mean radius by eqs (4) and (6) (e_n and phi still from the table).");
+  struct Pair {
+    const char* name;
+    canal::PairEntry e;
+    double E, nu;
+  };
+  const Pair pairs[] = {{"Grain-grain", {25000, 0.5, 5250, 30}, 1e7, 0.21},
+                        {"Grain-obstacle", {25000, 0.5, 6490, 18}, 1e7, 0.34},
+                        {"Grain-wall", {964, 0.5, 566, 19}, 1e7 / 26, 0.31}};
+  for (const Pair& p : pairs) {
+    enter(p.name);
+    entry("kn1", dealii::Utilities::to_string(p.e.kn1), Patterns::Double(1e-3, inf),
+          "Loading normal stiffness k_n^1 (N/m).");
+    entry("en", dealii::Utilities::to_string(p.e.en), Patterns::Double(0.01, 1),
+          "Normal restitution coefficient e_n (k_n^2 = k_n^1 / e_n^2).");
+    entry("ks1", dealii::Utilities::to_string(p.e.ks1), Patterns::Double(0, inf),
+          "Loading tangential stiffness k_s^1 (N/m).");
+    entry("phi", dealii::Utilities::to_string(p.e.phi_deg), Patterns::Double(0, 89.9),
+          "Friction angle (deg): |F_s| <= F_n tan(phi).");
+    std::ostringstream E;
+    E.precision(10);
+    E << p.E;
+    entry("E", E.str(), Patterns::Double(1e-6, inf),
+          "Table 1(a) local stiffness parameter E of the partner material (N/m^2; grain for "
+          "Grain-grain), used when Pair source = local.");
+    entry("nu", dealii::Utilities::to_string(p.nu), Patterns::Double(0.001, 0.499),
+          "Table 1(a) Poisson coefficient of the partner material, used when Pair source = "
+          "local.");
+    leave();
+  }
+  leave();
+
+  enter("Time");
+  entry("Time step fraction", "0.1", Patterns::Double(1e-4, 0.5),
+        "dt = this fraction of the engine's critical step (stiffest branch k_n^2, smallest mass; "
+        "the engine refuses more than 0.5).");
+  entry("Verlet skin", "0", Patterns::Double(0, 2),
+        "Neighbour-list skin in mean diameters; 0: the engine's default (0.2 d). The lists are "
+        "rebuilt when a bead moved more than half the skin: a larger skin means fewer rebuilds "
+        "in a fast flow but longer lists. Changes only the cost, not the result beyond round-off.");
+  entry("Deposition minimum time", "0.1", Patterns::Double(0, 100),
+        "The deposition lasts at least this long (s).");
+  entry("Deposition maximum time", "1.0", Patterns::Double(0, 100),
+        "The gate opens at this time at the latest (s).");
+  entry("Deposition kinetic energy ratio", "1e-4", Patterns::Double(0, 1),
+        "Deposition ends when the kinetic energy is below this ratio times the potential energy "
+        "scale sum(m) |g| d_mean (lifting every bead by one mean diameter).");
+  entry("Flow time", "3.0", Patterns::Double(0, 100),
+        "Simulated time after the gate opens (s).");
+  leave();
+
+  enter("Measurements");
+  entry("Sample interval", "1e-3", Patterns::Double(1e-6, 1),
+        "Interval of the obstacle-load and thickness samples (s).");
+  entry("Profile interval", "1e-2", Patterns::Double(1e-6, 1),
+        "Interval of the velocity and solid-fraction profile samples (s).");
+  entry("Moving average window", "0.05", Patterns::Double(0, 10),
+        "Centred moving-average window of the load history (s).");
+  entry("Window positions", "2.5, 5, 7.5, 10, 12.5",
+        Patterns::List(Patterns::Double(0.1, 1000), 1, 50),
+        "D_s/l_o of the paper's windows (thickness, wall, centre and basal profiles).");
+  entry("Fine window step", "0.25", Patterns::Double(0.01, 10),
+        "D_s/l_o step of the centre-line windows used to detect D_c.");
+  entry("Fine window first", "0.5", Patterns::Double(0.01, 1000),
+        "Nearest fine window (D_s/l_o).");
+  entry("Fine window last", "12.5", Patterns::Double(0.01, 1000),
+        "Farthest fine window (D_s/l_o).");
+  entry("Window side", "8", Patterns::Double(0.5, 100),
+        "Side of the square (X, Z) windows, in mean diameters (paper: about 8 x 8 grains).");
+  entry("Wall band", "0.8", Patterns::Double(0.01, 10),
+        "D_out: lateral-wall profiles use grains within this many mean diameters of a wall.");
+  entry("Velocity bin height", "0.5", Patterns::Double(0.01, 10),
+        "Height of the velocity-profile bins, in mean diameters.");
+  entry("Solid fraction step", "0.1", Patterns::Double(0.001, 10),
+        "Altitude step dy of the solid-fraction slices, in mean diameters.");
+  entry("Profile height", "0.1", Patterns::Double(0.001, 5),
+        "Profiles cover y in [0, this) (m).");
+  entry("Basal layer", "1.0", Patterns::Double(0.1, 10),
+        "Basal lateral profiles use grains with y_centre below this many mean diameters.");
+  entry("Basal bin width", "1.0", Patterns::Double(0.1, 10),
+        "Width of the basal-profile bins across the canal, in mean diameters.");
+  entry("Influence drop", "0.05", Patterns::Double(0.001, 0.9),
+        "D_c: where the centre-line velocity first falls this fraction below its upstream "
+        "plateau, walking toward the obstacle.");
+  entry("Steady tolerance", "0.10", Patterns::Double(0.001, 1),
+        "Steady phase: allowed relative deviation of the moving-averaged load from its level.");
+  leave();
+
+  enter("Output");
+  entry("VTK interval", "0.05", Patterns::Double(0, 100),
+        "Simulated time between particle and obstacle VTK snapshots (s); 0: none.");
+  entry("Checkpoint interval", "10", Patterns::Double(0, 1e4),
+        "Wall-clock minutes between checkpoints; 0: none (a final one is always written).");
+  entry("Progress interval", "5", Patterns::Double(0.01, 1e4),
+        "Wall-clock seconds between progress lines.");
+  entry("Plots", "true", Patterns::Bool(),
+        "Run scripts/plot_drag_study.py on the results at the end.");
+  leave();
+}
+
+void Parameters::apply_preset(const std::string& name) {
+  if (name == "paper") {
+    preset_ = name;
+    return;
+  }
+  if (name != "quick")
+    throw dem::Error("--preset '" + name + "' is unknown; allowed: quick | paper");
+  preset_ = name;
+  for (const auto& [path, value] : quick_preset()) set_path(path, value, "preset quick");
+}
+
+void Parameters::set_path(const std::string& path, const std::string& value,
+                          const std::string& origin) {
+  const auto parts = split(path, '/');
+  if (parts.size() < 2 || parts.back().empty())
+    throw dem::Error(origin + ": '" + path + "' is not of the form Section/Entry");
+  const auto it = pattern_of_.find([&] {
+    std::string s;
+    for (std::size_t k = 0; k < parts.size(); ++k) s += (k ? "/" : "") + parts[k];
+    return s;
+  }());
+  if (it == pattern_of_.end()) {
+    std::string near;
+    for (const auto& kv : pattern_of_)
+      if (kv.first.find(parts.back()) != std::string::npos) near += " '" + kv.first + "'";
+    throw dem::Error(origin + ": unknown parameter '" + path + "'" +
+                     (near.empty() ? std::string(" (see --print-parameters)")
+                                   : "; did you mean" + near + "?"));
+  }
+  for (std::size_t k = 0; k + 1 < parts.size(); ++k) prm_.enter_subsection(parts[k]);
+  try {
+    prm_.set(parts.back(), value);
+  } catch (const std::exception&) {
+    for (std::size_t k = 0; k + 1 < parts.size(); ++k) prm_.leave_subsection();
+    throw dem::Error(origin + ": parameter '" + it->first + "' = '" + value +
+                     "' is not allowed; allowed: " + it->second);
+  }
+  for (std::size_t k = 0; k + 1 < parts.size(); ++k) prm_.leave_subsection();
+}
+
+void Parameters::set(const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos)
+    throw dem::Error("--set '" + assignment + "': expected \"Section/Entry=value\"");
+  set_path(dealii::Utilities::trim(assignment.substr(0, eq)),
+           dealii::Utilities::trim(assignment.substr(eq + 1)), "--set");
+}
+
+void Parameters::parse_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw dem::Error("--prm: cannot open parameter file '" + path + "'");
+  try {
+    prm_.parse_input(in, path, "", true);
+  } catch (const std::exception& e) {
+    throw dem::Error("parameter file '" + path + "': " + deal_message(e));
+  }
+}
+
+void Parameters::print(std::ostream& out) const {
+  out << "# drag_study parameters (preset " << preset_ << " applied); every entry with its\n"
+      << "# documentation and allowed values. Use as a --prm file or with --set \"A/B=value\".\n";
+  prm_.print_parameters(out, ParameterHandler::PRM);
+}
+
+StudyParams Parameters::get() const {
+  StudyParams s;
+  s.preset = preset_;
+  auto& c = s.scene;
+  auto& P = prm_;
+  P.enter_subsection("Canal");
+  c.slope_deg = P.get_double("Slope");
+  c.tank_length = P.get_double("Tank length");
+  c.flow_length = P.get_double("Flow zone length");
+  c.width = P.get_double("Width");
+  c.wall_height = P.get_double("Wall height");
+  P.leave_subsection();
+  P.enter_subsection("Obstacle");
+  c.obstacle = P.get_bool("Present");
+  c.obstacle_shape = P.get("Shape");
+  c.h_o = P.get_double("Height");
+  c.l_o = P.get_double("Width");
+  c.thickness = P.get_double("Thickness");
+  c.face_from_end = P.get_double("Distance from canal end");
+  P.leave_subsection();
+  P.enter_subsection("Grains");
+  c.radius = P.get_double("Mean radius");
+  c.radius_scatter = P.get_double("Radius scatter");
+  c.density = P.get_double("Density");
+  c.n_particles = P.get_integer("Number of particles");
+  c.fill_volume = P.get_double("Fill volume");
+  c.fill_solid_fraction = P.get_double("Fill solid fraction");
+  c.lattice_spacing = P.get_double("Lattice spacing");
+  c.jitter = P.get_double("Jitter");
+  c.seed = std::uint64_t(P.get_integer("Seed"));
+  P.leave_subsection();
+  P.enter_subsection("Contact");
+  c.normal_law = P.get("Normal law") == "walton-braun" ? dem::NormalLawKind::WaltonBraun
+                                                      : dem::NormalLawKind::LinearSpringDashpot;
+  c.derive_from_local = P.get("Pair source") == "local";
+  auto pair = [&](const char* name, canal::PairEntry& e, double& E, double& nu) {
+    P.enter_subsection(name);
+    e = {P.get_double("kn1"), P.get_double("en"), P.get_double("ks1"), P.get_double("phi")};
+    E = P.get_double("E");
+    nu = P.get_double("nu");
+    P.leave_subsection();
+  };
+  pair("Grain-grain", c.grain_grain, c.E_grain, c.nu_grain);
+  pair("Grain-obstacle", c.grain_obstacle, c.E_obstacle, c.nu_obstacle);
+  pair("Grain-wall", c.grain_wall, c.E_wall, c.nu_wall);
+  P.leave_subsection();
+  P.enter_subsection("Time");
+  c.dt_fraction = P.get_double("Time step fraction");
+  c.skin = P.get_double("Verlet skin") * 2 * c.radius;
+  s.deposition_min_time = P.get_double("Deposition minimum time");
+  s.deposition_max_time = P.get_double("Deposition maximum time");
+  s.deposition_ke_ratio = P.get_double("Deposition kinetic energy ratio");
+  s.flow_time = P.get_double("Flow time");
+  P.leave_subsection();
+  P.enter_subsection("Measurements");
+  s.sample_interval = P.get_double("Sample interval");
+  s.profile_interval = P.get_double("Profile interval");
+  s.moving_average = P.get_double("Moving average window");
+  s.ds_over_lo.clear();
+  for (const auto& v : dealii::Utilities::split_string_list(P.get("Window positions")))
+    s.ds_over_lo.push_back(dealii::Utilities::string_to_double(v));
+  s.fine_ds_step = P.get_double("Fine window step");
+  s.fine_ds_min = P.get_double("Fine window first");
+  s.fine_ds_max = P.get_double("Fine window last");
+  s.window_grains = P.get_double("Window side");
+  s.d_out_grains = P.get_double("Wall band");
+  s.profile_dy_grains = P.get_double("Velocity bin height");
+  s.phi_dy_grains = P.get_double("Solid fraction step");
+  s.profile_height = P.get_double("Profile height");
+  s.basal_layer_grains = P.get_double("Basal layer");
+  s.basal_dz_grains = P.get_double("Basal bin width");
+  s.influence_drop = P.get_double("Influence drop");
+  s.steady_tolerance = P.get_double("Steady tolerance");
+  P.leave_subsection();
+  P.enter_subsection("Output");
+  s.vtk_interval = P.get_double("VTK interval");
+  s.checkpoint_minutes = P.get_double("Checkpoint interval");
+  s.progress_seconds = P.get_double("Progress interval");
+  s.plots = P.get_bool("Plots");
+  P.leave_subsection();
+
+  // --- cross-checks: each names the entries involved and their values
+  auto fail = [](const std::string& m) { throw dem::Error("inconsistent parameters: " + m); };
+  std::ostringstream m;
+  canal::validate(c);
+  if (c.obstacle_shape == "45deg" && c.face_from_end <= c.l_o)
+    fail("Obstacle/Distance from canal end = " + std::to_string(c.face_from_end) +
+         " m must exceed the 45deg prism's length along the flow, Obstacle/Width = " +
+         std::to_string(c.l_o) + " m");
+  if (c.obstacle_shape == "frontal" && c.face_from_end <= c.thickness)
+    fail("Obstacle/Distance from canal end = " + std::to_string(c.face_from_end) +
+         " m must exceed Obstacle/Thickness = " + std::to_string(c.thickness) + " m");
+  const double d = 2 * c.radius;
+  const double side = s.window_grains * d;
+  double far = 0;
+  for (double r : s.ds_over_lo) far = std::max(far, r);
+  far = std::max(far, s.fine_ds_max);
+  if (far * c.l_o + 0.5 * side > c.flow_length - c.face_from_end)
+    fail("the farthest window (D_s/l_o = " + std::to_string(far) + ", l_o = " +
+         std::to_string(c.l_o) + " m, half side " + std::to_string(0.5 * side) +
+         " m) reaches past the gate: Canal/Flow zone length = " + std::to_string(c.flow_length) +
+         " m minus Obstacle/Distance from canal end must be larger, or the windows nearer");
+  if (s.fine_ds_min > s.fine_ds_max)
+    fail("Measurements/Fine window first = " + std::to_string(s.fine_ds_min) +
+         " exceeds Fine window last = " + std::to_string(s.fine_ds_max));
+  if (side > c.width)
+    fail("Measurements/Window side = " + std::to_string(s.window_grains) + " diameters (" +
+         std::to_string(side) + " m) exceeds Canal/Width = " + std::to_string(c.width) + " m");
+  if (s.deposition_min_time > s.deposition_max_time)
+    fail("Time/Deposition minimum time = " + std::to_string(s.deposition_min_time) +
+         " s exceeds Deposition maximum time = " + std::to_string(s.deposition_max_time) + " s");
+  if (s.profile_interval < s.sample_interval)
+    fail("Measurements/Profile interval = " + std::to_string(s.profile_interval) +
+         " s is below Sample interval = " + std::to_string(s.sample_interval) + " s");
+  if (s.profile_height < 4 * d)
+    fail("Measurements/Profile height = " + std::to_string(s.profile_height) +
+         " m must be at least 4 mean diameters (" + std::to_string(4 * d) + " m)");
+  return s;
+}
+
+}  // namespace drag_study

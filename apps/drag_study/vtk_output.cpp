@@ -1,0 +1,185 @@
+#include "vtk_output.h"
+
+#include <vtkCellArray.h>
+#include <vtkCellData.h>
+#include <vtkDoubleArray.h>
+#include <vtkIntArray.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkSmartPointer.h>
+#include <vtkTypeUInt64Array.h>
+#include <vtkXMLPolyDataWriter.h>
+#include <vtkZLibDataCompressor.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+
+#include "dem/types.h"
+
+namespace drag_study {
+
+namespace {
+
+template <class T>
+using Ptr = vtkSmartPointer<T>;
+
+void write_polydata(const std::string& path, vtkPolyData* pd) {
+  const std::string tmp = path + ".tmp";
+  auto w = Ptr<vtkXMLPolyDataWriter>::New();
+  w->SetFileName(tmp.c_str());
+  w->SetInputData(pd);
+  w->SetDataModeToBinary();
+  w->SetCompressor(Ptr<vtkZLibDataCompressor>::New());
+  if (w->Write() != 1) throw dem::Error("cannot write VTK file '" + tmp + "'");
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw dem::Error("cannot rename '" + tmp + "' to '" + path + "'");
+}
+
+}  // namespace
+
+std::array<BoxFace, 6> box_faces(const dem::Box& b) {
+  std::array<BoxFace, 6> f;
+  for (int k = 0; k < 3; ++k) {
+    const int a = (k + 1) % 3, c = (k + 2) % 3;
+    for (int s = 0; s < 2; ++s) {
+      const double sign = s ? 1.0 : -1.0;
+      BoxFace& face = f[2 * k + s];
+      face.normal = sign * b.rot.col(k);
+      face.area = 4 * b.half[a] * b.half[c];
+      const double ua[4] = {-1, 1, 1, -1}, uc[4] = {-1, -1, 1, 1};
+      for (int q = 0; q < 4; ++q) {
+        dem::Vec3 l;
+        l[k] = sign * b.half[k];
+        // counter-clockwise seen from outside
+        l[a] = (sign > 0 ? ua[q] : uc[q]) * b.half[a];
+        l[c] = (sign > 0 ? uc[q] : ua[q]) * b.half[c];
+        face.corners[q] = b.centre + b.rot * l;
+      }
+    }
+  }
+  return f;
+}
+
+int box_face_of(const dem::Box& b, const dem::Vec3& point) {
+  const dem::Vec3 l = b.rot.transpose() * (point - b.centre);
+  int best = 0;
+  double r = -1;
+  for (int k = 0; k < 3; ++k) {
+    const double q = std::abs(l[k]) / b.half[k];
+    if (q > r) r = q, best = k;
+  }
+  return 2 * best + (l[best] > 0 ? 1 : 0);
+}
+
+std::array<FaceTraction, 6> face_tractions(const dem::Box& b,
+                                           const std::vector<dem::WallContactRecord>& rec) {
+  const auto faces = box_faces(b);
+  std::array<FaceTraction, 6> t;
+  for (const auto& c : rec) {
+    const int k = box_face_of(b, c.point);
+    const dem::Vec3& n = faces[k].normal;
+    const double fn = c.force.dot(n);
+    t[k].pressure -= fn;
+    t[k].shear += c.force - fn * n;
+  }
+  for (int k = 0; k < 6; ++k) {
+    t[k].pressure /= faces[k].area;
+    t[k].shear /= faces[k].area;
+  }
+  return t;
+}
+
+void write_particles_vtp(const std::string& path, const dem::ParticleStore& p) {
+  const vtkIdType n = vtkIdType(p.size());
+  auto pts = Ptr<vtkPoints>::New();
+  pts->SetDataTypeToDouble();
+  pts->SetNumberOfPoints(n);
+  auto verts = Ptr<vtkCellArray>::New();
+  auto radius = Ptr<vtkDoubleArray>::New();
+  radius->SetName("radius");
+  radius->SetNumberOfTuples(n);
+  auto vel = Ptr<vtkDoubleArray>::New();
+  vel->SetName("velocity");
+  vel->SetNumberOfComponents(3);
+  vel->SetNumberOfTuples(n);
+  auto cnt = Ptr<vtkIntArray>::New();
+  cnt->SetName("contacts");
+  cnt->SetNumberOfTuples(n);
+  auto id = Ptr<vtkTypeUInt64Array>::New();
+  id->SetName("id");
+  id->SetNumberOfTuples(n);
+  for (vtkIdType i = 0; i < n; ++i) {
+    pts->SetPoint(i, p.x[i].data());
+    verts->InsertNextCell(1, &i);
+    radius->SetValue(i, p.r[i]);
+    vel->SetTuple(i, p.v[i].data());
+    cnt->SetValue(i, i < vtkIdType(p.contacts.size()) ? p.contacts[i] : 0);
+    id->SetValue(i, p.id[i]);
+  }
+  auto pd = Ptr<vtkPolyData>::New();
+  pd->SetPoints(pts);
+  pd->SetVerts(verts);
+  pd->GetPointData()->AddArray(radius);
+  pd->GetPointData()->AddArray(vel);
+  pd->GetPointData()->AddArray(cnt);
+  pd->GetPointData()->AddArray(id);
+  pd->GetPointData()->SetActiveScalars("radius");
+  write_polydata(path, pd);
+}
+
+void write_obstacle_vtp(const std::string& path, const dem::Box& b,
+                        const std::array<FaceTraction, 6>& now,
+                        const std::array<FaceTraction, 6>& mean) {
+  const auto faces = box_faces(b);
+  auto pts = Ptr<vtkPoints>::New();
+  pts->SetDataTypeToDouble();
+  auto polys = Ptr<vtkCellArray>::New();
+  auto mk = [](const char* name, int comps) {
+    auto a = Ptr<vtkDoubleArray>::New();
+    a->SetName(name);
+    a->SetNumberOfComponents(comps);
+    return a;
+  };
+  auto p_now = mk("pressure", 1), s_now = mk("shear_traction", 3);
+  auto p_avg = mk("pressure_steady_mean", 1), s_avg = mk("shear_traction_steady_mean", 3);
+  auto normal = mk("normal", 3);
+  for (int k = 0; k < 6; ++k) {
+    vtkIdType ids[4];
+    for (int q = 0; q < 4; ++q) ids[q] = pts->InsertNextPoint(faces[k].corners[q].data());
+    polys->InsertNextCell(4, ids);
+    p_now->InsertNextValue(now[k].pressure);
+    s_now->InsertNextTuple(now[k].shear.data());
+    p_avg->InsertNextValue(mean[k].pressure);
+    s_avg->InsertNextTuple(mean[k].shear.data());
+    normal->InsertNextTuple(faces[k].normal.data());
+  }
+  auto pd = Ptr<vtkPolyData>::New();
+  pd->SetPoints(pts);
+  pd->SetPolys(polys);
+  for (auto* a : {p_now.Get(), s_now.Get(), p_avg.Get(), s_avg.Get(), normal.Get()})
+    pd->GetCellData()->AddArray(a);
+  write_polydata(path, pd);
+}
+
+void write_pvd(const std::string& path, const std::vector<std::pair<double, std::string>>& items) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream o(tmp);
+    if (!o) throw dem::Error("cannot write '" + tmp + "'");
+    o << "<?xml version=\"1.0\"?>\n"
+      << "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+      << "  <Collection>\n";
+    o << std::setprecision(10);
+    for (const auto& [t, f] : items)
+      o << "    <DataSet timestep=\"" << t << "\" group=\"\" part=\"0\" file=\"" << f << "\"/>\n";
+    o << "  </Collection>\n</VTKFile>\n";
+    if (!o) throw dem::Error("writing '" + tmp + "' failed");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw dem::Error("cannot rename '" + tmp + "' to '" + path + "'");
+}
+
+}  // namespace drag_study
