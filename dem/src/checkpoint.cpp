@@ -70,10 +70,10 @@ void Simulation::save_checkpoint(const std::string& path) const {
   if (!w.out) throw Error("cannot write checkpoint '" + tmp + "'");
   w.out.write(kMagic, 8);
   w.pod(time_); w.pod(step_); w.pod(builds_); w.pod(next_id_); w.pod(prm_.dt);
-  w.pod(removed_total_); w.pod(inserted_total_); w.pod(ledger_); w.pod(last_kinetic_); w.pod(reference_kinetic_); w.pod(elastic_bound_); w.pod(last_elastic_bound_);
+  w.pod(removed_total_); w.pod(inserted_total_); w.pod(removed_outflow_); w.pod(ledger_); w.pod(last_kinetic_); w.pod(reference_kinetic_); w.pod(elastic_bound_); w.pod(last_elastic_bound_);
   w.pod(energy_floor_); w.pod(skin_); w.pod(wall_disp_since_build_); w.pod(need_rebuild_);
   particles_io(w, const_cast<ParticleStore&>(p_));
-  w.vec(remove_mark_); w.vec(x_at_build_);
+  w.vec(remove_mark_); w.vec(outflow_mark_); w.vec(x_at_build_);
   w.vec(ghosts_.owner); w.vec(ghosts_.shift); w.vec(ghosts_.x);
   w.vec(pairs_list_.start); w.vec(pairs_list_.j); w.vec(pairs_list_.state);
   w.vec(wall_list_.start); w.vec(wall_list_.wall); w.vec(wall_list_.prim);
@@ -107,11 +107,11 @@ void Simulation::load_checkpoint(const std::string& path) {
   if (!setup_done_) setup();  // chooses the kernels; the state is overwritten below
   double dt = 0;
   r.pod(time_); r.pod(step_); r.pod(builds_); r.pod(next_id_); r.pod(dt);
-  r.pod(removed_total_); r.pod(inserted_total_); r.pod(ledger_); r.pod(last_kinetic_); r.pod(reference_kinetic_); r.pod(elastic_bound_); r.pod(last_elastic_bound_);
+  r.pod(removed_total_); r.pod(inserted_total_); r.pod(removed_outflow_); r.pod(ledger_); r.pod(last_kinetic_); r.pod(reference_kinetic_); r.pod(elastic_bound_); r.pod(last_elastic_bound_);
   r.pod(energy_floor_); r.pod(skin_); r.pod(wall_disp_since_build_); r.pod(need_rebuild_);
   prm_.dt = dt;
   particles_io(r, p_);
-  r.vec(remove_mark_); r.vec(x_at_build_);
+  r.vec(remove_mark_); r.vec(outflow_mark_); r.vec(x_at_build_);
   r.vec(ghosts_.owner); r.vec(ghosts_.shift); r.vec(ghosts_.x);
   r.vec(pairs_list_.start); r.vec(pairs_list_.j); r.vec(pairs_list_.state);
   r.vec(wall_list_.start); r.vec(wall_list_.wall); r.vec(wall_list_.prim);

@@ -133,7 +133,7 @@ void pair_forces(Context& c) {
         fi += fc;
         F[o] -= fc;
         if constexpr (Model::friction) {
-          const Vec3 tq = -geo.n.cross(fc - fn * geo.n);
+          const Vec3 tq = -geo.n.cross(fc);  // n x (F_n n) = 0: only the tangential part turns
           ti += ri * tq;
           T[o] += r[o] * tq;
         }
@@ -175,11 +175,34 @@ inline bool point_on_triangle(const TriangleMesh& m, int tri, const Vec3& x, dou
   return h.distance < eps;
 }
 
+/// True when x lies on the inner side of edge k of triangle t's neighbour across that edge, i.e.
+/// over the neighbour rather than in the edge's outer region: then the neighbour's face contact,
+/// not this edge contact, is the right one.
+inline bool over_neighbour(const TriangleMesh& m, int t, int k, const Vec3& x, const Vec3& q,
+                           double eps) {
+  const int nb = m.neighbour.empty() ? -1 : m.neighbour[t][k];
+  if (nb < 0) return false;
+  const auto& tri = m.triangles[t];
+  const Vec3& a = m.vertices[tri[k]];
+  const Vec3& b = m.vertices[tri[(k + 1) % 3]];
+  const auto& nt = m.triangles[nb];
+  int third = 0;
+  while (nt[third] == tri[k] || nt[third] == tri[(k + 1) % 3]) ++third;
+  const Vec3& c = m.vertices[nt[third]];
+  const Vec3 e = (b - a).normalized();
+  Vec3 inward = (c - a) - (c - a).dot(e) * e;  // in the neighbour's plane, towards its interior
+  const double len = inward.norm();
+  if (!(len > 0)) return false;
+  return (x - q).dot(inward / len) > eps;
+}
+
 /// Selects the contacts of particle i with its candidate walls. On a triangle mesh, face
-/// contacts come first; an edge or vertex contact counts only when its point does not lie on a
-/// triangle already in contact (so a shared edge or vertex, or a coplanar neighbour, never
-/// doubles a contact), and a new contact of a mesh inherits the history of a contact of the same
-/// mesh that just ended (a grain rolling from one triangle to the next keeps its spring).
+/// contacts come first; an edge contact counts only when the centre lies in the edge's outer
+/// region (not over the triangle across it), and an edge or vertex contact only when its point
+/// does not lie on a triangle already in contact. So a shared edge or vertex, or a coplanar
+/// neighbour touching only at a vertex, never doubles a contact. A new contact of a mesh inherits
+/// the history of a contact of the same mesh that just ended (a grain rolling from one triangle to
+/// the next keeps its spring).
 inline void select_wall_contacts(const WallSet& walls, const WallList& wl, const Vec3& x,
                                  double r, std::size_t b, std::size_t e,
                                  std::vector<WallCandidate>& cand) {
@@ -211,9 +234,10 @@ inline void select_wall_contacts(const WallSet& walls, const WallList& wl, const
     WallCandidate& cd = cand[k];
     const int w = wl.wall[cd.entry];
     const TriangleMesh& m = walls.meshes[walls.walls[w].index];
-    bool dup = false;
+    bool dup = cd.hit.region == 1 &&
+               over_neighbour(m, wl.prim[cd.entry], edge_of_bary(cd.hit.bary), x, cd.hit.point, eps);
     for (const auto& other : cand)
-      if (other.accepted && wl.wall[other.entry] == w &&
+      if (!dup && other.accepted && wl.wall[other.entry] == w &&
           point_on_triangle(m, wl.prim[other.entry], cd.hit.point, eps)) {
         dup = true;
         break;
@@ -298,7 +322,7 @@ void wall_forces(Context& c) {
         const Vec3 fc = Model::template force<Energy>(
             c.table[p.material[i] * c.nmat + wall.material], geo, s, dt, e, fn);
         fi += fc;
-        if constexpr (Model::friction) ti += -ri * geo.n.cross(fc - fn * geo.n);
+        if constexpr (Model::friction) ti -= ri * geo.n.cross(fc);
         WallAccum& a = acc[w];
         a.force -= fc;
         a.torque += (cd.hit.point - wall.torque_ref).cross(-fc);

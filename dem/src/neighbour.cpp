@@ -27,8 +27,8 @@ struct Grid {
     return (std::size_t(coord(x[2], 2)) * n[1] + coord(x[1], 1)) * n[0] + coord(x[0], 0);
   }
 
-  void build(const std::vector<Vec3>& xs, std::size_t count, double cell,
-             const std::function<const Vec3&(std::size_t)>& pos) {
+  template <class Pos>
+  void build(std::size_t count, double cell, Pos&& pos) {
     Vec3 blo = Vec3::Constant(std::numeric_limits<double>::infinity()), bhi = -blo;
     for (std::size_t i = 0; i < count; ++i) {
       blo = blo.cwiseMin(pos(i));
@@ -59,7 +59,6 @@ struct Grid {
     items.resize(count);
     std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
     for (std::size_t i = 0; i < count; ++i) items[fill[cid[i]]++] = std::uint32_t(i);
-    (void)xs;
   }
 };
 
@@ -67,7 +66,7 @@ struct Grid {
 
 std::vector<std::size_t> cell_order(const ParticleStore& p, double cell) {
   Grid g;
-  g.build(p.x, p.size(), cell, [&](std::size_t i) -> const Vec3& { return p.x[i]; });
+  g.build(p.size(), cell, [&](std::size_t i) -> const Vec3& { return p.x[i]; });
   return std::vector<std::size_t>(g.items.begin(), g.items.end());
 }
 
@@ -122,41 +121,55 @@ void build_pair_list(const ParticleStore& p, const GhostLayer& gh, double skin, 
   auto pos = [&](std::size_t k) -> const Vec3& { return k < n ? p.x[k] : gh.x[k - n]; };
   auto owner = [&](std::size_t k) -> std::size_t { return k < n ? k : gh.owner[k - n]; };
   Grid g;
-  g.build(p.x, total, cell > 0 ? cell : 1.0, pos);
+  g.build(total, cell > 0 ? cell : 1.0, pos);
 
-  std::vector<std::uint32_t> count(n, 0);
   auto visit = [&](std::size_t i, auto&& emit) {
     const Vec3& xi = p.x[i];
     const ParticleId idi = p.id[i];
+    const double ri = p.r[i];
     const int cx = g.coord(xi[0], 0), cy = g.coord(xi[1], 1), cz = g.coord(xi[2], 2);
     for (int z = std::max(cz - 1, 0); z <= std::min(cz + 1, g.n[2] - 1); ++z)
-      for (int y = std::max(cy - 1, 0); y <= std::min(cy + 1, g.n[1] - 1); ++y)
-        for (int x = std::max(cx - 1, 0); x <= std::min(cx + 1, g.n[0] - 1); ++x) {
-          const std::size_t c = (std::size_t(z) * g.n[1] + y) * g.n[0] + x;
-          for (std::uint32_t q = g.cell_start[c]; q < g.cell_start[c + 1]; ++q) {
-            const std::size_t k = g.items[q];
-            const std::size_t o = owner(k);
-            if (p.id[o] <= idi) continue;  // kept in the row of the smaller id; no self-images
-            const double rc = p.r[i] + p.r[o] + skin;
-            if ((pos(k) - xi).squaredNorm() < rc * rc) emit(k);
-          }
+      for (int y = std::max(cy - 1, 0); y <= std::min(cy + 1, g.n[1] - 1); ++y) {
+        // the three cells along x are contiguous in the sorted item array
+        const std::size_t row = (std::size_t(z) * g.n[1] + y) * g.n[0];
+        const std::uint32_t b = g.cell_start[row + std::max(cx - 1, 0)];
+        const std::uint32_t e = g.cell_start[row + std::min(cx + 1, g.n[0] - 1) + 1];
+        for (std::uint32_t q = b; q < e; ++q) {
+          const std::size_t k = g.items[q];
+          const std::size_t o = owner(k);
+          if (p.id[o] <= idi) continue;  // kept in the row of the smaller id; no self-images
+          const double rc = ri + p.r[o] + skin;
+          if ((pos(k) - xi).squaredNorm() < rc * rc) emit(k);
         }
+      }
   };
-#pragma omp parallel for schedule(static) if (n >= 2000)
-  for (std::size_t i = 0; i < n; ++i) {
-    std::uint32_t c = 0;
-    visit(i, [&](std::size_t) { ++c; });
-    count[i] = c;
-  }
+  // one pass: each thread fills its own contiguous rows, then the pieces are concatenated
+  const int nt = n >= 2000 ? omp_get_max_threads() : 1;
+  std::vector<std::vector<std::uint32_t>> part(nt);
   list.start.assign(n + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) list.start[i + 1] = list.start[i] + count[i];
-  list.j.resize(list.start[n]);
-  list.state.assign(list.start[n], ContactState{});
-#pragma omp parallel for schedule(static) if (n >= 2000)
-  for (std::size_t i = 0; i < n; ++i) {
-    std::size_t e = list.start[i];
-    visit(i, [&](std::size_t k) { list.j[e++] = std::uint32_t(k); });
+#pragma omp parallel num_threads(nt)
+  {
+    const int t = omp_get_thread_num();
+    const std::size_t b = n * t / nt, e = n * (t + 1) / nt;
+    auto& out = part[t];
+    out.clear();
+    out.reserve((e - b) * 8);
+    for (std::size_t i = b; i < e; ++i) {
+      visit(i, [&](std::size_t k) { out.push_back(std::uint32_t(k)); });
+      list.start[i + 1] = out.size();  // offset within the piece, fixed below
+    }
   }
+  std::size_t offset = 0;
+  for (int t = 0; t < nt; ++t) {
+    const std::size_t b = n * t / nt, e = n * (t + 1) / nt;
+    for (std::size_t i = b; i < e; ++i) list.start[i + 1] += offset;
+    offset += part[t].size();
+  }
+  list.j.resize(offset);
+  for (int t = 0; t < nt; ++t)
+    std::copy(part[t].begin(), part[t].end(),
+              list.j.begin() + std::ptrdiff_t(t == 0 ? 0 : list.start[n * t / nt]));
+  list.state.assign(offset, ContactState{});
 }
 
 void build_wall_list(const ParticleStore& p, const WallSet& walls, double skin, WallList& list) {
@@ -180,24 +193,36 @@ void build_wall_list(const ParticleStore& p, const WallSet& walls, double skin, 
       prims.push_back(q);
     }
   }
-  std::vector<std::vector<std::pair<int, int>>> rows(n);
-#pragma omp parallel for schedule(static) if (n >= 2000)
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3& x = p.x[i];
-    for (const Prim& q : prims) {
-      if ((x.array() < q.lo.array()).any() || (x.array() > q.hi.array()).any()) continue;
-      const WallHit h = closest_on_wall(walls, q.w, q.k, x);
-      if (h.distance < p.r[i] + skin) rows[i].push_back({q.w, q.k});
+  const int nt = n >= 2000 ? omp_get_max_threads() : 1;
+  std::vector<std::vector<std::pair<int, int>>> part(nt);
+  std::vector<std::uint32_t> count(n, 0);
+#pragma omp parallel num_threads(nt)
+  {
+    const int t = omp_get_thread_num();
+    const std::size_t b = n * t / nt, e = n * (t + 1) / nt;
+    auto& out = part[t];
+    out.clear();
+    for (std::size_t i = b; i < e; ++i) {
+      const Vec3& x = p.x[i];
+      for (const Prim& q : prims) {
+        if ((x.array() < q.lo.array()).any() || (x.array() > q.hi.array()).any()) continue;
+        const WallHit h = closest_on_wall(walls, q.w, q.k, x);
+        if (h.distance < p.r[i] + skin) {
+          out.push_back({q.w, q.k});
+          ++count[i];
+        }
+      }
     }
   }
   for (std::size_t i = 0; i < n; ++i) {
-    list.start[i + 1] = list.start[i] + rows[i].size();
-    if (!rows[i].empty()) list.rows_with_walls.push_back(std::uint32_t(i));
-    for (auto& e : rows[i]) {
+    list.start[i + 1] = list.start[i] + count[i];
+    if (count[i]) list.rows_with_walls.push_back(std::uint32_t(i));
+  }
+  for (const auto& pt : part)
+    for (const auto& e : pt) {
       list.wall.push_back(e.first);
       list.prim.push_back(e.second);
     }
-  }
   list.state.assign(list.wall.size(), ContactState{});
 }
 

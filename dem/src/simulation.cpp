@@ -111,6 +111,7 @@ ParticleId Simulation::add_particle(const Vec3& x, const Vec3& v, double radius,
   const ParticleId pid = next_id_++;
   const std::size_t i = p_.add(pid, x, v, radius, rho, material);
   remove_mark_.push_back(0);
+  outflow_mark_.push_back(0);
   x_at_build_.push_back(x);
   ++inserted_total_;
   if (prm_.track_energy && setup_done_)
@@ -307,6 +308,7 @@ void Simulation::kick(bool second) {
           bad = long(i);
         } else {
           remove_mark_[i] = 1;
+          outflow_mark_[i] = 1;
 #pragma omp atomic write
           out = long(i);
         }
@@ -383,6 +385,7 @@ void Simulation::rebuild() {
       keep[i] = !remove_mark_[i];
       if (remove_mark_[i]) {
         ++removed_total_;
+        if (outflow_mark_[i]) ++removed_outflow_;
         if (prm_.track_energy)
           ledger_.removed += 0.5 * p_.m[i] * p_.v[i].squaredNorm() +
                              0.5 / p_.inv_I[i] * p_.w[i].squaredNorm() -
@@ -390,13 +393,15 @@ void Simulation::rebuild() {
         if (removal_log_.size() < 1000) {
           std::ostringstream s;
           s << "t = " << time_ << " s: particle id " << p_.id[i] << " removed at "
-            << vec_str(p_.x[i]) << " (left the domain or was removed by the scene)";
+            << vec_str(p_.x[i]) << " with v = " << vec_str(p_.v[i]) << " m/s ("
+            << (outflow_mark_[i] ? "left the domain" : "removed by the scene") << ")";
           removal_log_.push_back(s.str());
         }
       }
     }
     p_.compact(keep);
     remove_mark_.assign(p_.size(), 0);
+    outflow_mark_.assign(p_.size(), 0);
   }
   double rmax = 0;
   for (double r : p_.r) rmax = std::max(rmax, r);

@@ -1,6 +1,7 @@
 #include "dem/walls.h"
 
 #include <algorithm>
+#include <map>
 #include <cmath>
 #include <sstream>
 
@@ -80,11 +81,29 @@ int WallSet::add(const TriangleMesh& g, int material, const std::string& name) {
       if (k < 0 || k >= int(m.vertices.size()))
         throw Error("TriangleMesh '" + name + "': vertex index " + std::to_string(k) +
                     " out of range");
+  build_mesh_adjacency(m);
   Vec3 c = Vec3::Zero();
   for (const auto& v : m.vertices) c += v;
   if (!m.vertices.empty()) c /= double(m.vertices.size());
   meshes.push_back(std::move(m));
   return add_wall(*this, WallKind::Mesh, int(meshes.size()) - 1, material, name, c);
+}
+
+void build_mesh_adjacency(TriangleMesh& m) {
+  m.neighbour.assign(m.triangles.size(), {-1, -1, -1});
+  std::map<std::pair<int, int>, std::pair<int, int>> first;  // edge -> (triangle, local edge)
+  for (int t = 0; t < int(m.triangles.size()); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const int a = m.triangles[t][k], b = m.triangles[t][(k + 1) % 3];
+      const auto key = std::minmax(a, b);
+      auto it = first.find(key);
+      if (it == first.end()) {
+        first[key] = {t, k};
+      } else {
+        m.neighbour[t][k] = it->second.first;
+        m.neighbour[it->second.first][it->second.second] = t;
+      }
+    }
 }
 
 int WallSet::find(const std::string& name) const {

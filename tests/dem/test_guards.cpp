@@ -107,6 +107,7 @@ TEST(Stability, LeavingTheDomainIsExplained) {
   s2.run(100);
   EXPECT_EQ(s2.particles().size(), 0u);
   EXPECT_EQ(s2.removed_count(), 1u);
+  EXPECT_EQ(s2.removed_outflow(), 1u);
   ASSERT_EQ(s2.removal_log().size(), 1u);
   EXPECT_NE(s2.removal_log()[0].find("particle id 0"), std::string::npos);
 }

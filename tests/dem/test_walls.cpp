@@ -105,7 +105,11 @@ TEST(MeshWall, SameReboundAsPlaneAtFaceEdgeAndVertex) {
     w.add(Plane{Vec3::Zero(), Vec3::UnitZ()}, 1, "base");
   });
   for (const Vec3& at : {Vec3(0.0033, 0.0012, 0), Vec3(0.005, 0.005, 0) /*diagonal edge*/,
-                         Vec3(0.0, 0.005, 0) /*grid edge*/, Vec3(0.0, 0.0, 0) /*vertex*/}) {
+                         Vec3(0.0, 0.005, 0) /*grid edge*/, Vec3(0.0, 0.0, 0) /*vertex*/,
+                         // near an interior vertex: triangles that share only the vertex with
+                         // the one in contact must not add a contact
+                         Vec3(0.0102, 0.0004, 0), Vec3(0.0098, -0.0003, 0), Vec3(0.0097, 0.0001, 0),
+                         Vec3(0.0003, 0.0099, 0)}) {
     const Impact im = wall_impact(at + Vec3(0, 0, kRadius + 1e-4), Vec3(0, 0, -1), add);
     EXPECT_NEAR(im.v_after[2], plane.v_after[2], 1e-9) << "at " << at.transpose();
     EXPECT_NEAR(im.duration, plane.duration, 1e-12) << "at " << at.transpose();

@@ -43,8 +43,8 @@ std::vector<std::size_t> select_in_window(const ParticleStore& p, const Window& 
 /// Highest grain in contact (paper sec. 4, flow thickness h_top): max over the particles of the
 /// window with contacts[i] >= min_contacts of (y_centre + r) (m). Grains in saltation above the
 /// free surface have no contact and are ignored. Empty when no particle qualifies. contacts[] is
-/// the force loop's count (see particles.h); a grain touching only a wall also has contacts >= 1,
-/// which matters only for windows next to a wall.
+/// the number of particle-particle contacts (Simulation::update_contact_counts, see particles.h):
+/// a grain touching only a wall does not count, as the paper's rule asks.
 std::optional<double> highest_grain_in_contact(const ParticleStore& p, const Window& win,
                                                int min_contacts = 1);
 

@@ -83,6 +83,9 @@ class Simulation {
   TimeStepLimit time_step_limit() const;
   long list_builds() const { return builds_; }
   std::size_t removed_count() const { return removed_total_; }
+  /// Removals by reason: particles that left the domain (outflow) and removals the scene asked for.
+  std::size_t removed_outflow() const { return removed_outflow_; }
+  std::size_t removed_requested() const { return removed_total_ - removed_outflow_; }
   std::size_t inserted_count() const { return inserted_total_; }
   /// Log of removals: (id, reason) for the last removals (bounded).
   const std::vector<std::string>& removal_log() const { return removal_log_; }
@@ -126,7 +129,8 @@ class Simulation {
   long builds_ = 0;
   ParticleId next_id_ = 0;
   std::vector<char> remove_mark_;
-  std::size_t removed_total_ = 0, inserted_total_ = 0;
+  std::size_t removed_total_ = 0, inserted_total_ = 0, removed_outflow_ = 0;
+  std::vector<char> outflow_mark_;  ///< removal reason: 1 left the domain
   std::vector<std::string> removal_log_;
   EnergyLedger ledger_;
   double last_kinetic_ = 0;

@@ -54,7 +54,17 @@ struct TriangleMesh {
   std::vector<Vec3> vertices;
   std::vector<Vec3> vertex_velocity;  ///< same size as vertices (zero when static)
   std::vector<std::array<int, 3>> triangles;
+  /// neighbour[t][k]: the triangle across edge k = (v_k, v_{k+1 mod 3}) of t, -1 on a boundary
+  /// (filled by WallSet::add; the topology never changes, the vertices may move)
+  std::vector<std::array<int, 3>> neighbour;
 };
+
+/// Fills mesh.neighbour from the triangles (edges shared by exactly two triangles).
+void build_mesh_adjacency(TriangleMesh& mesh);
+/// Edge k of triangle t that a closest point with barycentric weights `bary` lies on.
+inline int edge_of_bary(const Vec3& bary) {
+  return bary[2] == 0 ? 0 : (bary[0] == 0 ? 1 : 2);
+}
 
 enum class WallKind { Plane, Rectangle, Box, Mesh };
 
