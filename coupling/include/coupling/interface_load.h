@@ -1,0 +1,75 @@
+#pragma once
+// What the grains give the structure over one coupling interval: the impulse of every
+// grain-obstacle contact at its point mapped back to the undeformed surface.
+//
+// A DEM force evaluation F_k (force of the grain on the wall, at the contact point of step k) acts
+// on the grain over one step dt (the two half kicks of velocity Verlet around it), so the impulse
+// it carries is J_k = F_k dt. Over the interval [t_j, t_j + H], H = n dt, the structure receives
+// the impulse-averaged load
+//     F_p = J_p / H  at the reference point X_p = sum_i b_i X_i of every recorded contact p
+// (triangle vertices X_i, barycentric weights b_i), held constant over its Newmark step. The
+// structure turns each point force into consistent nodal loads with the shape functions of the
+// face that holds X_p (f_i = phi_i(X_p) F_p), so sum over the interval of (nodal load) H equals
+// sum_k F_k dt exactly: impulse given = impulse received, in force and in moment about any point
+// (partition of unity and linear reproduction of the Lagrange basis).
+//
+// The same pass accumulates the DEM-side work of the grains on the moving wall,
+//     W_dem = sum_k F_k . v_wall(point_k) dt,  v_wall = sum_i b_i v_i (the vertex velocities),
+// which is -Wall::work (the engine's work of the wall on the grains, kept when energy tracking is
+// on). Units: N s, N m s, J.
+#include <vector>
+
+#include "dem/walls.h"
+#include "coupling/surface_wall.h"
+
+namespace structure {
+class ElasticObstacle;
+}
+
+namespace coupling {
+
+class InterfaceImpulse {
+ public:
+  void clear();
+  /// Adds the contacts recorded in one DEM step of length dt on `wall` (its mesh geometry and
+  /// vertex velocities) whose triangles are those of `surface`.
+  void add_step(const std::vector<dem::WallContactRecord>& contacts,
+                const InterfaceSurface& surface, const dem::TriangleMesh& wall, double dt);
+
+  /// Applies F_p = J_p / interval as the structure's point loads (replacing the previous ones).
+  void apply_to(structure::ElasticObstacle& obstacle, double interval) const;
+
+  const std::vector<dem::Vec3>& points() const { return points_; }      ///< reference, m
+  const std::vector<int>& triangles() const { return triangles_; }      ///< surface triangle
+  const std::vector<dem::Vec3>& impulses() const { return impulses_; }  ///< N s
+  dem::Vec3 impulse() const { return impulse_; }                ///< sum of J_p (N s)
+  dem::Vec3 moment_impulse() const { return moment_; }          ///< sum X_p x J_p about 0 (N m s)
+  double dem_work() const { return work_; }                     ///< W_dem over the interval (J)
+  int max_contacts() const { return max_contacts_; }            ///< most contacts in one step
+
+ private:
+  std::vector<dem::Vec3> points_, impulses_;
+  std::vector<int> triangles_;
+  dem::Vec3 impulse_ = dem::Vec3::Zero(), moment_ = dem::Vec3::Zero();
+  double work_ = 0;
+  int max_contacts_ = 0;
+};
+
+/// Time average of the interface load per surface triangle (for a quasi-static reference solve):
+/// per triangle the summed impulse and its |J|-weighted mean reference point. The resultant force
+/// is exact; the moment is exact where the loads of a triangle are parallel.
+class LoadAverage {
+ public:
+  void add(const InterfaceImpulse& interval_impulse, double interval);
+  double duration() const { return duration_; }
+  /// Mean point loads over the accumulated time (N at m), applied to `obstacle` (replacing).
+  void apply_to(structure::ElasticObstacle& obstacle) const;
+  dem::Vec3 mean_force() const;  ///< N
+
+ private:
+  std::vector<dem::Vec3> J_, weighted_X_;
+  std::vector<double> weight_;
+  double duration_ = 0;
+};
+
+}  // namespace coupling

@@ -1,0 +1,88 @@
+// Contact impulses -> consistent structural point loads (interface_load.h).
+#include "coupling/interface_load.h"
+
+#include <structure/elastic_obstacle.h>
+
+#include <algorithm>
+
+
+namespace coupling {
+
+void InterfaceImpulse::clear() {
+  points_.clear();
+  impulses_.clear();
+  triangles_.clear();
+  impulse_ = moment_ = dem::Vec3::Zero();
+  work_ = 0;
+  max_contacts_ = 0;
+}
+
+void InterfaceImpulse::add_step(const std::vector<dem::WallContactRecord>& contacts,
+                                const InterfaceSurface& surface,
+                                const dem::TriangleMesh& wall, double dt) {
+  max_contacts_ = std::max(max_contacts_, int(contacts.size()));
+  for (const auto& c : contacts) {
+    const dem::Vec3 X = reference_point(surface, c.primitive, c.bary);
+    const dem::Vec3 J = c.force * dt;
+    points_.push_back(X);
+    triangles_.push_back(c.primitive);
+    impulses_.push_back(J);
+    impulse_ += J;
+    moment_ += X.cross(J);
+    const auto& t = wall.triangles[std::size_t(c.primitive)];
+    const dem::Vec3 vw = c.bary[0] * wall.vertex_velocity[t[0]] +
+                         c.bary[1] * wall.vertex_velocity[t[1]] +
+                         c.bary[2] * wall.vertex_velocity[t[2]];
+    work_ += J.dot(vw);
+  }
+}
+
+void InterfaceImpulse::apply_to(structure::ElasticObstacle& obstacle, double interval) const {
+  std::vector<structure::PointLoad> loads(points_.size());
+  for (std::size_t p = 0; p < points_.size(); ++p) {
+    for (unsigned d = 0; d < 3; ++d) {
+      loads[p].point[d] = points_[p][d];
+      loads[p].force[d] = impulses_[p][d] / interval;
+    }
+  }
+  obstacle.set_point_loads(loads);
+}
+
+void LoadAverage::add(const InterfaceImpulse& in, double interval) {
+  duration_ += interval;
+  for (std::size_t p = 0; p < in.points().size(); ++p) {
+    const std::size_t t = std::size_t(in.triangles()[p]);
+    if (t >= J_.size()) {
+      J_.resize(t + 1, dem::Vec3::Zero());
+      weighted_X_.resize(t + 1, dem::Vec3::Zero());
+      weight_.resize(t + 1, 0.0);
+    }
+    const double w = in.impulses()[p].norm();
+    J_[t] += in.impulses()[p];
+    weighted_X_[t] += w * in.points()[p];
+    weight_[t] += w;
+  }
+}
+
+dem::Vec3 LoadAverage::mean_force() const {
+  dem::Vec3 f = dem::Vec3::Zero();
+  for (const auto& j : J_) f += j;
+  return duration_ > 0 ? dem::Vec3(f / duration_) : f;
+}
+
+void LoadAverage::apply_to(structure::ElasticObstacle& obstacle) const {
+  std::vector<structure::PointLoad> loads;
+  for (std::size_t t = 0; t < J_.size(); ++t) {
+    if (!(weight_[t] > 0)) continue;
+    structure::PointLoad l;
+    const dem::Vec3 X = weighted_X_[t] / weight_[t];
+    for (unsigned d = 0; d < 3; ++d) {
+      l.point[d] = X[d];
+      l.force[d] = J_[t][d] / duration_;
+    }
+    loads.push_back(l);
+  }
+  obstacle.set_point_loads(loads);
+}
+
+}  // namespace coupling

@@ -1,0 +1,6 @@
+# coupling/: single-grain impacts (rigid and series-spring limits), impulse and energy balances,
+# the rigid limit of a grain stream, convergence in the sub-cycling ratio.
+foreach(name test_single_grain test_balances test_rigid_limit test_substeps)
+  aval_add_test(NAME coupling_${name} SOURCES ${name}.cpp LIBS coupling LABELS coupling)
+  target_include_directories(coupling_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+endforeach()
