@@ -147,3 +147,33 @@ TEST(RectangleWall, GateRemovedAtTime) {
   while (sim.time() < 0.05) sim.step();
   EXPECT_LT(sim.particles().x[0][2], kRadius - 0.004);  // free fall of 1/2 g (0.03 s)^2 = 4.4 mm
 }
+
+// A mesh whose vertices move: the contact uses the velocity interpolated at the contact point, so
+// a rising mesh launches a grain at rest like a rising plane, (1 + e) U; the recorded contacts
+// (point, force) add up to the wall's force.
+TEST(MeshWall, MovingVerticesAndContactRecords) {
+  auto prm = basic_params(1e-9, Vec3::Zero(), 0.2);
+  Simulation sim(prm, paper_pairs(false), paper_materials());
+  Rectangle r;
+  r.centre = Vec3(0, 0, -1e-4);
+  r.half_u = r.half_v = 0.02;
+  TriangleMesh m = make_rectangle_mesh(r, 3, 3);
+  for (auto& v : m.vertex_velocity) v = Vec3(0, 0, 1.0);
+  const int w = sim.walls().add(m, 1, "piston");
+  sim.walls().walls[w].record_contacts = true;
+  sim.add_particle(Vec3(0.001, 0.002, kRadius), Vec3::Zero(), kRadius, 0);
+  sim.set_dt(0.02 * sim.time_step_limit().dt_critical);
+  sim.setup();
+  int checked = 0;
+  while (sim.time() < 5e-3) {
+    sim.step();
+    const Wall& wall = sim.walls().walls[w];
+    Vec3 sum = Vec3::Zero();
+    for (const auto& c : wall.contacts) sum += c.force;
+    EXPECT_EQ(int(wall.contacts.size()), wall.n_contacts);
+    EXPECT_NEAR((sum - wall.force).norm(), 0.0, 1e-15);
+    checked += wall.n_contacts;
+  }
+  EXPECT_GT(checked, 10);
+  EXPECT_NEAR(sim.particles().v[0][2], 1.5, 1.5 * 0.005);
+}
