@@ -123,7 +123,7 @@ void pair_forces(Context& c) {
           viol.partner = "particle id " + std::to_string(p.id[o]);
           viol.delta = geo.delta;
         }
-        geo.m_eff = mi * m[o] / (mi + m[o]);
+        if constexpr (Model::needs_mass) geo.m_eff = mi * m[o] / (mi + m[o]);
         Vec3 vrel = v[i] - v[o];
         if constexpr (Model::friction) vrel -= (ri * w[i] + r[o] * w[o]).cross(geo.n);
         geo.vn = vrel.dot(geo.n);

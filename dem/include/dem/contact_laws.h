@@ -67,6 +67,7 @@ struct ContactEnergy {
 
 struct WaltonBraun {
   static constexpr bool hysteretic = true;
+  static constexpr bool needs_mass = false;  ///< the law does not use m*
   /// Updates delta_max and the branch flag; returns F_n. With Energy, books the plastic loss
   /// 1/2 k1 (1 - e^2) (delta_max_new^2 - delta_max_old^2) and the stored energy F_n^2 / (2 k2).
   template <bool Energy>
@@ -92,6 +93,7 @@ struct WaltonBraun {
 
 struct LinearSpringDashpot {
   static constexpr bool hysteretic = false;
+  static constexpr bool needs_mass = true;
   template <bool Energy>
   static double normal(const PairParams& p, const ContactGeometry& g, ContactState& s, double dt,
                        ContactEnergy& e) {
@@ -158,6 +160,7 @@ struct ContactModel {
   using normal_law = Normal;
   using tangential_law = Tangential;
   static constexpr bool friction = Tangential::friction;
+  static constexpr bool needs_mass = Normal::needs_mass;
 
   /// Force on particle i (N) for one contact; updates the contact's history.
   template <bool Energy>
