@@ -11,3 +11,10 @@ if(TARGET canal_scene AND TARGET drag_study_app)
   aval_add_test(NAME app_test_canal_scene SOURCES test_canal_scene.cpp
                 LIBS canal_scene drag_study_app LABELS app)
 endif()
+
+# The structural-response app (apps/structural_response): parameters, dynamic amplification on a
+# synthetic load history, and a tiny coupled canal run.
+if(TARGET structural_response_app)
+  aval_add_test(NAME app_test_structural_response SOURCES test_structural_response.cpp
+                LIBS structural_response_app LABELS app)
+endif()
