@@ -137,10 +137,11 @@ TEST(Stress, ExtremeMassAndStiffnessRatios) {
   EXPECT_NEAR(vrel, 0.5, 0.5 * 0.01);
 }
 
-// One million steps of a small elastic frictionless system at dt = 0.1 dt_c: no guard fires and the
-// energy stays bounded. Each collision that starts inside a step errs by O(dt) with a random sign,
-// so the energy random-walks (measured: within +-2.4 % at 0.1 dt_c, +-0.07 % at 0.02 dt_c over
-// 1e6 steps, about 1.5e4 collisions) instead of drifting one way.
+// One million steps of a small elastic frictionless system at dt = 0.05 dt_c: no guard fires and
+// the energy stays bounded. Each collision that starts inside a step errs with a random sign, so
+// the energy random-walks instead of drifting one way. Measured largest excursions over 1e6 steps:
+// 2.4 % / 4.3 % at 0.1 dt_c (-O3 / -O1 builds follow different chaotic trajectories), 0.5 % / 1.0 %
+// at 0.05 dt_c, 0.07 % at 0.02 dt_c. The bound below is 5x the largest seen at 0.05 dt_c.
 TEST(Stress, LongRunStaysBounded) {
   const double L = 0.02;
   auto prm = basic_params(1e-9, Vec3::Zero(), 0.05);
@@ -160,7 +161,7 @@ TEST(Stress, LongRunStaysBounded) {
   for (int i = 0; i < 8; ++i)
     sim.add_particle(Vec3((i & 1) ? 0.004 : -0.004, (i & 2) ? 0.004 : -0.004, (i & 4) ? 0.004 : -0.004),
                      Vec3(u(rng), u(rng), u(rng)), kRadius, 0);
-  sim.set_dt(0.1 * sim.time_step_limit().dt_critical);
+  sim.set_dt(0.05 * sim.time_step_limit().dt_critical);
   sim.setup();
   const double e0 = sim.energy().mechanical();
   double worst = 0;
