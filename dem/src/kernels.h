@@ -115,7 +115,7 @@ void pair_forces(Context& c) {
         }
         const double dist = std::sqrt(d2);
         ContactGeometry geo;
-        geo.n = d / dist;
+        geo.n = d * (1.0 / dist);
         geo.delta = rs - dist;
         if (geo.delta > frac * std::min(ri, r[o]) && !viol.set) {
           viol.set = true;
