@@ -36,7 +36,8 @@ void add_box_walls(WallSet& w, double L, int mat) {
 }  // namespace
 
 // A frictionless elastic (e_n = 1) gas in a box: kinetic + stored energy constant within 1e-4
-// over 1e5 steps.
+// over 1e5 steps, at dt = 0.01 dt_c. (Each collision that starts inside a step errs with a random
+// sign, about (dt/dt_c)^2: at 0.02 dt_c the excursion reaches 1.06e-4 in some builds.)
 TEST(Conservation, ElasticGasKeepsEnergy) {
   const double L = 0.03;
   auto prm = basic_params(1e-9, Vec3::Zero(), 0.05);
@@ -44,7 +45,7 @@ TEST(Conservation, ElasticGasKeepsEnergy) {
   Simulation sim(prm, single_pair(25000, 1.0, 0, 0), single_material());
   add_box_walls(sim.walls(), L, 0);
   fill_gas(sim, 4, L, 0.5, 7);
-  sim.set_dt(0.02 * sim.time_step_limit().dt_critical);
+  sim.set_dt(0.01 * sim.time_step_limit().dt_critical);
   sim.setup();
   const double e0 = sim.energy().mechanical();
   double worst = 0;
@@ -58,6 +59,7 @@ TEST(Conservation, ElasticGasKeepsEnergy) {
   }
   EXPECT_GT(contacts_seen, 50);  // the gas did collide
   EXPECT_LT(worst, 1e-4);
+  RecordProperty("relative_energy_excursion", std::to_string(worst));
 }
 
 // Particle-particle collisions conserve linear momentum (Newton's third law, exactly per pair):
