@@ -1,5 +1,10 @@
 // Setup, assembly and the two solves (static, Newmark step) of ElasticObstacle.
 #include <structure/elastic_obstacle.h>
+
+#include <cstdint>
+#include <istream>
+#include <ostream>
+#include <stdexcept>
 #include <structure/material.h>
 
 #include <deal.II/base/quadrature_lib.h>
@@ -224,6 +229,90 @@ namespace structure
     current_time  = 0.0;
     work_external = 0.0;
     work_damping  = 0.0;
+  }
+
+  namespace
+  {
+    template <class T>
+    void
+    write_pod(std::ostream &out, const T &v)
+    {
+      out.write(reinterpret_cast<const char *>(&v), sizeof(T));
+    }
+    template <class T>
+    void
+    read_pod(std::istream &in, T &v)
+    {
+      in.read(reinterpret_cast<char *>(&v), sizeof(T));
+      if (!in)
+        throw std::runtime_error("structure: load_state: the state is truncated");
+    }
+  } // namespace
+
+  void
+  ElasticObstacle::save_state(std::ostream &out) const
+  {
+    const std::uint64_t n = displacement.size();
+    write_pod(out, n);
+    for (const dealii::Vector<double> *v :
+         {&displacement, &velocity, &point_load_vector, &surface_load_vector, &load_vector})
+      out.write(reinterpret_cast<const char *>(v->begin()), std::streamsize(sizeof(double) * n));
+    write_pod(out, current_time);
+    write_pod(out, work_external);
+    write_pod(out, work_damping);
+    for (unsigned int d = 0; d < 3; ++d)
+      write_pod(out, reaction[d]);
+    const std::uint64_t np = pvd_records.size();
+    write_pod(out, np);
+    for (const auto &r : pvd_records)
+      {
+        write_pod(out, r.first);
+        const std::uint64_t len = r.second.size();
+        write_pod(out, len);
+        out.write(r.second.data(), std::streamsize(len));
+      }
+    if (!out)
+      throw std::runtime_error("structure: save_state: writing the state failed");
+  }
+
+  void
+  ElasticObstacle::load_state(std::istream &in)
+  {
+    std::uint64_t n = 0;
+    read_pod(in, n);
+    if (n != displacement.size())
+      throw std::invalid_argument("structure: load_state: the state has " + std::to_string(n) +
+                                  " DoFs, this obstacle " +
+                                  std::to_string(displacement.size()) +
+                                  " (set up the same geometry, degree and refinement first)");
+    for (dealii::Vector<double> *v :
+         {&displacement, &velocity, &point_load_vector, &surface_load_vector, &load_vector})
+      {
+        in.read(reinterpret_cast<char *>(v->begin()), std::streamsize(sizeof(double) * n));
+        if (!in)
+          throw std::runtime_error("structure: load_state: the state is truncated");
+      }
+    read_pod(in, current_time);
+    read_pod(in, work_external);
+    read_pod(in, work_damping);
+    for (unsigned int d = 0; d < 3; ++d)
+      read_pod(in, reaction[d]);
+    std::uint64_t np = 0;
+    read_pod(in, np);
+    if (np > (1u << 24))
+      throw std::runtime_error("structure: load_state: the state is corrupt");
+    pvd_records.resize(np);
+    for (auto &r : pvd_records)
+      {
+        read_pod(in, r.first);
+        std::uint64_t len = 0;
+        read_pod(in, len);
+        if (len > 4096)
+          throw std::runtime_error("structure: load_state: the state is corrupt");
+        r.second.resize(len);
+        in.read(r.second.data(), std::streamsize(len));
+      }
+    update_surface();
   }
 
   void

@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <sstream>
 
 namespace
 {
@@ -183,4 +184,38 @@ TEST(Dynamics, RayleighDampingGivesLogarithmicDecrement)
               "error %.3f %%\n",
               delta, expected, zeta, 100 * (delta - expected) / expected);
   EXPECT_NEAR(delta, expected, 0.05 * expected);
+}
+
+// Checkpoint: a run resumed from save_state / load_state repeats the uninterrupted run exactly.
+TEST(Checkpoint, SavedStateResumesIdentically)
+{
+  const Parameters prm = post(0);
+  ElasticObstacle  a(prm), b(prm);
+  a.setup();
+  b.setup();
+  release_from_tip_load(a, 100.0);
+  const double dt = 1e-4;
+  for (int k = 0; k < 20; ++k)
+    a.do_timestep(dt);
+  std::stringstream state;
+  a.save_state(state);
+  for (int k = 0; k < 20; ++k)
+    a.do_timestep(dt);
+  b.load_state(state);
+  for (int k = 0; k < 20; ++k)
+    b.do_timestep(dt);
+  for (unsigned int i = 0; i < a.get_displacement().size(); ++i)
+    {
+      EXPECT_EQ(a.get_displacement()[i], b.get_displacement()[i]) << "dof " << i;
+      EXPECT_EQ(a.get_velocity()[i], b.get_velocity()[i]) << "dof " << i;
+    }
+  EXPECT_EQ(a.external_work(), b.external_work());
+  EXPECT_EQ(a.tip_displacement(), b.tip_displacement());
+
+  // a state of another mesh is refused
+  ElasticObstacle c(post(1));
+  c.setup();
+  std::stringstream again;
+  a.save_state(again);
+  EXPECT_THROW(c.load_state(again), std::invalid_argument);
 }

@@ -48,6 +48,7 @@
 #include <deal.II/lac/vector.h>
 
 #include <fstream>
+#include <iosfwd>
 #include <string>
 #include <utility>
 #include <vector>
@@ -108,6 +109,12 @@ namespace structure
     void do_timestep(double dt);
     /// Sets v = 0 and the time to zero, keeps u; resets the work and dissipation counters.
     void restart_at_rest();
+    /// Checkpoint: writes / reads the dynamic state (u, v, loads, time, work and damping
+    /// counters, clamp reaction, the .pvd records) so that a resumed run repeats the
+    /// uninterrupted one. The object must have been set up with the same parameters; load_state
+    /// refuses a state of another size.
+    void save_state(std::ostream &out) const;
+    void load_state(std::istream &in);
 
     // State and energies (J); the balance is external_work = E_kin + E_strain - E_0 + D.
     double time() const { return current_time; }
