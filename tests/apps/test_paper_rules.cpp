@@ -102,6 +102,27 @@ TEST(InfluenceZone, PaperWindowsAndFarDipIgnored) {
   EXPECT_THROW(drag::detect_influence_zone({1.0, 2.0}, {1.0, 1.0}), dem::Error);
 }
 
+// A flow that still accelerates down the slope (the free velocity grows by 8 % of its far value
+// per l_o towards the obstacle) slowed by the obstacle by 20 % per l_o below 4 l_o, so 5 % below
+// the free flow at 3.75 l_o. Following the far trend finds it (0.05 l_o); a flat plateau from the
+// far, slower points puts it much closer to the obstacle.
+TEST(InfluenceZone, AcceleratingFlowFollowsTheTrend) {
+  std::vector<double> d, u;
+  for (int i = 1; i <= 60; ++i) {
+    const double x = 0.25 * i;  // d / l_o
+    d.push_back(x * kLo);
+    u.push_back(2.0 * (1 + 0.04 * (15 - x)) * (x >= 4 ? 1.0 : 1 - 0.2 * (4 - x)));
+  }
+  const auto dc = drag::detect_influence_zone(d, u);
+  ASSERT_TRUE(dc.has_value());
+  EXPECT_NEAR(*dc / kLo, 3.75, 0.05);
+  drag::InfluenceZoneOptions flat;
+  flat.follow_trend = false;
+  const auto dflat = drag::detect_influence_zone(d, u, flat);
+  ASSERT_TRUE(dflat.has_value());
+  EXPECT_LT(*dflat / kLo, 3.0);
+}
+
 // Ramp 0 -> 15 over [0, 1] s, plateau 15 N +- 15 % Gaussian noise on [1, 6] s, decay to 0 over
 // [6, 8] s, zero to 9 s, 1 kHz. With a 0.2 s average (noise 1 %), the 10 % band is crossed at
 // t = 0.9 s on the ramp and at 6.2 s on the decay: tolerance 0.1 s; level 15 +- 0.2 N.

@@ -152,12 +152,27 @@ std::optional<double> detect_influence_zone(const std::vector<double>& distance,
     throw Error("detect_influence_zone: plateau velocity " + num(plateau) +
                 " m/s (median beyond " + num(opt.plateau_from * d.back()) +
                 "); it must be > 0 (downstream flow)");
-  const double threshold = (1.0 - opt.drop) * plateau;
+  // undisturbed velocity: flat plateau, or a robust (Theil-Sen) line through the far points:
+  // slope = median of the pairwise slopes, intercept = median of u - slope d
+  double a = plateau, b = 0.0;
+  if (opt.follow_trend && u.size() - far >= 3) {
+    std::vector<double> slopes;
+    for (std::size_t i = far; i < u.size(); ++i)
+      for (std::size_t j = i + 1; j < u.size(); ++j)
+        if (d[j] > d[i]) slopes.push_back((u[j] - u[i]) / (d[j] - d[i]));
+    if (!slopes.empty()) {
+      b = median(slopes, 0, slopes.size() - 1);
+      std::vector<double> rest;
+      for (std::size_t i = far; i < u.size(); ++i) rest.push_back(u[i] - b * d[i]);
+      a = median(rest, 0, rest.size() - 1);
+    }
+  }
+  auto excess = [&](std::size_t i) { return u[i] - (1.0 - opt.drop) * (a + b * d[i]); };
 
-  if (u[0] >= threshold) return std::nullopt;
+  if (excess(0) >= 0) return std::nullopt;
   for (std::size_t i = 1; i < u.size(); ++i) {
-    if (u[i] < threshold) continue;
-    const double s = (threshold - u[i - 1]) / (u[i] - u[i - 1]);
+    if (excess(i) < 0) continue;
+    const double s = -excess(i - 1) / (excess(i) - excess(i - 1));
     return d[i - 1] + s * (d[i] - d[i - 1]);
   }
   return std::nullopt;

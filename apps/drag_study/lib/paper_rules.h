@@ -74,16 +74,22 @@ SteadyPhase detect_steady_phase(const std::vector<double>& t, const std::vector<
 
 struct InfluenceZoneOptions {
   double drop = 0.05;              ///< relative velocity drop that marks the influence zone
-  double plateau_from = 0.5;       ///< the plateau velocity is the median of the points whose
+  double plateau_from = 0.5;       ///< the undisturbed flow is read from the points whose
                                    ///< distance is >= plateau_from * the largest distance
+  /// true: the undisturbed velocity is a robust (Theil-Sen) line u_ref(d) = a + b d through those
+  /// far points, extrapolated towards the obstacle (the flow still accelerates down the slope, so a
+  /// flat plateau from the far, slower points would place D_c too close); false: a flat plateau,
+  /// the median of the far points.
+  bool follow_trend = true;
 };
 
 /// Upstream border D_c (in the units of `distance`, m) of the obstacle's influence zone, from the
 /// centre-line velocity u(d) at distances d upstream of the obstacle:
-///  U_p = median of u over the far points (d >= plateau_from * d_max), threshold u* = (1-drop) U_p;
+///  the undisturbed velocity U(d) comes from the far points (d >= plateau_from * d_max): their
+///  Theil-Sen line (follow_trend) or their median; threshold u*(d) = (1-drop) U(d);
 ///  walking from the obstacle outward (increasing d), D_c is where u first climbs back above u*,
 ///  linearly interpolated between the last point below and the first point at or above it.
-///  Dips of the far plateau below u* are thus ignored. Empty if the nearest point is already at or
+///  Dips of the far flow below u* are thus ignored. Empty if the nearest point is already at or
 ///  above u* (no slowing measured) or if u never climbs back above u* (no plateau).
 /// The points need not be sorted. Throws dem::Error for fewer than 3 points or mismatched sizes.
 std::optional<double> detect_influence_zone(const std::vector<double>& distance,
