@@ -49,6 +49,7 @@ struct Buffers {
     records.resize(threads);
     violation.assign(threads, Violation{});
     for (int k = 0; k < threads; ++k) {
+      records[k].clear();  // a loop may run on fewer threads than the buffers hold
       if (threads > 1) {
         f[k].resize(n);
         t[k].resize(n);

@@ -177,3 +177,40 @@ TEST(MeshWall, MovingVerticesAndContactRecords) {
   EXPECT_GT(checked, 10);
   EXPECT_NEAR(sim.particles().v[0][2], 1.5, 1.5 * 0.005);
 }
+
+// Recorded contacts stay exact when the wall loop switches between several threads and one
+// (a layer of 2 500 grains on a recorded base, then 1 500 after removals): every step's records
+// add up to the wall force, none is left over from an earlier step.
+TEST(PlaneWall, ContactRecordsExactAcrossThreadCounts) {
+  auto prm = basic_params(1e-9, Vec3(0, 0, -9.81), 0.5);
+  Simulation sim(prm, paper_pairs(true), paper_materials());
+  const int w = sim.walls().add(Plane{Vec3::Zero(), Vec3::UnitZ()}, 1, "base");
+  sim.walls().walls[w].record_contacts = true;
+  const double dz = sphere_mass() * 9.81 / 964;
+  for (int j = 0; j < 50; ++j)
+    for (int i = 0; i < 50; ++i)
+      sim.add_particle(Vec3(-0.25 + (i + 0.5) * 2.1 * kRadius, -0.25 + (j + 0.5) * 2.1 * kRadius,
+                            kRadius - dz),
+                       Vec3::Zero(), kRadius, 0);
+  sim.set_dt(0.05 * sim.time_step_limit().dt_critical);
+  sim.setup();
+  auto check = [&] {
+    const Wall& wall = sim.walls().walls[w];
+    Vec3 sum = Vec3::Zero();
+    for (const auto& c : wall.contacts) sum += c.force;
+    EXPECT_EQ(int(wall.contacts.size()), wall.n_contacts);
+    EXPECT_NEAR((sum - wall.force).norm(), 0.0, 1e-12 * wall.force.norm());
+  };
+  for (int s = 0; s < 5; ++s) {
+    sim.step();
+    check();
+  }
+  std::vector<std::size_t> gone;
+  for (std::size_t i = 0; i < 1000; ++i) gone.push_back(i);
+  sim.remove_particles(gone);
+  for (int s = 0; s < 5; ++s) {
+    sim.step();
+    check();
+  }
+  EXPECT_EQ(sim.walls().walls[w].n_contacts, 1500);
+}
