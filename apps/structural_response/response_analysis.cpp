@@ -1,0 +1,96 @@
+#include "response_analysis.h"
+
+#include <structure/elastic_obstacle.h>
+
+#include <cmath>
+#include <limits>
+
+namespace structural_response {
+
+void LoadBins::add(const coupling::InterfaceImpulse& in, double interval, double t) {
+  // the interval [t - interval, t] goes to the bin of its midpoint
+  const double mid = t - 0.5 * interval;
+  const std::size_t k = mid > 0 ? std::size_t(std::floor(mid / width_)) : 0;
+  if (k >= bins_.size()) bins_.resize(k + 1);
+  Bin& b = bins_[k];
+  b.duration += interval;
+  for (std::size_t p = 0; p < in.points().size(); ++p) {
+    const std::size_t tri = std::size_t(in.triangles()[p]);
+    if (tri >= b.J.size()) {
+      b.J.resize(tri + 1, dem::Vec3::Zero());
+      b.wX.resize(tri + 1, dem::Vec3::Zero());
+      b.w.resize(tri + 1, 0.0);
+    }
+    const double w = in.impulses()[p].norm();
+    b.J[tri] += in.impulses()[p];
+    b.wX[tri] += w * in.points()[p];
+    b.w[tri] += w;
+  }
+}
+
+double LoadBins::duration(double t0, double t1) const {
+  double d = 0;
+  for (std::size_t k = 0; k < bins_.size(); ++k) {
+    const double c = (double(k) + 0.5) * width_;
+    if (c >= t0 && c <= t1) d += bins_[k].duration;
+  }
+  return d;
+}
+
+std::vector<LoadPoint> LoadBins::mean_loads(double t0, double t1) const {
+  std::vector<dem::Vec3> J, wX;
+  std::vector<double> w;
+  double d = 0;
+  for (std::size_t k = 0; k < bins_.size(); ++k) {
+    const double c = (double(k) + 0.5) * width_;
+    if (c < t0 || c > t1) continue;
+    const Bin& b = bins_[k];
+    d += b.duration;
+    if (b.J.size() > J.size()) {
+      J.resize(b.J.size(), dem::Vec3::Zero());
+      wX.resize(b.J.size(), dem::Vec3::Zero());
+      w.resize(b.J.size(), 0.0);
+    }
+    for (std::size_t tri = 0; tri < b.J.size(); ++tri) {
+      J[tri] += b.J[tri];
+      wX[tri] += b.wX[tri];
+      w[tri] += b.w[tri];
+    }
+  }
+  std::vector<LoadPoint> out;
+  if (!(d > 0)) return out;
+  for (std::size_t tri = 0; tri < J.size(); ++tri)
+    if (w[tri] > 0) out.push_back({wX[tri] / w[tri], J[tri] / d});
+  return out;
+}
+
+StaticResponse quasi_static_response(const structure::Parameters& prm,
+                                     const std::vector<LoadPoint>& loads) {
+  structure::ElasticObstacle obstacle(prm);
+  obstacle.setup();
+  std::vector<structure::PointLoad> pl;
+  StaticResponse r;
+  for (const auto& l : loads) {
+    structure::PointLoad p;
+    for (unsigned d = 0; d < 3; ++d) p.point[d] = l.point[d], p.force[d] = l.force[d];
+    pl.push_back(p);
+    r.load += l.force;
+  }
+  obstacle.set_point_loads(pl);
+  obstacle.solve_static();
+  const auto u = obstacle.tip_displacement();
+  const auto R = obstacle.clamp_reaction();
+  const auto peak = obstacle.peak_von_mises();
+  r.tip_displacement = dem::Vec3(u[0], u[1], u[2]);
+  r.clamp_reaction = dem::Vec3(R[0], R[1], R[2]);
+  r.peak_von_mises = peak.von_mises;
+  r.peak_location = dem::Vec3(peak.location[0], peak.location[1], peak.location[2]);
+  return r;
+}
+
+double dynamic_amplification(double peak_dynamic, double static_response) {
+  const double s = std::abs(static_response);
+  return s > 0 ? std::abs(peak_dynamic) / s : std::numeric_limits<double>::quiet_NaN();
+}
+
+}  // namespace structural_response

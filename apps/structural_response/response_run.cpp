@@ -1,0 +1,636 @@
+#include "response_run.h"
+
+#include <omp.h>
+#include <structure/elastic_obstacle.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <regex>
+#include <sstream>
+
+#include "coupling/balances.h"
+#include "paper_rules.h"
+#include "response_analysis.h"
+#include "vtk_output.h"
+
+#ifndef STRUCTURAL_RESPONSE_PLOT_SCRIPT
+#define STRUCTURAL_RESPONSE_PLOT_SCRIPT ""
+#endif
+
+namespace structural_response {
+
+namespace fs = std::filesystem;
+using dem::Vec3;
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::string num(double v, int digits = 4) {
+  std::ostringstream s;
+  s << std::setprecision(digits) << v;
+  return s.str();
+}
+
+std::string hms(double s) {
+  if (!std::isfinite(s) || s < 0) return "--:--:--";
+  const long t = std::lround(s);
+  char b[32];
+  std::snprintf(b, sizeof b, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
+  return b;
+}
+
+Vec3 vec(const dealii::Tensor<1, 3>& t) { return {t[0], t[1], t[2]}; }
+
+// x component of the normal parts of the contact forces (drag_study's load-cell measure): each
+// normal from the contact point to the bead's centre.
+double normal_force_x(const dem::Simulation& sim, const dem::Wall& w) {
+  if (w.contacts.empty()) return 0;
+  const auto& P = sim.particles();
+  std::vector<long> index_of(sim.inserted_count(), -1);
+  for (std::size_t i = 0; i < P.size(); ++i) index_of[P.id[i]] = long(i);
+  Vec3 fn = Vec3::Zero();
+  for (const auto& c : w.contacts) {
+    const long i = index_of[c.particle];
+    if (i < 0) continue;
+    Vec3 n = P.x[std::size_t(i)] - c.point;
+    const double len = n.norm();
+    n = len > 0 ? Vec3(n / len) : Vec3(-Vec3::UnitX());
+    fn += c.force.dot(n) * n;
+  }
+  return fn.x();
+}
+
+struct Samples {
+  std::vector<double> t, fx, fy, fz, fn, contacts, rx, ry, rz, ux, uy, uz, vm, h_top;
+  std::vector<double> profile_t;
+  std::vector<dem::BinnedProfile> velocity;
+  std::vector<dem::SliceProfile> phi;
+};
+
+}  // namespace
+
+double read_summary_number(const std::string& path, const std::string& key) {
+  std::ifstream in(path);
+  if (!in) throw dem::Error("cannot read summary '" + path + "'");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::regex re("\"" + key + "\"\\s*:\\s*([-+0-9.eE]+|null)");
+  std::smatch m;
+  const std::string text = ss.str();
+  if (!std::regex_search(text, m, re))
+    throw dem::Error("summary '" + path + "' has no number '" + key + "'");
+  return m[1] == "null" ? kNaN : std::stod(m[1]);
+}
+
+CaseResult run_case(const ResponseParams& p0, const std::string& out, bool elastic,
+                    const std::string& prm_text) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  ResponseParams p = p0;
+  p.scene.obstacle = !elastic;  // the elastic plate's wall is the coupling's mesh
+  const std::string tag = elastic ? "[structural_response] " : "[structural_response rigid] ";
+  fs::create_directories(out + "/vtk");
+  {
+    std::ofstream o(out + "/parameters.prm");
+    o << prm_text;
+    if (!o) throw dem::Error("cannot write '" + out + "/parameters.prm'");
+  }
+  canal::CanalScene scene = canal::build_canal(p.scene);
+  dem::Simulation& sim = *scene.sim;
+  const auto& c = p.scene;
+  const auto& g = scene.geom;
+  const double dt = sim.params().dt;
+  const double d_mean = 2 * c.radius;
+
+  // --- the structure and the sub-cycling
+  structure::Parameters sp = p.structure;
+  sp.output_folder = out + "/structure";
+  std::unique_ptr<structure::ElasticObstacle> plate;
+  const double bead_mass = c.density * 4.0 / 3.0 * M_PI * std::pow(c.radius, 3);
+  const double T_c =
+      coupling::series_contact(c.grain_obstacle.kn1, c.grain_obstacle.en, bead_mass,
+                               std::numeric_limits<double>::infinity()).duration;
+  int n = 1;
+  if (elastic) {
+    plate = std::make_unique<structure::ElasticObstacle>(sp);
+    plate->setup();
+    n = p.substeps > 0 ? p.substeps : coupling::choose_substeps(dt, T_c, p.f_max);
+  }
+  const double H = n * dt;
+  std::unique_ptr<coupling::CoupledSolver> coupler;
+  LoadBins bins(p.load_bin);
+
+  // --- schedules (multiples of n, so coupled intervals hit them)
+  const long k_sample = std::max(1L, std::lround(p.sample_interval / H)) * n;
+  const long k_profile = std::max(1L, std::lround(p.profile_interval / double(k_sample) / dt)) * k_sample;
+  const long k_vtk = p.vtk_interval > 0 && elastic ? std::max(1L, std::lround(p.vtk_interval / H)) * n : 0;
+  const double side = p.window_grains * d_mean;
+  const dem::Window window =
+      drag::window_at(p.window_ds_over_lo * c.l_o, c.l_o, g.face_x, g.z_centre, side).window;
+  const double dy = p.profile_dy_grains * d_mean;
+  const std::size_t nb = std::size_t(std::ceil(p.profile_height / dy));
+  const double dyp = p.phi_dy_grains * d_mean;
+  const std::size_t nl = std::size_t(std::floor(p.profile_height / dyp)) + 1;
+
+  std::cout << tag << "preset " << p.preset << ": " << sim.particles().size() << " beads, canal "
+            << c.tank_length << " + " << c.flow_length << " m; dt = " << dt << " s ("
+            << scene.dt_reason << "); " << omp_get_max_threads() << " threads\n";
+  if (elastic)
+    std::cout << tag << "plate " << c.l_o << " x " << c.h_o << " m x " << c.thickness
+              << " m (width x height x thickness), E = " << sp.material.youngs_modulus
+              << " Pa, nu = " << sp.material.poisson_ratio << ", rho = " << sp.material.density
+              << " (" << p.material_name << "), Q" << sp.fe_degree << ", " << plate->n_cells()
+              << " cells, " << plate->n_dofs() << " DoFs; n = " << n << " (H = " << H
+              << " s, T_c = " << num(T_c) << " s), wall motion "
+              << (p.motion == coupling::WallMotion::lagged ? "lagged" : "predicted") << "\n";
+  std::cout << std::flush;
+
+  sim.setup();
+  canal::MassBalance mass;
+  mass.init(sim);
+  double potential_scale = 0;
+  for (double m : sim.particles().m) potential_scale += m;
+  potential_scale *= g.gravity.norm() * d_mean;
+
+  // --- state of the run
+  int phase = 0;  // 0 deposition, 1 flow
+  long gate_step = -1;
+  double gate_time = 0, coupling_time = kNaN;
+  Samples S;
+  Vec3 impulse = Vec3::Zero();
+  double peak_force = 0, peak_force_t = kNaN, max_defl = 0, max_defl_x = 0, max_defl_t = kNaN;
+  double max_reaction = 0, max_gap = 0;
+  structure::StressPeak peak_vm;
+  double peak_vm_t = kNaN;
+  std::vector<std::pair<double, std::string>> vtk_particles;
+  long next_vtk = k_vtk, next_sample = 0, next_profile = 0;
+  auto flow_t = [&] { return phase >= 1 ? double(sim.step_count() - gate_step) * dt : 0.0; };
+  const dem::Wall* obstacle_wall = nullptr;
+  auto refresh_wall = [&] {
+    const int w = elastic ? (coupler ? coupler->wall_index() : -1) : g.wall_obstacle;
+    obstacle_wall = w >= 0 ? &sim.walls().walls[std::size_t(w)] : nullptr;
+  };
+  refresh_wall();
+  if (!elastic) sim.walls().walls[std::size_t(g.wall_obstacle)].record_contacts = true;
+
+  // every DEM step of the flow: impulse and peak of the grains' force on the obstacle
+  auto on_step = [&](const dem::Wall& w) {
+    impulse += w.force * dt;
+    if (w.force.x() > peak_force) peak_force = w.force.x(), peak_force_t = flow_t();
+  };
+
+  auto snapshot = [&] {
+    sim.update_contact_counts();
+    const int k = int(vtk_particles.size());
+    char name[64];
+    std::snprintf(name, sizeof name, "vtk/particles_%05d.vtp", k);
+    drag_study::write_particles_vtp(out + "/" + name, sim.particles());
+    vtk_particles.emplace_back(sim.time(), name);
+    drag_study::write_pvd(out + "/particles.pvd", vtk_particles);
+    if (plate) plate->output_results(unsigned(k), sim.time());  // same times: structure/obstacle.pvd
+  };
+
+  auto sample = [&] {
+    sim.update_contact_counts();
+    mass.check(sim);
+    S.t.push_back(flow_t());
+    const Vec3 f = obstacle_wall ? obstacle_wall->force : Vec3::Zero();
+    S.fx.push_back(f.x()), S.fy.push_back(f.y()), S.fz.push_back(f.z());
+    S.fn.push_back(obstacle_wall ? normal_force_x(sim, *obstacle_wall) : 0.0);
+    S.contacts.push_back(obstacle_wall ? obstacle_wall->n_contacts : 0);
+    Vec3 R = Vec3::Zero(), u = Vec3::Zero();
+    double vm = 0;
+    if (plate) {
+      R = vec(plate->clamp_reaction()), u = vec(plate->tip_displacement());
+      const auto pk = plate->peak_von_mises();
+      vm = pk.von_mises;
+      if (vm > peak_vm.von_mises) peak_vm = pk, peak_vm_t = flow_t();
+    }
+    S.rx.push_back(R.x()), S.ry.push_back(R.y()), S.rz.push_back(R.z());
+    S.ux.push_back(u.x()), S.uy.push_back(u.y()), S.uz.push_back(u.z());
+    S.vm.push_back(vm);
+    const auto h = dem::highest_grain_in_contact(sim.particles(), window);
+    S.h_top.push_back(h ? *h : kNaN);
+  };
+
+  auto last_progress = std::chrono::steady_clock::now();
+  const long steps_at_start = sim.step_count();
+  auto progress = [&](bool force) {
+    const auto now = std::chrono::steady_clock::now();
+    if (!force && std::chrono::duration<double>(now - last_progress).count() < p.progress_seconds)
+      return;
+    last_progress = now;
+    const double wall = std::chrono::duration<double>(now - wall_start).count();
+    const double rate = wall > 0 ? double(sim.step_count() - steps_at_start) / wall : 0;
+    const double remaining = phase == 0
+        ? std::max(0.0, p.deposition_max_time - sim.time()) + p.flow_time
+        : std::max(0.0, p.flow_time - flow_t());
+    std::cout << tag << "t = " << std::fixed << std::setprecision(4) << sim.time() << " s  "
+              << (phase == 0 ? std::string("deposition") : "flow t_gate+" + num(flow_t(), 3) + " s")
+              << std::defaultfloat << (coupler ? "  coupled" : "") << "  in canal "
+              << sim.particles().size() << "  F_x " << num(obstacle_wall ? obstacle_wall->force.x() : 0.0)
+              << " N";
+    if (plate) std::cout << "  tip u_x " << num(plate->tip_displacement()[0]) << " m";
+    std::cout << "  " << std::lround(rate) << " steps/s  ETA " << (phase == 0 ? "<= " : "")
+              << hms(rate > 0 ? remaining / dt / rate : kNaN) << std::endl;
+  };
+
+  if (k_vtk > 0) snapshot();
+  progress(true);
+  while (true) {
+    if (phase == 1 && flow_t() >= p.flow_time - 0.5 * dt) break;
+    if (coupler) {
+      const coupling::IntervalResult r = coupler->advance();
+      bins.add(coupler->last_impulse(), H, flow_t());
+      const Vec3 u = vec(plate->tip_displacement());
+      if (u.norm() > max_defl) max_defl = u.norm(), max_defl_t = flow_t();
+      max_defl_x = std::max(max_defl_x, std::abs(u.x()));
+      max_reaction = std::max(max_reaction, vec(plate->clamp_reaction()).norm());
+      max_gap = std::max(max_gap, r.interface_gap);
+    } else {
+      sim.step();
+      if (phase == 1 && obstacle_wall) on_step(*obstacle_wall);
+    }
+    const long s = sim.step_count();
+    if (phase == 0) {
+      if (s % k_sample == 0) {
+        double ke = 0;
+        const auto& P = sim.particles();
+        for (std::size_t i = 0; i < P.size(); ++i) ke += 0.5 * P.m[i] * P.v[i].squaredNorm();
+        const bool settled = sim.time() >= p.deposition_min_time &&
+                             ke < p.deposition_ke_ratio * potential_scale;
+        if (settled || sim.time() >= p.deposition_max_time) {
+          std::cout << tag << "deposition over at t = " << num(sim.time()) << " s (KE " << num(ke)
+                    << " J = " << num(ke / potential_scale) << " x the potential scale"
+                    << (settled ? "" : "; maximum time reached") << "); the gate opens"
+                    << std::endl;
+          sim.walls().walls[std::size_t(g.wall_gate)].remove_at = sim.time();
+          phase = 1, gate_step = s, gate_time = sim.time();
+          next_sample = s + k_sample, next_profile = s + k_profile;
+        }
+      }
+    } else {
+      if (elastic && !coupler && (s - gate_step) % k_sample == 0) {
+        const auto& P = sim.particles();
+        bool near = false;
+        for (std::size_t i = 0; i < P.size() && !near; ++i)
+          near = P.x[i].x() > g.face_x - p.start_distance;
+        if (near) {
+          coupling::CouplingParams cp;
+          cp.substeps = n;
+          cp.motion = p.motion;
+          cp.wall_material = 2;
+          coupler = std::make_unique<coupling::CoupledSolver>(sim, *plate, cp);
+          coupler->set_step_observer([&](const dem::Simulation&, const dem::Wall& w) { on_step(w); });
+          refresh_wall();
+          coupling_time = flow_t();
+          std::cout << tag << "coupling on at t_gate+" << num(coupling_time) << " s (a bead within "
+                    << p.start_distance << " m of the plate)" << std::endl;
+        }
+      }
+      while (s >= next_sample) sample(), next_sample += k_sample;
+      if (s >= next_profile) {
+        const auto& P = sim.particles();
+        S.profile_t.push_back(flow_t());
+        S.velocity.push_back(dem::velocity_profile(P, window, dy, nb));
+        S.phi.push_back(dem::solid_fraction_profile(P, window, dyp, nl));
+        while (s >= next_profile) next_profile += k_profile;
+      }
+    }
+    if (k_vtk > 0 && s >= next_vtk) {
+      snapshot();
+      while (s >= next_vtk) next_vtk += k_vtk;
+    }
+    progress(false);
+  }
+  progress(true);
+
+  // --- reduction
+  CaseResult res;
+  drag::Summary& sum = res.summary;
+  const auto& t = S.t;
+  if (t.size() < 3)
+    throw dem::Error("the flow phase has " + std::to_string(t.size()) +
+                     " samples: raise Time/Flow time or lower Measurements/Sample interval");
+  const auto avg = dem::moving_average(t, S.fx, p.moving_average);
+  drag::SteadyPhase steady;
+  std::string steady_source = "contact force";
+  try {
+    drag::SteadyPhaseOptions opt;
+    opt.smoothing_window = p.moving_average;
+    opt.tolerance = p.steady_tolerance;
+    steady = drag::detect_steady_phase(t, S.fx, opt);
+  } catch (const dem::Error& e) {
+    steady.t0 = t.front() + 0.2 * (t.back() - t.front());
+    steady.t1 = t.back() - 0.2 * (t.back() - t.front());
+    steady.fallback = true;
+    steady_source = std::string("central 3/5 of the flow (") + e.what() + ")";
+  }
+  const double t0 = steady.t0, t1 = steady.t1;
+  const auto Fs = dem::stats_over(t, S.fx, t0, t1);
+  const auto Fns = dem::stats_over(t, S.fn, t0, t1);
+  res.steady_force = Fs.mean, res.steady_normal_force = Fns.mean;
+
+  // approaching flow at the window: h_top, <U_x>, <Phi>, alpha (drag::pressure_coefficient), Fr
+  dem::RunningStats hs;
+  for (std::size_t j = 0; j < t.size(); ++j)
+    if (t[j] >= t0 && t[j] <= t1 && std::isfinite(S.h_top[j])) hs.add(S.h_top[j]);
+  dem::ProfileAverage va;
+  dem::SliceProfileAverage pa;
+  for (std::size_t j = 0; j < S.profile_t.size(); ++j)
+    if (S.profile_t[j] >= t0 && S.profile_t[j] <= t1) va.add(S.velocity[j]), pa.add(S.phi[j]);
+  double h_top = hs.n ? hs.mean : kNaN, h_ref = kNaN, ux = kNaN, uf = kNaN, phim = kNaN;
+  double alpha = kNaN, alpha_full = kNaN, Fr = kNaN;
+  std::string flow_note = "ok";
+  try {
+    if (!va.samples()) throw dem::Error("no profile sample in the steady phase");
+    if (!std::isfinite(h_top)) throw dem::Error("no grain in contact in the flow window");
+    h_ref = drag::reference_height(h_top, c.h_o);
+    const auto vp = va.mean();
+    const auto spf = pa.mean();
+    ux = dem::height_average(vp, h_ref).x();
+    uf = dem::height_average(vp, h_top).x();
+    phim = dem::height_average(spf, std::min(h_ref, double(spf.size() - 1) * spf.dy));
+    alpha = drag::pressure_coefficient(Fns.mean, c.density * phim, ux, h_ref, c.l_o);
+    alpha_full = drag::pressure_coefficient(Fs.mean, c.density * phim, ux, h_ref, c.l_o);
+    Fr = drag::froude_number(uf, h_top, 9.81, c.slope_deg);
+  } catch (const dem::Error& e) {
+    flow_note = e.what();
+  }
+
+  // quasi-static reference and dynamic amplification
+  StaticResponse st;
+  double daf = kNaN, daf_stress = kNaN, daf_steady = kNaN, max_steady = 0;
+  std::vector<LoadPoint> loads;
+  coupling::CouplingBalance bal;
+  if (plate) {
+    loads = bins.mean_loads(t0, t1);
+    if (!loads.empty()) {
+      st = quasi_static_response(sp, loads);
+      for (std::size_t j = 0; j < t.size(); ++j)
+        if (t[j] >= t0 && t[j] <= t1)
+          max_steady = std::max(max_steady, Vec3(S.ux[j], S.uy[j], S.uz[j]).norm());
+      daf = dynamic_amplification(max_defl, st.tip_displacement.norm());
+      daf_steady = dynamic_amplification(max_steady, st.tip_displacement.norm());
+      daf_stress = dynamic_amplification(peak_vm.von_mises, st.peak_von_mises);
+    }
+    if (coupler) bal = coupler->balance();
+  }
+  res.peak_von_mises = peak_vm.von_mises;
+  res.peak_location = vec(peak_vm.location);
+  res.max_deflection = max_defl;
+  res.dynamic_amplification = daf;
+  res.peak_force = peak_force;
+  res.impulse = impulse.x();
+
+  // --- files
+  const std::string o = out + "/";
+  drag::write_force_history_csv(o + "force_history.csv", t, S.fx, avg);
+  drag::write_columns_csv(
+      o + "response_history.csv",
+      {"t_s", "F_x_N", "F_y_N", "F_z_N", "Fn_x_N", "F_avg_N", "contacts", "reaction_x_N",
+       "reaction_y_N", "reaction_z_N", "tip_ux_m", "tip_uy_m", "tip_uz_m", "von_mises_peak_Pa",
+       "h_top_window_m"},
+      {t, S.fx, S.fy, S.fz, S.fn, avg, S.contacts, S.rx, S.ry, S.rz, S.ux, S.uy, S.uz, S.vm,
+       S.h_top});
+  if (plate) {
+    std::vector<std::vector<double>> col(6);
+    for (const auto& l : loads)
+      for (int k = 0; k < 3; ++k) col[k].push_back(l.point[k]), col[3 + k].push_back(l.force[k]);
+    drag::write_columns_csv(o + "steady_load.csv",
+                            {"x_m", "y_m", "z_m", "F_x_N", "F_y_N", "F_z_N"}, col);
+  }
+
+  const auto& P = sim.particles();
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  sum.set("preset", p.preset);
+  sum.set("case", elastic ? "elastic" : "rigid");
+  sum.set("peak_von_mises_Pa", elastic ? peak_vm.von_mises : kNaN);
+  sum.set("peak_von_mises_x_m", elastic ? res.peak_location.x() : kNaN);
+  sum.set("peak_von_mises_y_m", elastic ? res.peak_location.y() : kNaN);
+  sum.set("peak_von_mises_z_m", elastic ? res.peak_location.z() : kNaN);
+  sum.set("peak_von_mises_t_s", peak_vm_t);
+  sum.set("max_deflection_m", elastic ? max_defl : kNaN);
+  sum.set("max_deflection_x_m", elastic ? max_defl_x : kNaN);
+  sum.set("max_deflection_t_s", max_defl_t);
+  sum.set("dynamic_amplification", daf);
+  sum.set("dynamic_amplification_steady", daf_steady);
+  sum.set("dynamic_amplification_stress", daf_stress);
+  sum.set("static_tip_deflection_m", elastic ? st.tip_displacement.norm() : kNaN);
+  sum.set("static_tip_deflection_x_m", elastic ? st.tip_displacement.x() : kNaN);
+  sum.set("static_peak_von_mises_Pa", elastic ? st.peak_von_mises : kNaN);
+  sum.set("static_load_x_N", elastic ? st.load.x() : kNaN);
+  sum.set("static_load_duration_s", elastic ? bins.duration(t0, t1) : kNaN);
+  sum.set("max_clamp_reaction_N", elastic ? max_reaction : kNaN);
+  sum.set("steady_force_N", Fs.mean);
+  sum.set("steady_force_std_N", Fs.stddev);
+  sum.set("steady_normal_force_N", Fns.mean);
+  sum.set("steady_t0_s", t0);
+  sum.set("steady_t1_s", t1);
+  sum.set("steady_fallback", steady.fallback ? 1 : 0);
+  sum.set("steady_source", steady_source);
+  sum.set("peak_force_N", peak_force);
+  sum.set("peak_force_t_s", peak_force_t);
+  sum.set("peak_over_steady_force", Fs.mean > 0 ? peak_force / Fs.mean : kNaN);
+  sum.set("impulse_x_N_s", impulse.x());
+  sum.set("impulse_y_N_s", impulse.y());
+  sum.set("impulse_z_N_s", impulse.z());
+  if (elastic) {
+    const double J = bal.contact_impulse.norm();
+    sum.set("impulse_balance_residual_rel", J > 0 ? bal.impulse_residual().norm() / J : kNaN);
+    sum.set("impulse_contacts_vs_steps_rel",
+            J > 0 ? (bal.contact_impulse - impulse).norm() / J : kNaN);
+    sum.set("clamp_impulse_x_N_s", bal.clamp_impulse.x());
+    sum.set("structure_work_J", bal.structure_work);
+    sum.set("structure_energy_residual_J", bal.structure_residual());
+    sum.set("staggering_mismatch_J", bal.staggering_mismatch());
+    sum.set("staggering_mismatch_rel",
+            bal.structure_work != 0 ? bal.staggering_mismatch() / std::abs(bal.structure_work) : kNaN);
+    sum.set("interface_gap_max_m", max_gap);
+    sum.set("coupling_start_t_s", coupling_time);
+    sum.set("coupled_intervals", coupler ? double(coupler->intervals()) : 0.0);
+  }
+  sum.set("pressure_coefficient_alpha", alpha);
+  sum.set("pressure_coefficient_alpha_full_force", alpha_full);
+  sum.set("Fr", Fr);
+  sum.set("flow_note", flow_note);
+  sum.set("flow_window_ds_over_lo", p.window_ds_over_lo);
+  sum.set("h_top_m", h_top);
+  sum.set("h_ref_m", h_ref);
+  sum.set("U_mean_m_s", ux);
+  sum.set("U_flow_m_s", uf);
+  sum.set("phi_mean", phim);
+  sum.set("substeps", n);
+  sum.set("structure_dt_s", H);
+  sum.set("contact_duration_s", T_c);
+  sum.set("wall_motion", p.motion == coupling::WallMotion::lagged ? "lagged" : "predicted");
+  sum.set("material", p.material_name);
+  sum.set("E_Pa", sp.material.youngs_modulus);
+  sum.set("nu", sp.material.poisson_ratio);
+  sum.set("rho_structure_kg_m3", sp.material.density);
+  sum.set("thickness_m", c.thickness);
+  sum.set("l_o_m", c.l_o);
+  sum.set("h_o_m", c.h_o);
+  sum.set("fe_degree", sp.fe_degree);
+  sum.set("refinement", sp.refinement);
+  sum.set("dofs", plate ? double(plate->n_dofs()) : 0.0);
+  sum.set("cells", plate ? double(plate->n_cells()) : 0.0);
+  sum.set("n_particles", double(mass.inserted()));
+  sum.set("n_removed", double(sim.removed_count()));
+  sum.set("mass_balance_error_kg", mass.mass_in_canal() + mass.mass_removed() - mass.mass_inserted());
+  sum.set("gate_time_s", gate_time);
+  sum.set("simulated_time_s", sim.time());
+  sum.set("steps", double(sim.step_count()));
+  sum.set("dt_s", dt);
+  sum.set("wall_time_s", wall_s);
+  sum.set("threads", omp_get_max_threads());
+  (void)P;
+
+  std::cout << tag << "steady [" << num(t0) << ", " << num(t1) << "] s after the gate ("
+            << steady_source << "): F_x = " << num(Fs.mean) << " N (normal part " << num(Fns.mean)
+            << " N), peak " << num(peak_force) << " N at " << num(peak_force_t) << " s, impulse "
+            << num(impulse.x()) << " N s; alpha = " << num(alpha) << ", Fr = " << num(Fr)
+            << (flow_note == "ok" ? "" : " (" + flow_note + ")") << "\n";
+  if (elastic)
+    std::cout << tag << "peak von Mises " << num(peak_vm.von_mises) << " Pa at ("
+              << num(res.peak_location.x()) << ", " << num(res.peak_location.y()) << ", "
+              << num(res.peak_location.z()) << ") m, max tip deflection " << num(max_defl)
+              << " m; static " << num(st.tip_displacement.norm()) << " m, "
+              << num(st.peak_von_mises) << " Pa: dynamic amplification " << num(daf)
+              << " (stress " << num(daf_stress) << ")\n";
+  if (elastic) {
+    // the structure must receive what the grains exert: interface impulse (the engine's contact
+    // records) against sum of Wall::force dt of the same steps
+    const double J = bal.contact_impulse.norm();
+    const double mis = J > 0 ? (bal.contact_impulse - impulse).norm() / J : 0.0;
+    if (mis > 1e-6) {
+      const std::string w = "the interface impulse (contact records) differs from sum Wall::force "
+                            "dt by " + num(100 * mis, 3) + " %: the engine recorded stale "
+                            "contacts (dem/ issue: per-thread records not cleared when the wall "
+                            "kernel runs on fewer threads); the structure's loads are wrong. "
+                            "Run with OMP_NUM_THREADS=1 until dem/ is fixed";
+      sum.set("warning", w);
+      std::cout << tag << "WARNING: " << w << std::endl;
+    }
+  }
+  std::cout << tag << sim.step_count() << " steps, wall time " << hms(wall_s) << std::endl;
+  return res;
+}
+
+namespace {
+
+void set_rigid(drag::Summary& sum, const CaseResult& r, double rigid_normal, double rigid_full,
+               const std::string& source) {
+  sum.set("rigid_reference", source);
+  sum.set("rigid_steady_normal_force_N", rigid_normal);
+  sum.set("rigid_steady_force_N", rigid_full);
+  sum.set("rigid_limit_force_rel_diff",
+          rigid_normal != 0 ? (r.steady_normal_force - rigid_normal) / rigid_normal : kNaN);
+  sum.set("rigid_limit_full_force_rel_diff",
+          std::isfinite(rigid_full) && rigid_full != 0 ? (r.steady_force - rigid_full) / rigid_full
+                                                       : kNaN);
+}
+
+// steady normal and full forces of the rigid reference (NaN, NaN when none)
+std::pair<double, double> rigid_reference(const ResponseParams& p, const std::string& out,
+                                          const std::string& prm_text, std::string& source) {
+  if (p.rigid == RigidReference::run) {
+    const std::string dir = out + "/rigid_reference";
+    CaseResult r = run_case(p, dir, false, prm_text);
+    drag::write_summary_json(dir + "/summary.json", r.summary);
+    source = "run (" + dir + ")";
+    return {r.steady_normal_force, r.steady_force};
+  }
+  if (p.rigid == RigidReference::file) {
+    source = "file " + p.rigid_summary;
+    return {read_summary_number(p.rigid_summary, "steady_force_N"), kNaN};
+  }
+  source = "none";
+  return {kNaN, kNaN};
+}
+
+void plots(const ResponseParams& p, const std::string& out) {
+  if (!p.plots) return;
+  const std::string script = STRUCTURAL_RESPONSE_PLOT_SCRIPT;
+  if (script.empty() || !fs::exists(script)) {
+    std::cout << "[structural_response] plot script not found ('" << script << "'): no PNG\n";
+    return;
+  }
+  const std::string cmd = "/usr/bin/python3 '" + script + "' '" + out + "'";
+  if (std::system(cmd.c_str()) != 0)
+    std::cout << "[structural_response] warning: '" << cmd << "' failed; the CSV files are complete"
+              << std::endl;
+}
+
+}  // namespace
+
+std::string run_study(const ResponseParams& p, const std::string& out, const std::string& prm_text) {
+  std::string source;
+  const auto [rn, rf] = rigid_reference(p, out, prm_text, source);
+  CaseResult r = run_case(p, out, true, prm_text);
+  set_rigid(r.summary, r, rn, rf, source);
+  drag::write_summary_json(out + "/summary.json", r.summary);
+  plots(p, out);
+  return out + "/summary.json";
+}
+
+void run_sweep(const ResponseParams& p, const std::string& out, const std::string& prm_text,
+               const std::string& what, const std::vector<double>& values) {
+  if (what != "thickness" && what != "E")
+    throw dem::Error("--sweep '" + what + "' is unknown; allowed: thickness | E");
+  if (values.empty()) throw dem::Error("--sweep needs --values v1,v2,...");
+  std::vector<ResponseParams> cases;
+  for (double v : values) {
+    ResponseParams q = p;
+    if (what == "thickness") {
+      if (!(v > 0) || v >= q.scene.face_from_end)
+        throw dem::Error("--values: thickness " + num(v) + " m must be in (0, Obstacle/Distance "
+                         "from canal end = " + num(q.scene.face_from_end) + " m)");
+      q.scene.thickness = v;
+      set_plate_geometry(q);
+    } else {
+      q.structure.material.youngs_modulus = v;
+      q.material_name = "custom";
+    }
+    try {
+      structure::validate(q.structure);
+    } catch (const std::invalid_argument& e) {
+      throw dem::Error("--values " + num(v) + ": " + e.what());
+    }
+    cases.push_back(q);
+  }
+  fs::create_directories(out);
+  std::string source;
+  const auto [rn, rf] = rigid_reference(p, out, prm_text, source);
+  std::vector<std::vector<double>> col(12);
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    const std::string dir = out + "/sweep/" + what + "_" + num(values[k], 6);
+    const std::string text = prm_text + "\n# sweep: " + what + " = " + num(values[k], 10) + "\n";
+    CaseResult r = run_case(cases[k], dir, true, text);
+    set_rigid(r.summary, r, rn, rf, source);
+    drag::write_summary_json(dir + "/summary.json", r.summary);
+    const double v[12] = {values[k], r.peak_von_mises, r.peak_location.x(), r.peak_location.y(),
+                          r.peak_location.z(), r.max_deflection, r.dynamic_amplification,
+                          r.steady_force, r.steady_normal_force, r.peak_force, r.impulse,
+                          std::isfinite(rn) && rn != 0 ? (r.steady_normal_force - rn) / rn : kNaN};
+    for (int q = 0; q < 12; ++q) col[q].push_back(v[q]);
+    drag::write_columns_csv(out + "/sweep.csv",  // rewritten after every case
+                            {what == "E" ? "E_Pa" : "thickness_m", "peak_von_mises_Pa",
+                             "peak_x_m", "peak_y_m", "peak_z_m", "max_deflection_m",
+                             "dynamic_amplification", "steady_force_N", "steady_normal_force_N",
+                             "peak_force_N", "impulse_x_N_s", "rigid_limit_force_rel_diff"},
+                            col);
+  }
+  std::cout << "[structural_response] sweep over " << what << ": " << out << "/sweep.csv"
+            << std::endl;
+}
+
+}  // namespace structural_response

@@ -1,0 +1,46 @@
+#pragma once
+// The structural-response study: the drag study's canal flow (same scene, same presets, same
+// deposition rule) against the elastic plate of structure/, coupled by coupling::CoupledSolver.
+//
+//   1. deposition behind the closed gate with the plain DEM scene (no obstacle wall: no grain can
+//      reach it), gate opened when KE < ratio * sum(m) |g| d_mean (as drag_study);
+//   2. flow: plain DEM steps until the first bead is Coupling/Start distance upstream of the
+//      plate's face, then coupled intervals (n DEM steps + one Newmark step of H = n dt);
+//   3. reduction: steady phase of the contact force (drag::detect_steady_phase), alpha(Fr) at the
+//      flow window, peaks, impulse, quasi-static reference (static solve under the steady-phase
+//      mean interface load) and the dynamic amplification.
+// A rigid case (dem::Box of the plate's geometry, same loop without the structure) is the rigid
+// reference. Files: see docs/structural-response.md, "The app".
+#include <string>
+#include <vector>
+
+#include "response_parameters.h"
+#include "results_io.h"
+
+namespace structural_response {
+
+struct CaseResult {
+  drag::Summary summary;
+  double steady_force = 0;         ///< steady mean x force of all contacts (N)
+  double steady_normal_force = 0;  ///< same, normal parts only (drag_study's load)
+  double peak_von_mises = 0, max_deflection = 0, dynamic_amplification = 0, peak_force = 0;
+  double impulse = 0;              ///< x impulse of the contacts over the flow (N s)
+  dem::Vec3 peak_location = dem::Vec3::Zero();
+};
+
+/// One case into `out` (parameters.prm, CSV histories, VTK series, no summary.json: the caller
+/// adds the rigid comparison and writes it). elastic = false: the rigid box reference.
+CaseResult run_case(const ResponseParams& p, const std::string& out, bool elastic,
+                    const std::string& prm_text);
+
+/// Rigid reference (if asked), the coupled case, summary.json, plots. Returns the summary path.
+std::string run_study(const ResponseParams& p, const std::string& out, const std::string& prm_text);
+
+/// The coupled case for each value of `what` ("thickness", m, or "E", Pa); sweep.csv in out.
+void run_sweep(const ResponseParams& p, const std::string& out, const std::string& prm_text,
+               const std::string& what, const std::vector<double>& values);
+
+/// A number from a flat summary.json (drag_study's or ours); throws dem::Error naming the file.
+double read_summary_number(const std::string& path, const std::string& key);
+
+}  // namespace structural_response

@@ -1,0 +1,286 @@
+// apps/structural_response: parameter validation (errors name the entry), the dynamic
+// amplification on a synthetic load history (step load on the undamped plate: D = 2 within the
+// higher modes' share; load ramped over two periods: D = 1), the binned steady load, and a tiny
+// coupled canal run (files, time-aligned VTK series, impulse balance to round-off).
+#include <gtest/gtest.h>
+
+#include <structure/elastic_obstacle.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "coupling/surface_wall.h"
+#include "response_analysis.h"
+#include "response_parameters.h"
+#include "response_run.h"
+
+namespace {
+
+namespace sr = structural_response;
+using dem::Vec3;
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(StructuralResponseParameters, DefaultsArePlateAndDragStudyCanal) {
+  sr::Parameters prm;
+  prm.apply_preset("quick");
+  const auto p = prm.get();
+  EXPECT_EQ(p.material_name, "aluminium");
+  EXPECT_DOUBLE_EQ(p.structure.material.youngs_modulus, 70e9);
+  EXPECT_DOUBLE_EQ(p.structure.geometry.thickness, 0.005);
+  EXPECT_DOUBLE_EQ(p.structure.geometry.width, 0.04);
+  EXPECT_DOUBLE_EQ(p.structure.geometry.height, 0.04);
+  EXPECT_NEAR(p.structure.geometry.x_front, 0.95, 1e-12);  // quick canal: 0.4 + 0.6 - 0.05
+  EXPECT_NEAR(p.structure.geometry.z_centre, 0.1, 1e-12);
+  EXPECT_EQ(p.structure.fe_degree, 2u);
+  EXPECT_EQ(p.structure.refinement, 0u);
+  EXPECT_EQ(p.scene.n_particles, 10000);  // drag_study's quick preset
+  EXPECT_EQ(p.substeps, 0);
+  EXPECT_EQ(p.rigid, sr::RigidReference::none);
+}
+
+TEST(StructuralResponseParameters, BadValuesNameTheEntry) {
+  auto bad_set = [](const std::string& a) {
+    sr::Parameters prm;
+    return error_of([&] { prm.set(a); });
+  };
+  EXPECT_NE(bad_set("Structure/FE degree=5").find("'Structure/FE degree' = '5'"), std::string::npos);
+  EXPECT_NE(bad_set("Structure/Refinement=9").find("Structure/Refinement"), std::string::npos);
+  EXPECT_NE(bad_set("Structure/Poisson ratio=0.6").find("Structure/Poisson ratio"), std::string::npos);
+  EXPECT_NE(bad_set("Coupling/Wall motion=implicit").find("'Coupling/Wall motion' = 'implicit'"),
+            std::string::npos);
+  EXPECT_NE(bad_set("Structure/Material=wood").find("Structure/Material"), std::string::npos);
+  EXPECT_NE(bad_set("Structure/Youngs modulus=1").find("unknown parameter"), std::string::npos);
+  EXPECT_NE(bad_set("Obstacle/Height=-1").find("Obstacle/Height"), std::string::npos);
+  EXPECT_NE(bad_set("Structure").find("Section/Entry=value"), std::string::npos);
+
+  auto bad_get = [](std::vector<std::string> sets) {
+    sr::Parameters prm;
+    prm.apply_preset("quick");
+    for (const auto& s : sets) prm.set(s);
+    return error_of([&] { prm.get(); });
+  };
+  EXPECT_NE(bad_get({"Obstacle/Shape=45deg"}).find("Obstacle/Shape"), std::string::npos);
+  EXPECT_NE(bad_get({"Response/Rigid reference=file"}).find("Rigid reference summary"),
+            std::string::npos);
+  EXPECT_NE(bad_get({"Response/Rigid reference=file",
+                     "Response/Rigid reference summary=/nonexistent/summary.json"})
+                .find("does not exist"),
+            std::string::npos);
+  EXPECT_NE(bad_get({"Response/Flow window distance=50"}).find("Response/Flow window distance"),
+            std::string::npos);
+  EXPECT_NE(bad_get({"Response/Load bin=1e-5"}).find("Response/Load bin"), std::string::npos);
+  EXPECT_EQ(bad_get({"Structure/Material=custom", "Structure/Young's modulus=2e9"}), "");
+  EXPECT_NE(error_of([] { sr::Parameters().apply_preset("fast"); }).find("quick | paper"),
+            std::string::npos);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Synthetic load history on the default plate (4 x 4 cm, 5 mm, aluminium, Q2)
+
+structure::Parameters plate() {
+  structure::Parameters p;
+  p.material = structure::Material::aluminium();
+  p.geometry.thickness = 0.005;
+  p.geometry.height = 0.04;
+  p.geometry.width = 0.04;
+  return p;
+}
+
+// One contact record at the centroid of the upstream-face triangle nearest the top.
+struct SyntheticContact {
+  coupling::InterfaceSurface surface;
+  dem::TriangleMesh wall;
+  dem::WallContactRecord rec{};
+  Vec3 X;
+};
+
+SyntheticContact top_contact(const structure::ElasticObstacle& ob) {
+  SyntheticContact s;
+  s.surface = coupling::make_interface_surface(ob);
+  s.wall = coupling::make_wall_mesh(s.surface, s.surface.reference);
+  double best = -1;
+  for (std::size_t t = 0; t < s.surface.triangles.size(); ++t) {
+    if (s.surface.boundary_id[t] != 0) continue;  // upstream face x = x_front
+    Vec3 c = Vec3::Zero();
+    for (int k : s.surface.triangles[t]) c += s.surface.reference[std::size_t(k)] / 3.0;
+    if (c.y() > best && std::abs(c.z()) < 0.004) best = c.y(), s.rec.primitive = int(t), s.X = c;
+  }
+  s.rec.bary = Vec3::Constant(1.0 / 3.0);
+  return s;
+}
+
+// Tip deflection history under F(t) = F0 min(1, t / t_ramp) x (the grains push downstream).
+double max_tip_under_ramp(const structure::Parameters& prm, const Vec3& X, double F0, double t_ramp,
+                          double H, double t_end, double* t_first_max = nullptr) {
+  structure::ElasticObstacle ob(prm);
+  ob.setup();
+  double umax = 0, prev = 0;
+  bool rising = true;
+  for (double t = H; t <= t_end + 1e-12; t += H) {
+    // load held constant over the step: its mean over [t - H, t]
+    const double tm = t - 0.5 * H;
+    const double f = t_ramp > 0 ? F0 * std::min(1.0, tm / t_ramp) : F0;
+    dealii::Tensor<1, 3> force;
+    force[0] = f;
+    ob.set_point_loads({{dealii::Point<3>(X[0], X[1], X[2]), force}});
+    ob.do_timestep(H);
+    const double u = ob.tip_displacement()[0];
+    if (rising && u < prev && t_first_max) *t_first_max = t - H, rising = false;
+    prev = u;
+    umax = std::max(umax, std::abs(u));
+  }
+  return umax;
+}
+
+TEST(StructuralResponseAnalysis, DynamicAmplificationOfStepAndRampLoads) {
+  const auto prm = plate();
+  structure::ElasticObstacle ob(prm);
+  ob.setup();
+  const SyntheticContact c = top_contact(ob);
+  const double F0 = 2.0, H = 4e-6;
+
+  // the load history goes through the app's path: contact records -> InterfaceImpulse -> bins
+  sr::LoadBins bins(1e-3);
+  for (int k = 0; k < 20; ++k) {  // 20 intervals of 0.1 ms at F0, all in bin 0 and 1
+    coupling::InterfaceImpulse J;
+    auto rec = c.rec;
+    rec.force = Vec3(F0, 0, 0);
+    J.add_step({rec}, c.surface, c.wall, 1e-4);
+    bins.add(J, 1e-4, 1e-4 * (k + 1));
+  }
+  const auto loads = bins.mean_loads(0, 1);
+  ASSERT_EQ(loads.size(), 1u);
+  EXPECT_NEAR((loads[0].point - c.X).norm(), 0, 1e-15);
+  EXPECT_NEAR(loads[0].force.x(), F0, 1e-12);
+  EXPECT_NEAR(bins.duration(0, 1), 2e-3, 1e-15);
+
+  // known static stiffness: K u = f solved directly on the plate (tip deflection per newton)
+  structure::ElasticObstacle st(prm);
+  st.setup();
+  dealii::Tensor<1, 3> unit;
+  unit[0] = 1;
+  st.set_point_loads({{dealii::Point<3>(c.X[0], c.X[1], c.X[2]), unit}});
+  st.solve_static();
+  const double tip_per_newton = st.tip_displacement()[0];
+  ASSERT_GT(tip_per_newton, 0);
+  // cantilever estimate (Euler-Bernoulli, load at y_X): u_tip = F y^2 (3 L - y) / (6 E I)
+  const double I = 0.04 * std::pow(0.005, 3) / 12, L = 0.04, y = c.X.y();
+  const double eb = y * y * (3 * L - y) / (6 * 70e9 * I);
+  EXPECT_NEAR(tip_per_newton / eb, 1.0, 0.15);  // shear, Poisson stiffening of a plate strip
+
+  const sr::StaticResponse qs = sr::quasi_static_response(prm, loads);
+  EXPECT_NEAR(qs.tip_displacement.x(), F0 * tip_per_newton, 1e-9 * F0 * tip_per_newton);
+  EXPECT_NEAR(qs.clamp_reaction.x(), -F0, 1e-9 * F0);
+  EXPECT_GT(qs.peak_von_mises, 0);
+  EXPECT_LT(qs.peak_location.y(), 0.01);  // bending stress peaks at the clamp
+
+  // suddenly applied load: D = 2 for the first mode; higher modes lower the tip's peak a little
+  double t_max = 0;
+  const double step_peak = max_tip_under_ramp(prm, c.X, F0, 0, H, 1.2e-3, &t_max);
+  const double D_step = sr::dynamic_amplification(step_peak, qs.tip_displacement.norm());
+  EXPECT_GT(D_step, 1.85);
+  EXPECT_LT(D_step, 2.02);
+  // load ramped over t_r = 5 periods of the first mode (T = 2 t_first_max): the oscillator's
+  // D = 1 + |sin(pi t_r/T)| / (pi t_r/T) <= 1 + 1/(5 pi) = 1.064 whatever the phase
+  const double T = 2 * t_max;
+  EXPECT_GT(T, 2e-4);  // first bending mode of the plate, about 2.6 kHz
+  EXPECT_LT(T, 6e-4);
+  const double ramp_peak = max_tip_under_ramp(prm, c.X, F0, 5 * T, H, 6.5 * T);
+  const double D_ramp = sr::dynamic_amplification(ramp_peak, qs.tip_displacement.norm());
+  EXPECT_GT(D_ramp, 0.999);
+  EXPECT_LT(D_ramp, 1.0 + 1.0 / (5 * M_PI) + 0.01);
+  EXPECT_TRUE(std::isnan(sr::dynamic_amplification(1.0, 0.0)));
+}
+
+TEST(StructuralResponseAnalysis, LoadBinsPickTheSteadyWindow) {
+  const auto prm = plate();
+  structure::ElasticObstacle ob(prm);
+  ob.setup();
+  const SyntheticContact c = top_contact(ob);
+  sr::LoadBins bins(0.01);
+  auto add = [&](double F, double t) {
+    coupling::InterfaceImpulse J;
+    auto rec = c.rec;
+    rec.force = Vec3(F, 0, 0);
+    J.add_step({rec}, c.surface, c.wall, 1e-3);
+    bins.add(J, 1e-3, t);
+  };
+  for (int k = 1; k <= 10; ++k) add(1.0, 1e-3 * k);   // bin 0: 1 N
+  for (int k = 11; k <= 20; ++k) add(3.0, 1e-3 * k);  // bin 1: 3 N
+  EXPECT_NEAR(bins.mean_loads(0, 0.01)[0].force.x(), 1.0, 1e-12);
+  EXPECT_NEAR(bins.mean_loads(0.01, 0.02)[0].force.x(), 3.0, 1e-12);
+  EXPECT_NEAR(bins.mean_loads(0, 0.02)[0].force.x(), 2.0, 1e-12);
+  EXPECT_TRUE(bins.mean_loads(0.5, 1).empty());
+}
+
+// ---------------------------------------------------------------------------------------------
+// A tiny coupled canal run: 300 beads, 0.1 m tank, 0.25 m flow zone, 1 cm plate (Q2, 16 cells)
+
+std::vector<double> pvd_times(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string s = ss.str();
+  std::vector<double> t;
+  const std::regex re("timestep=\"([^\"]+)\"");
+  for (auto it = std::sregex_iterator(s.begin(), s.end(), re); it != std::sregex_iterator(); ++it)
+    t.push_back(std::stod((*it)[1]));
+  return t;
+}
+
+TEST(StructuralResponseRun, TinyCoupledCanal) {
+  sr::Parameters prm;
+  prm.apply_preset("quick");
+  for (const char* s :
+       {"Canal/Tank length=0.1", "Canal/Flow zone length=0.25", "Canal/Wall height=0.1",
+        "Grains/Number of particles=300", "Time/Deposition minimum time=0.02",
+        "Time/Deposition maximum time=0.05", "Time/Flow time=0.35",
+        "Measurements/Window positions=1", "Measurements/Fine window first=0.5",
+        "Measurements/Fine window last=1", "Response/Flow window distance=1.5",
+        "Obstacle/Thickness=0.01", "Coupling/Substeps=2", "Coupling/Start distance=0.05",
+        "Output/VTK interval=0.1", "Output/Progress interval=100", "Output/Plots=false"})
+    prm.set(s);
+  const auto p = prm.get();
+  const std::string out =
+      (std::filesystem::temp_directory_path() / "test_structural_response_tiny").string();
+  std::filesystem::remove_all(out);
+  std::ostringstream text;
+  prm.print(text);
+  const std::string summary = sr::run_study(p, out, text.str());
+  for (const char* f : {"summary.json", "force_history.csv", "response_history.csv",
+                        "steady_load.csv", "parameters.prm", "particles.pvd",
+                        "structure/obstacle.pvd"})
+    EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
+  auto num = [&](const char* key) { return sr::read_summary_number(summary, key); };
+  // the flow reached the plate and loaded it
+  EXPECT_GT(num("peak_force_N"), 0.1);
+  EXPECT_GT(num("impulse_x_N_s"), 1e-3);
+  EXPECT_GT(num("max_deflection_m"), 0);
+  EXPECT_GT(num("peak_von_mises_Pa"), 0);
+  EXPECT_GT(num("coupled_intervals"), 100);
+  // impulse given = impulse received, and the structure's momentum balance, to round-off
+  EXPECT_LT(num("impulse_contacts_vs_steps_rel"), 1e-9);
+  EXPECT_LT(num("impulse_balance_residual_rel"), 1e-9);
+  EXPECT_LT(std::abs(num("structure_energy_residual_J")), 1e-9 * std::abs(num("structure_work_J")) + 1e-15);
+  EXPECT_LT(std::abs(num("mass_balance_error_kg")), 1e-12);
+  // most of the impulse went through the clamp by the end (plate nearly at rest)
+  EXPECT_NEAR(-num("clamp_impulse_x_N_s") / num("impulse_x_N_s"), 1.0, 0.05);
+  // particle and structure series at the same simulated times
+  const auto tp = pvd_times(out + "/particles.pvd"), ts = pvd_times(out + "/structure/obstacle.pvd");
+  ASSERT_GE(tp.size(), 3u);
+  ASSERT_EQ(tp.size(), ts.size());
+  for (std::size_t k = 0; k < tp.size(); ++k) EXPECT_NEAR(tp[k], ts[k], 1e-9);
+}
+
+}  // namespace
