@@ -36,10 +36,25 @@ int main(int argc, char** argv) {
   prm.periodic = {true, true, false};
   prm.normal_law = law == "walton" ? NormalLawKind::WaltonBraun : NormalLawKind::LinearSpringDashpot;
   prm.skin = 0.2 * d;
+  // optional features, to measure what each costs (environment variables, all off by default):
+  // BENCH_ENERGY=1 energy ledger, BENCH_RECORD=1 per-contact records of the base,
+  // BENCH_FAR_WALLS=n n extra walls far above the flow, BENCH_FRICTIONLESS=1 mu = 0 (no rotation)
+  auto flag = [](const char* name) { const char* v = std::getenv(name); return v ? std::atoi(v) : 0; };
+  prm.track_energy = flag("BENCH_ENERGY") != 0;
+  const bool frictionless = flag("BENCH_FRICTIONLESS") != 0;
   PairTable t(1);
-  t.set(0, 0, make_pair_params(25000, 0.5, 5250, 30));
+  t.set(0, 0, make_pair_params(25000, 0.5, frictionless ? 0 : 5250, frictionless ? 0 : 30));
   Simulation sim(prm, t, {{"glass", rho, 1e7, 0.21}});
-  sim.walls().add(Plane{Vec3::Zero(), Vec3::UnitZ()}, 0, "base");
+  const int base = sim.walls().add(Plane{Vec3::Zero(), Vec3::UnitZ()}, 0, "base");
+  sim.walls().walls[base].record_contacts = flag("BENCH_RECORD") != 0;
+  for (int k = 0; k < flag("BENCH_FAR_WALLS"); ++k) {
+    Rectangle r;
+    r.centre = Vec3(L / 2, L / 2, prm.domain_hi[2] - 0.01 - 0.001 * k);
+    r.u = Vec3::UnitX();
+    r.v = -Vec3::UnitY();
+    r.half_u = r.half_v = L / 2;
+    sim.walls().add(r, 0, "far" + std::to_string(k));
+  }
   std::mt19937 rng(42);
   std::uniform_real_distribution<double> u(-1, 1);
   long placed = 0;
