@@ -1,5 +1,7 @@
 #include "parameters.h"
 
+#include "text_format.h"
+
 #include <deal.II/base/patterns.h>
 #include <deal.II/base/utilities.h>
 
@@ -15,27 +17,7 @@ namespace Patterns = dealii::Patterns;
 namespace {
 
 // The text of a deal.II exception without its file/line banner.
-std::string deal_message(const std::exception& e) {
-  std::string s = e.what();
-  const std::string key = "Additional information:";
-  const auto k = s.find(key);
-  if (k != std::string::npos) s = s.substr(k + key.size());
-  const auto end = s.find("\nStacktrace");
-  if (end != std::string::npos) s = s.substr(0, end);
-  while (!s.empty() && (s.back() == '\n' || s.back() == ' ' || s.back() == '-')) s.pop_back();
-  std::string out;
-  bool space = false;
-  for (char c : s) {
-    if (c == '\n' || c == ' ' || c == '\t') {
-      space = !out.empty();
-      continue;
-    }
-    if (space) out += ' ';
-    space = false;
-    out += c;
-  }
-  return out;
-}
+using apps_text::deal_message;
 
 std::vector<std::string> split(const std::string& s, char sep) {
   std::vector<std::string> out;

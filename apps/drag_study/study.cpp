@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "results_io.h"
+#include "text_format.h"
 
 #ifndef DRAG_STUDY_PLOT_SCRIPT
 #define DRAG_STUDY_PLOT_SCRIPT ""
@@ -92,19 +93,8 @@ void atomic_write(const std::string& path, F write) {
     throw dem::Error("cannot rename '" + tmp + "' to '" + path + "'");
 }
 
-std::string hms(double s) {
-  if (!std::isfinite(s) || s < 0) return "--:--:--";
-  const long t = std::lround(s);
-  char b[32];
-  std::snprintf(b, sizeof b, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
-  return b;
-}
-
-std::string num(double v, int digits = 4) {
-  std::ostringstream s;
-  s << std::setprecision(digits) << v;
-  return s.str();
-}
+using apps_text::hms;
+using apps_text::num;
 
 // count-weighted mean downstream velocity of an averaged profile (mean over all grain visits)
 double bulk_ux(const dem::BinnedProfile& p) {

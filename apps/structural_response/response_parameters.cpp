@@ -1,5 +1,7 @@
 #include "response_parameters.h"
 
+#include "text_format.h"
+
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/base/patterns.h>
 #include <deal.II/base/utilities.h>
@@ -18,26 +20,7 @@ namespace Patterns = dealii::Patterns;
 
 namespace {
 
-// The text of a deal.II exception without its file/line banner and stack trace.
-std::string deal_message(const std::exception& e) {
-  std::string s = e.what();
-  const std::string key = "Additional information:";
-  if (const auto k = s.find(key); k != std::string::npos) s = s.substr(k + key.size());
-  if (const auto end = s.find("\nStacktrace"); end != std::string::npos) s = s.substr(0, end);
-  std::string out;
-  bool space = false;
-  for (char c : s) {
-    if (c == '\n' || c == ' ' || c == '\t') {
-      space = !out.empty();
-      continue;
-    }
-    if (space) out += ' ';
-    space = false;
-    out += c;
-  }
-  while (!out.empty() && (out.back() == '-' || out.back() == ' ')) out.pop_back();
-  return out;
-}
+using apps_text::deal_message;
 
 const char* const kOwnSections[] = {"Structure/", "Coupling/", "Response/"};
 

@@ -20,6 +20,7 @@
 #include "paper_rules.h"
 #include "response_analysis.h"
 #include "vtk_output.h"
+#include "text_format.h"
 
 #ifndef STRUCTURAL_RESPONSE_PLOT_SCRIPT
 #define STRUCTURAL_RESPONSE_PLOT_SCRIPT ""
@@ -34,19 +35,8 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::string num(double v, int digits = 4) {
-  std::ostringstream s;
-  s << std::setprecision(digits) << v;
-  return s.str();
-}
-
-std::string hms(double s) {
-  if (!std::isfinite(s) || s < 0) return "--:--:--";
-  const long t = std::lround(s);
-  char b[32];
-  std::snprintf(b, sizeof b, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
-  return b;
-}
+using apps_text::hms;
+using apps_text::num;
 
 Vec3 vec(const dealii::Tensor<1, 3>& t) { return {t[0], t[1], t[2]}; }
 
