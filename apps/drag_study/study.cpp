@@ -12,6 +12,7 @@
 #include <limits>
 #include <sstream>
 
+#include "dem/binary_io.h"
 #include "results_io.h"
 #include "text_format.h"
 
@@ -29,60 +30,15 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr char kMagic[8] = {'D', 'R', 'A', 'G', 'S', 'T', 'D', '1'};
 
-// --- binary (de)serialization of the study state
-struct Out {
-  std::ofstream o;
-  template <class T>
-  void pod(const T& v) { o.write(reinterpret_cast<const char*>(&v), sizeof(T)); }
-  template <class T>
-  void vec(const std::vector<T>& v) {
-    pod<std::uint64_t>(v.size());
-    if (!v.empty()) o.write(reinterpret_cast<const char*>(v.data()), sizeof(T) * v.size());
-  }
-  void str(const std::string& s) {
-    pod<std::uint64_t>(s.size());
-    o.write(s.data(), std::streamsize(s.size()));
-  }
-  void prof(const dem::BinnedProfile& p) { pod(p.origin), pod(p.width), vec(p.mean), vec(p.count); }
-  void slice(const dem::SliceProfile& p) { pod(p.dy), vec(p.phi); }
-  template <class T, class F>
-  void list(const std::vector<T>& v, F f) {
-    pod<std::uint64_t>(v.size());
-    for (const auto& x : v) f(x);
-  }
-};
-struct In {
-  std::ifstream i;
-  std::string path;
-  template <class T>
-  void pod(T& v) {
-    i.read(reinterpret_cast<char*>(&v), sizeof(T));
-    if (!i) throw dem::Error("study checkpoint '" + path + "' is truncated");
-  }
-  std::uint64_t size() {
-    std::uint64_t n = 0;
-    pod(n);
-    if (n > (std::uint64_t(1) << 34)) throw dem::Error("study checkpoint '" + path + "' is corrupt");
-    return n;
-  }
-  template <class T>
-  void vec(std::vector<T>& v) {
-    v.resize(size());
-    if (!v.empty()) i.read(reinterpret_cast<char*>(v.data()), std::streamsize(sizeof(T) * v.size()));
-    if (!i) throw dem::Error("study checkpoint '" + path + "' is truncated");
-  }
-  void str(std::string& s) {
-    s.resize(size());
-    i.read(s.data(), std::streamsize(s.size()));
-  }
-  void prof(dem::BinnedProfile& p) { pod(p.origin), pod(p.width), vec(p.mean), vec(p.count); }
-  void slice(dem::SliceProfile& p) { pod(p.dy), vec(p.phi); }
-  template <class T, class F>
-  void list(std::vector<T>& v, F f) {
-    v.resize(size());
-    for (auto& x : v) f(x);
-  }
-};
+// --- the profiles in the study checkpoint (dem/binary_io.h; IO is dem::io::Writer or Reader)
+template <class IO, class P>
+void prof(IO& io, P& p) {
+  io.pod(p.origin), io.pod(p.width), io.vec(p.mean), io.vec(p.count);
+}
+template <class IO, class P>
+void slice(IO& io, P& p) {
+  io.pod(p.dy), io.vec(p.phi);
+}
 
 // Writes through a temporary file and renames it, so a failure never destroys an older result.
 template <class F>
@@ -306,10 +262,10 @@ void DragStudy::save_checkpoint() {
   const double wall_total =
       st_.wall_seconds + std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   atomic_write(dir + "/study.ckpt", [&](const std::string& tmp) {
-    Out w;
-    w.o.open(tmp, std::ios::binary | std::ios::trunc);
-    if (!w.o) throw dem::Error("cannot write study checkpoint '" + tmp + "'");
-    w.o.write(kMagic, 8);
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw dem::Error("cannot write study checkpoint '" + tmp + "'");
+    out.write(kMagic, 8);
+    dem::io::Writer w(out);
     w.str(prm_text_);
     w.pod(int(omp_get_max_threads()));
     w.pod(scene_.sim->step_count());
@@ -321,32 +277,32 @@ void DragStudy::save_checkpoint() {
     w.list(st_.profiles, [&](const ProfileSample& s) {
       w.pod(s.t);
       for (auto* v : {&s.wall, &s.centre, &s.basal, &s.fine_v})
-        w.list(*v, [&](const dem::BinnedProfile& p) { w.prof(p); });
+        w.list(*v, [&](const dem::BinnedProfile& p) { prof(w, p); });
       for (auto* v : {&s.phi, &s.fine_phi})
-        w.list(*v, [&](const dem::SliceProfile& p) { w.slice(p); });
+        w.list(*v, [&](const dem::SliceProfile& p) { slice(w, p); });
     });
     for (auto* v : {&st_.vtk_particles, &st_.vtk_obstacle})
       w.list(*v, [&](const std::pair<double, std::string>& e) { w.pod(e.first), w.str(e.second); });
     w.vec(st_.mass_of_id), w.vec(st_.present);
     w.pod(st_.mb_inserted), w.pod(st_.mb_removed), w.pod(st_.mb_mass_inserted),
         w.pod(st_.mb_mass_removed);
-    w.o.close();
-    if (!w.o) throw dem::Error("writing study checkpoint '" + tmp + "' failed (disk full?)");
+    out.close();
+    if (!out) throw dem::Error("writing study checkpoint '" + tmp + "' failed (disk full?)");
   });
   last_checkpoint_ = std::chrono::steady_clock::now();
 }
 
 void DragStudy::load_checkpoint() {
   const std::string dir = out_ + "/checkpoint";
-  In r;
-  r.path = dir + "/study.ckpt";
-  r.i.open(r.path, std::ios::binary);
-  if (!r.i)
-    throw dem::Error("--resume: no checkpoint '" + r.path + "' (run without --resume first)");
+  const std::string path = dir + "/study.ckpt";
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw dem::Error("--resume: no checkpoint '" + path + "' (run without --resume first)");
   char magic[8];
-  r.i.read(magic, 8);
-  if (!r.i || std::string(magic, 8) != std::string(kMagic, 8))
-    throw dem::Error("--resume: '" + r.path + "' is not a drag_study checkpoint");
+  in.read(magic, 8);
+  if (!in || std::string(magic, 8) != std::string(kMagic, 8))
+    throw dem::Error("--resume: '" + path + "' is not a drag_study checkpoint");
+  dem::io::Reader r(in, path);
   std::string text;
   r.str(text);
   if (text != prm_text_)
@@ -368,8 +324,8 @@ void DragStudy::load_checkpoint() {
   r.list(st_.profiles, [&](ProfileSample& s) {
     r.pod(s.t);
     for (auto* v : {&s.wall, &s.centre, &s.basal, &s.fine_v})
-      r.list(*v, [&](dem::BinnedProfile& p) { r.prof(p); });
-    for (auto* v : {&s.phi, &s.fine_phi}) r.list(*v, [&](dem::SliceProfile& p) { r.slice(p); });
+      r.list(*v, [&](dem::BinnedProfile& p) { prof(r, p); });
+    for (auto* v : {&s.phi, &s.fine_phi}) r.list(*v, [&](dem::SliceProfile& p) { slice(r, p); });
   });
   for (auto* v : {&st_.vtk_particles, &st_.vtk_obstacle})
     r.list(*v, [&](std::pair<double, std::string>& e) { r.pod(e.first), r.str(e.second); });

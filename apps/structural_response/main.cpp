@@ -1,6 +1,6 @@
 // structural_response: the drag study's canal flow against an elastic plate (DEM-FEM coupling).
 //   structural_response [--preset quick|paper] [--prm f] [--set "Section/Entry=value"]...
-//                       [--output DIR] [--rigid-reference] [--print-parameters]
+//                       [--output DIR] [--resume] [--rigid-reference] [--print-parameters]
 //                       [--sweep thickness|E --values v1,v2,...]
 // Thin main: parse and validate the parameters, run the study or the sweep, one error handler.
 #include <boost/program_options.hpp>
@@ -45,7 +45,8 @@ int main(int argc, char** argv) {
         "set", po::value<std::vector<std::string>>()->composing(),
         "override one entry: \"Section/Entry=value\" (repeatable; applied last)")(
         "output", po::value<std::string>(), "results folder (default results/structural_<preset>)")(
-        "resume", "refused: the coupled state cannot be checkpointed yet")(
+        "resume", "continue from the checkpoints in the output folder (same parameters; "
+                  "bitwise identical to an uninterrupted run at the same thread count)")(
         "rigid-reference", "also run the rigid-box reference (= --set \"Response/Rigid reference=run\")")(
         "print-parameters", "print every parameter with its documentation and exit")(
         "sweep", po::value<std::string>(), "design sweep over thickness (m) or E (Pa)")(
@@ -69,24 +70,21 @@ int main(int argc, char** argv) {
       prm.print(std::cout);
       return 0;
     }
-    if (vm.count("resume"))
-      throw dem::Error("--resume is not available: a coupled run cannot be checkpointed yet "
-                       "(structure::ElasticObstacle has no save/load of its state u, v, loads and "
-                       "time, and the coupling's wall motion depends on it); rerun without "
-                       "--resume");
     if (vm.count("values") && !vm.count("sweep"))
       throw dem::Error("--values needs --sweep thickness|E");
     std::ostringstream text;
     prm.print(text);
     const std::string out =
         vm.count("output") ? vm["output"].as<std::string>() : "results/structural_" + preset;
+    const bool resume = vm.count("resume") > 0;
     if (vm.count("sweep")) {
       sr::run_sweep(p, out, text.str(), vm["sweep"].as<std::string>(),
                     vm.count("values") ? parse_values(vm["values"].as<std::string>())
-                                       : std::vector<double>{});
+                                       : std::vector<double>{},
+                    resume);
       return 0;
     }
-    const std::string summary = sr::run_study(p, out, text.str());
+    const std::string summary = sr::run_study(p, out, text.str(), resume);
     std::cout << "[structural_response] results in " << out << " (summary " << summary << ")"
               << std::endl;
     return 0;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <string>
 
 namespace structural_response {
 
@@ -62,6 +63,22 @@ std::vector<LoadPoint> LoadBins::mean_loads(double t0, double t1) const {
   for (std::size_t tri = 0; tri < J.size(); ++tri)
     if (w[tri] > 0) out.push_back({wX[tri] / w[tri], J[tri] / d});
   return out;
+}
+
+void LoadBins::save_state(dem::io::Writer& out) const {
+  out.pod(width_);
+  out.list(bins_, [&](const Bin& b) {
+    out.pod(b.duration), out.vec(b.J), out.vec(b.wX), out.vec(b.w);
+  });
+}
+
+void LoadBins::load_state(dem::io::Reader& in) {
+  double width = 0;
+  in.pod(width);
+  if (width != width_)
+    throw dem::Error("checkpoint '" + in.name() + "': load bins of " + std::to_string(width) +
+                     " s, this run's Response/Load bin is " + std::to_string(width_) + " s");
+  in.list(bins_, [&](Bin& b) { in.pod(b.duration), in.vec(b.J), in.vec(b.wX), in.vec(b.w); });
 }
 
 StaticResponse quasi_static_response(const structure::Parameters& prm,

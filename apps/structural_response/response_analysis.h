@@ -1,5 +1,6 @@
 #pragma once
-// The structural designer's reductions of a coupled run (no I/O, no loop):
+// The structural designer's reductions of a coupled run (no files, no loop; LoadBins' contents
+// go into the app's checkpoint through dem/binary_io.h):
 //
 //  * LoadBins: the interface load averaged per surface triangle in time bins of width b, the same
 //    averages as coupling::LoadAverage (per triangle: summed impulse J and its |J|-weighted mean
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "coupling/interface_load.h"
+#include "dem/binary_io.h"
 #include "dem/types.h"
 #include "structure/parameters.h"
 
@@ -35,6 +37,10 @@ class LoadBins {
   std::vector<LoadPoint> mean_loads(double t0, double t1) const;
   double duration(double t0, double t1) const;  ///< accumulated time of those bins (s)
   double bin_width() const { return width_; }
+  /// Checkpoint of the bins (width, then per bin duration, J, wX, w); load_state refuses another
+  /// bin width (dem::Error naming the checkpoint).
+  void save_state(dem::io::Writer& out) const;
+  void load_state(dem::io::Reader& in);
 
  private:
   struct Bin {

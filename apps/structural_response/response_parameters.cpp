@@ -2,6 +2,7 @@
 
 #include "text_format.h"
 
+#include <cmath>
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/base/patterns.h>
 #include <deal.II/base/utilities.h>
@@ -78,7 +79,16 @@ Parameters::Parameters() : impl_(std::make_unique<Impl>()) {
         "4 cm x 5 mm plate: 0 -> 64 cells, 2 601 DoFs (Q2); 1 -> 512 cells, 17 391 DoFs.");
   entry("Rayleigh mass", "0", Patterns::Double(0, inf),
         "Rayleigh damping C = a M + b K: a (1/s). 0: undamped (the impulse balance is exact).");
-  entry("Rayleigh stiffness", "0", Patterns::Double(0, inf), "Rayleigh damping b (s).");
+  entry("Rayleigh stiffness", "0", Patterns::Double(0, inf),
+        "Rayleigh damping b (s). 0: set from Damping ratio.");
+  entry("Damping ratio", "0.02", Patterns::Double(0, 1),
+        "Damping ratio zeta of the plate's first bending mode, stiffness-proportional: b = 2 zeta "
+        "/ omega_1, omega_1 the clamped plate's Euler-Bernoulli estimate (2 % is the usual design "
+        "value for bolted steel or aluminium members). Modes above it are damped in proportion "
+        "to their frequency, so the FE mesh's unresolved modes (omega H >> 1), which the point "
+        "loads of single beads excite and an undamped plate keeps forever, die out. 0 with "
+        "Rayleigh stiffness 0: undamped (the coupled canal run then drifts: "
+        "docs/structural-response.md). Must be 0 when Rayleigh stiffness is set.");
   P.leave_subsection();
 
   section = "Coupling";
@@ -86,9 +96,13 @@ Parameters::Parameters() : impl_(std::make_unique<Impl>()) {
   entry("Substeps", "0", Patterns::Integer(0, 100000),
         "n: DEM steps per structure step (H = n dt). 0: coupling::choose_substeps (H <= T_c/20, "
         "the grain-obstacle contact duration, and <= 1/(20 f_max)).");
-  entry("Wall motion", "predicted", Patterns::Selection("lagged|predicted"),
-        "How the FE surface motion is handed back to the DEM wall: lagged (x = X + u_{j+1}, one "
-        "interval late) or predicted (X + u_{j+1} + H v_{j+1}); see docs/structural-response.md.");
+  entry("Wall motion", "lagged", Patterns::Selection("lagged|synchronous|predicted"),
+        "The coupling scheme (coupling/coupled_solver.h): lagged (grains first, the wall follows "
+        "the FE surface one interval late; the default), synchronous (structure first, the wall "
+        "at the FE surface when the grains' forces are evaluated, velocity-Verlet-type load "
+        "kicks; one more back-substitution per step) or predicted (grains first, wall "
+        "extrapolated to X + 2 u_{j+1} - u_j). Each needs the plate damped (Structure/Damping "
+        "ratio) in the canal: docs/structural-response.md, \"Interface stability\".");
   entry("Highest frequency", "0", Patterns::Double(0, 1e9),
         "f_max (Hz) for choose_substeps: H also resolves this frequency with 20 points. 0: only "
         "the contact duration.");
@@ -193,6 +207,7 @@ ResponseParams Parameters::get() const {
   r.vtk_interval = s.vtk_interval;
   r.progress_seconds = s.progress_seconds;
   r.plots = s.plots;
+  r.checkpoint_minutes = s.checkpoint_minutes;
 
   auto& P = impl_->base.handler();
   P.enter_subsection("Structure");
@@ -207,11 +222,19 @@ ResponseParams Parameters::get() const {
   sp.refinement = unsigned(P.get_integer("Refinement"));
   sp.rayleigh_mass = P.get_double("Rayleigh mass");
   sp.rayleigh_stiffness = P.get_double("Rayleigh stiffness");
+  r.damping_ratio = P.get_double("Damping ratio");
+  if (sp.rayleigh_stiffness > 0 && r.damping_ratio > 0)
+    throw dem::Error("inconsistent parameters: Structure/Rayleigh stiffness = " +
+                     str(sp.rayleigh_stiffness) + " s and Structure/Damping ratio = " +
+                     str(r.damping_ratio) + " both set the stiffness-proportional damping; set "
+                     "one of them to 0");
   P.leave_subsection();
   P.enter_subsection("Coupling");
   r.substeps = int(P.get_integer("Substeps"));
-  r.motion = P.get("Wall motion") == "lagged" ? coupling::WallMotion::lagged
-                                              : coupling::WallMotion::predicted;
+  const std::string motion = P.get("Wall motion");
+  r.motion = motion == "synchronous" ? coupling::WallMotion::synchronous
+             : motion == "predicted"  ? coupling::WallMotion::predicted
+                                      : coupling::WallMotion::lagged;
   r.f_max = P.get_double("Highest frequency");
   r.start_distance = P.get_double("Start distance");
   P.leave_subsection();
@@ -271,6 +294,16 @@ void set_plate_geometry(ResponseParams& r) {
   g.base_y = 0;
   g.z_centre = 0.5 * c.width;
   g.yaw_degrees = 0;
+  if (r.damping_ratio > 0) {
+    const auto& m = r.structure.material;
+    r.structure.rayleigh_stiffness =
+        2 * r.damping_ratio /
+        cantilever_first_frequency(m.youngs_modulus, m.density, g.thickness, g.height);
+  }
+}
+
+double cantilever_first_frequency(double E, double rho, double t, double h) {
+  return 1.8751 * 1.8751 * std::sqrt(E * t * t / (12 * rho)) / (h * h);
 }
 
 }  // namespace structural_response

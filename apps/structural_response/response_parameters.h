@@ -35,9 +35,12 @@ struct ResponseParams {
   // structure (geometry filled from the obstacle entries and the canal)
   std::string material_name = "aluminium";
   structure::Parameters structure;
+  /// Structure/Damping ratio: zeta of the first bending mode, stiffness-proportional
+  /// (structure.rayleigh_stiffness = 2 zeta / omega_1, set by set_plate_geometry)
+  double damping_ratio = 0.02;
   // coupling
   int substeps = 0;              ///< 0: choose_substeps
-  coupling::WallMotion motion = coupling::WallMotion::predicted;
+  coupling::WallMotion motion = coupling::WallMotion::lagged;
   double f_max = 0;              ///< Hz, for choose_substeps; 0: ignored
   double start_distance = 0.1;   ///< m: coupling on when a bead is this close upstream of the face
   // response
@@ -48,6 +51,11 @@ struct ResponseParams {
   // output (drag_study's entries)
   double vtk_interval = 0.05, progress_seconds = 5;
   bool plots = true;
+  double checkpoint_minutes = 10;   ///< Output/Checkpoint interval: wall minutes, 0: only the final
+  /// Test hook, no parameter entry (0: off): a case stops as soon as the engine's step count
+  /// reaches this value, writes its checkpoint and returns CaseResult::stopped without reduction
+  /// (an interruption that --resume continues).
+  long stop_at_step = 0;
 };
 
 class Parameters {
@@ -70,8 +78,14 @@ class Parameters {
 };
 
 /// The plate's geometry from the obstacle entries and the canal (upstream face at the canal's
-/// face_x, base on the canal base y = 0, centred across the canal); call after changing r.scene.
+/// face_x, base on the canal base y = 0, centred across the canal), and, when damping_ratio > 0,
+/// its stiffness-proportional damping; call after changing r.scene or the material.
 void set_plate_geometry(ResponseParams& r);
+
+/// First bending frequency (rad/s) of a plate of thickness t and height h clamped at its base,
+/// Euler-Bernoulli cantilever: omega_1 = 1.8751^2 sqrt(E t^2 / (12 rho)) / h^2 (the 4 x 4 cm x
+/// 5 mm aluminium plate: 2.57 kHz; the FE model's first mode is within a few per cent).
+double cantilever_first_frequency(double E, double rho, double t, double h);
 
 /// Material preset by name (aluminium | steel | polycarbonate); throws dem::Error otherwise.
 structure::Material material_preset(const std::string& name);

@@ -1,14 +1,17 @@
 #include "response_run.h"
 
+#include <deal.II/base/multithread_info.h>
 #include <omp.h>
 #include <structure/elastic_obstacle.h>
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <limits>
@@ -66,6 +69,166 @@ struct Samples {
   std::vector<dem::SliceProfile> phi;
 };
 
+// Everything a case accumulates besides what the engine, the plate, the coupler and the load bins
+// hold (they save their own state): the contents of <case>/checkpoint/case.ckpt.
+struct CaseState {
+  int phase = 0;                ///< 0 deposition, 1 flow
+  long gate_step = -1;          ///< step at which the gate opened
+  double gate_time = 0;         ///< s
+  double coupling_time = kNaN;  ///< s after the gate when the coupling started
+  double potential_scale = 0;   ///< sum m |g| d_mean of the beads at the start (deposition rule)
+  Samples S;
+  Vec3 impulse = Vec3::Zero();  ///< sum of F dt over the flow's DEM steps (N s)
+  double peak_force = 0, peak_force_t = kNaN;
+  double max_defl = 0, max_defl_x = 0, max_defl_t = kNaN, max_reaction = 0, max_gap = 0;
+  structure::StressPeak peak_vm;
+  double peak_vm_t = kNaN;
+  std::vector<std::pair<double, std::string>> vtk_particles;
+  long next_vtk = 0, next_sample = 0, next_profile = 0;  ///< steps of the next events
+  double wall_seconds = 0;      ///< wall time of the previous sessions (s)
+  // canal::MassBalance's checkpoint fields (as drag_study saves them)
+  std::vector<double> mass_of_id;
+  std::vector<char> present;
+  std::size_t mb_inserted = 0, mb_removed = 0;
+  double mb_mass_inserted = 0, mb_mass_removed = 0;
+  double mass_in_canal = 0;     ///< at the last MassBalance::check (restore() does not take it)
+};
+
+// The case state in the dem/binary_io.h format, one function for both directions: IO is
+// dem::io::Writer (St = const CaseState) or dem::io::Reader. wall_seconds is in the header.
+template <class IO, class St>
+void state_io(IO& io, St& st) {
+  io.pod(st.phase), io.pod(st.gate_step), io.pod(st.gate_time), io.pod(st.coupling_time);
+  io.pod(st.potential_scale);
+  auto& S = st.S;
+  for (auto* v : {&S.t, &S.fx, &S.fy, &S.fz, &S.fn, &S.contacts, &S.rx, &S.ry, &S.rz, &S.ux,
+                  &S.uy, &S.uz, &S.vm, &S.h_top, &S.profile_t})
+    io.vec(*v);
+  io.list(S.velocity, [&](auto& p) {
+    io.pod(p.origin), io.pod(p.width), io.vec(p.mean), io.vec(p.count);
+  });
+  io.list(S.phi, [&](auto& p) { io.pod(p.dy), io.vec(p.phi); });
+  io.pod(st.impulse), io.pod(st.peak_force), io.pod(st.peak_force_t);
+  io.pod(st.max_defl), io.pod(st.max_defl_x), io.pod(st.max_defl_t), io.pod(st.max_reaction);
+  io.pod(st.max_gap);
+  io.pod(st.peak_vm.von_mises);
+  for (unsigned d = 0; d < 3; ++d) io.pod(st.peak_vm.location[d]);
+  io.pod(st.peak_vm_t);
+  io.list(st.vtk_particles, [&](auto& e) { io.pod(e.first), io.str(e.second); });
+  io.pod(st.next_vtk), io.pod(st.next_sample), io.pod(st.next_profile);
+  io.vec(st.mass_of_id), io.vec(st.present);
+  io.pod(st.mb_inserted), io.pod(st.mb_removed), io.pod(st.mb_mass_inserted);
+  io.pod(st.mb_mass_removed), io.pod(st.mass_in_canal);
+}
+
+constexpr char kCaseMagic[8] = {'S', 'R', 'C', 'A', 'S', 'E', '0', '1'};
+
+// Writes through a temporary file and renames it, so a failure never destroys an older file.
+template <class F>
+void atomic_write(const std::string& path, F write) {
+  const std::string tmp = path + ".tmp";
+  write(tmp);
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw dem::Error("cannot rename '" + tmp + "' to '" + path + "'");
+}
+
+// The case's checkpoint in `dir`: engine.ckpt (dem), structure.ckpt (the plate, when there is
+// one), case.ckpt (magic, parameter text, OpenMP and deal.II thread counts, step, plate time,
+// coupler flag, wall seconds, coupler state, load bins, case state), each through a temporary
+// file, case.ckpt last: its step and plate time tell load_case whether the other two belong to it.
+void save_case(const std::string& dir, const std::string& prm_text, const dem::Simulation& sim,
+               const structure::ElasticObstacle* plate, const coupling::CoupledSolver* coupler,
+               const LoadBins& bins, const CaseState& st, double wall_total) {
+  fs::create_directories(dir);
+  sim.save_checkpoint(dir + "/engine.ckpt");
+  if (plate)
+    atomic_write(dir + "/structure.ckpt", [&](const std::string& tmp) {
+      std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+      if (!out) throw dem::Error("cannot write structure checkpoint '" + tmp + "'");
+      plate->save_state(out);
+      out.close();
+      if (!out) throw dem::Error("writing structure checkpoint '" + tmp + "' failed (disk full?)");
+    });
+  atomic_write(dir + "/case.ckpt", [&](const std::string& tmp) {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw dem::Error("cannot write case checkpoint '" + tmp + "'");
+    out.write(kCaseMagic, 8);
+    dem::io::Writer w(out);
+    w.str(prm_text);
+    w.pod(int(omp_get_max_threads()));
+    w.pod(int(dealii::MultithreadInfo::n_threads()));
+    w.pod(sim.step_count());
+    w.pod(plate ? plate->time() : 0.0);
+    w.pod(std::uint8_t(coupler ? 1 : 0));
+    w.pod(wall_total);
+    if (coupler) coupler->save_state(w);
+    bins.save_state(w);
+    state_io(w, st);
+    out.close();
+    if (!out) throw dem::Error("writing case checkpoint '" + tmp + "' failed (disk full?)");
+  });
+}
+
+// Continues a case from its checkpoint in `dir`, in the resume order of coupled_solver.h: the
+// header of case.ckpt (the parameter text must match), make_coupler() when the coupler existed
+// (it adds the mesh wall, so the engine's wall count matches), then the engine, the plate, the
+// coupler, the load bins and the case state. The scene is built and the plate set up by the caller.
+void load_case(const std::string& dir, const std::string& prm_text, const std::string& tag,
+               dem::Simulation& sim, structure::ElasticObstacle* plate,
+               const std::function<coupling::CoupledSolver&()>& make_coupler, LoadBins& bins,
+               CaseState& st) {
+  const std::string path = dir + "/case.ckpt";
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw dem::Error("--resume: no checkpoint '" + path + "' (run without --resume first)");
+  char magic[8];
+  in.read(magic, 8);
+  if (!in || std::string(magic, 8) != std::string(kCaseMagic, 8))
+    throw dem::Error("--resume: '" + path + "' is not a structural_response case checkpoint");
+  dem::io::Reader r(in, path);
+  std::string text;
+  r.str(text);
+  if (text != prm_text)
+    throw dem::Error("--resume: the parameters differ from those of the checkpoint '" + path +
+                     "' (see the case folder's parameters.prm); resume with the same preset, "
+                     "file and --set options");
+  int threads = 0, fe_threads = 0;  // OpenMP (engine), deal.II (plate)
+  long step = 0;
+  double plate_time = 0;
+  std::uint8_t has_coupler = 0;
+  r.pod(threads), r.pod(fe_threads), r.pod(step), r.pod(plate_time), r.pod(has_coupler);
+  r.pod(st.wall_seconds);
+  if (has_coupler > 1 || (has_coupler && !plate)) r.corrupt();
+  const int fe_now = int(dealii::MultithreadInfo::n_threads());
+  if (threads != omp_get_max_threads() || fe_threads != fe_now)
+    std::cout << tag << "warning: the checkpoint was written with " << threads << " threads ("
+              << fe_threads << " deal.II threads), this run has " << omp_get_max_threads() << " ("
+              << fe_now << "): the continuation is valid but not bitwise identical" << std::endl;
+  coupling::CoupledSolver* coupler = has_coupler ? &make_coupler() : nullptr;
+  sim.load_checkpoint(dir + "/engine.ckpt");
+  if (sim.step_count() != step)
+    throw dem::Error("--resume: engine checkpoint at step " + std::to_string(sim.step_count()) +
+                     " but case checkpoint '" + path + "' at step " + std::to_string(step) +
+                     " (interrupted while writing?)");
+  if (plate) {
+    const std::string sp = dir + "/structure.ckpt";
+    std::ifstream sin(sp, std::ios::binary);
+    if (!sin) throw dem::Error("--resume: no structure checkpoint '" + sp + "'");
+    try {
+      plate->load_state(sin);
+    } catch (const std::exception& e) {
+      throw dem::Error("--resume: structure checkpoint '" + sp + "': " + e.what());
+    }
+    if (plate->time() != plate_time)
+      throw dem::Error("--resume: structure checkpoint '" + sp + "' at t = " +
+                       num(plate->time(), 10) + " s but case checkpoint at t = " +
+                       num(plate_time, 10) + " s (interrupted while writing?)");
+  }
+  if (coupler) coupler->load_state(r);
+  bins.load_state(r);
+  state_io(r, st);
+}
+
 }  // namespace
 
 double read_summary_number(const std::string& path, const std::string& key) {
@@ -82,17 +245,19 @@ double read_summary_number(const std::string& path, const std::string& key) {
 }
 
 CaseResult run_case(const ResponseParams& p0, const std::string& out, bool elastic,
-                    const std::string& prm_text) {
+                    const std::string& prm_text, bool resume) {
   const auto wall_start = std::chrono::steady_clock::now();
   ResponseParams p = p0;
   p.scene.obstacle = !elastic;  // the elastic plate's wall is the coupling's mesh
   const std::string tag = elastic ? "[structural_response] " : "[structural_response rigid] ";
+  const std::string ckpt_dir = out + "/checkpoint";
   fs::create_directories(out + "/vtk");
-  {
-    std::ofstream o(out + "/parameters.prm");
-    o << prm_text;
-    if (!o) throw dem::Error("cannot write '" + out + "/parameters.prm'");
-  }
+  if (!resume)
+    atomic_write(out + "/parameters.prm", [&](const std::string& tmp) {
+      std::ofstream o(tmp);
+      o << prm_text;
+      if (!o) throw dem::Error("cannot write '" + tmp + "'");
+    });
   canal::CanalScene scene = canal::build_canal(p.scene);
   dem::Simulation& sim = *scene.sim;
   const auto& c = p.scene;
@@ -137,60 +302,88 @@ CaseResult run_case(const ResponseParams& p0, const std::string& out, bool elast
     std::cout << tag << "plate " << c.l_o << " x " << c.h_o << " m x " << c.thickness
               << " m (width x height x thickness), E = " << sp.material.youngs_modulus
               << " Pa, nu = " << sp.material.poisson_ratio << ", rho = " << sp.material.density
-              << " (" << p.material_name << "), Q" << sp.fe_degree << ", " << plate->n_cells()
+              << " (" << p.material_name << "), damping b = " << sp.rayleigh_stiffness
+              << " s (zeta_1 = " << p.damping_ratio << "), Q" << sp.fe_degree << ", " << plate->n_cells()
               << " cells, " << plate->n_dofs() << " DoFs; n = " << n << " (H = " << H
               << " s, T_c = " << num(T_c) << " s), wall motion "
-              << (p.motion == coupling::WallMotion::lagged ? "lagged" : "predicted") << "\n";
+              << coupling::wall_motion_name(p.motion) << "\n";
   std::cout << std::flush;
 
-  sim.setup();
+  // --- state of the run (saved in the checkpoint with the engine's, the plate's, the coupler's)
+  CaseState st;
+  auto wall_total = [&] {  // s, all sessions
+    return st.wall_seconds +
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  };
   canal::MassBalance mass;
-  mass.init(sim);
-  double potential_scale = 0;
-  for (double m : sim.particles().m) potential_scale += m;
-  potential_scale *= g.gravity.norm() * d_mean;
-
-  // --- state of the run
-  int phase = 0;  // 0 deposition, 1 flow
-  long gate_step = -1;
-  double gate_time = 0, coupling_time = kNaN;
-  Samples S;
-  Vec3 impulse = Vec3::Zero();
-  double peak_force = 0, peak_force_t = kNaN, max_defl = 0, max_defl_x = 0, max_defl_t = kNaN;
-  double max_reaction = 0, max_gap = 0;
-  structure::StressPeak peak_vm;
-  double peak_vm_t = kNaN;
-  std::vector<std::pair<double, std::string>> vtk_particles;
-  long next_vtk = k_vtk, next_sample = 0, next_profile = 0;
-  auto flow_t = [&] { return phase >= 1 ? double(sim.step_count() - gate_step) * dt : 0.0; };
+  auto flow_t = [&] { return st.phase >= 1 ? double(sim.step_count() - st.gate_step) * dt : 0.0; };
   const dem::Wall* obstacle_wall = nullptr;
   auto refresh_wall = [&] {
     const int w = elastic ? (coupler ? coupler->wall_index() : -1) : g.wall_obstacle;
     obstacle_wall = w >= 0 ? &sim.walls().walls[std::size_t(w)] : nullptr;
   };
-  refresh_wall();
-  if (!elastic) sim.walls().walls[std::size_t(g.wall_obstacle)].record_contacts = true;
 
   // every DEM step of the flow: impulse and peak of the grains' force on the obstacle
   auto on_step = [&](const dem::Wall& w) {
-    impulse += w.force * dt;
-    if (w.force.x() > peak_force) peak_force = w.force.x(), peak_force_t = flow_t();
+    st.impulse += w.force * dt;
+    if (w.force.x() > st.peak_force) st.peak_force = w.force.x(), st.peak_force_t = flow_t();
   };
+
+  // the coupler: its mesh wall, the step observer, the obstacle wall's pointer
+  auto make_coupler = [&]() -> coupling::CoupledSolver& {
+    coupling::CouplingParams cp;
+    cp.substeps = n;
+    cp.motion = p.motion;
+    cp.wall_material = 2;
+    coupler = std::make_unique<coupling::CoupledSolver>(sim, *plate, cp);
+    coupler->set_step_observer([&](const dem::Simulation&, const dem::Wall& w) { on_step(w); });
+    refresh_wall();
+    return *coupler;
+  };
+
+  auto last_checkpoint = std::chrono::steady_clock::now();
+  auto save_checkpoint = [&] {
+    st.mass_of_id = mass.mass_of_id;
+    st.present = mass.present;
+    st.mb_inserted = mass.inserted(), st.mb_removed = mass.removed();
+    st.mb_mass_inserted = mass.mass_inserted(), st.mb_mass_removed = mass.mass_removed();
+    save_case(ckpt_dir, prm_text, sim, plate.get(), coupler.get(), bins, st, wall_total());
+    last_checkpoint = std::chrono::steady_clock::now();
+  };
+
+  if (resume) {
+    load_case(ckpt_dir, prm_text, tag, sim, plate.get(), make_coupler, bins, st);
+    mass.mass_of_id = st.mass_of_id;
+    mass.present = st.present;
+    mass.restore(st.mb_inserted, st.mb_removed, st.mb_mass_inserted, st.mb_mass_removed);
+    std::cout << tag << "resumed from " << ckpt_dir << " at t = " << sim.time() << " s, step "
+              << sim.step_count() << (coupler ? " (coupled)" : "") << std::endl;
+  } else {
+    sim.setup();
+    mass.init(sim);
+    for (double m : sim.particles().m) st.potential_scale += m;
+    st.potential_scale *= g.gravity.norm() * d_mean;
+    st.next_vtk = k_vtk;
+  }
+  refresh_wall();
+  if (!elastic) sim.walls().walls[std::size_t(g.wall_obstacle)].record_contacts = true;
 
   auto snapshot = [&] {
     sim.update_contact_counts();
-    const int k = int(vtk_particles.size());
+    const int k = int(st.vtk_particles.size());
     char name[64];
     std::snprintf(name, sizeof name, "vtk/particles_%05d.vtp", k);
     drag_study::write_particles_vtp(out + "/" + name, sim.particles());
-    vtk_particles.emplace_back(sim.time(), name);
-    drag_study::write_pvd(out + "/particles.pvd", vtk_particles);
+    st.vtk_particles.emplace_back(sim.time(), name);
+    drag_study::write_pvd(out + "/particles.pvd", st.vtk_particles);
     if (plate) plate->output_results(unsigned(k), sim.time());  // same times: structure/obstacle.pvd
   };
 
   auto sample = [&] {
     sim.update_contact_counts();
     mass.check(sim);
+    st.mass_in_canal = mass.mass_in_canal();
+    Samples& S = st.S;
     S.t.push_back(flow_t());
     const Vec3 f = obstacle_wall ? obstacle_wall->force : Vec3::Zero();
     S.fx.push_back(f.x()), S.fy.push_back(f.y()), S.fz.push_back(f.z());
@@ -202,7 +395,7 @@ CaseResult run_case(const ResponseParams& p0, const std::string& out, bool elast
       R = vec(plate->clamp_reaction()), u = vec(plate->tip_displacement());
       const auto pk = plate->peak_von_mises();
       vm = pk.von_mises;
-      if (vm > peak_vm.von_mises) peak_vm = pk, peak_vm_t = flow_t();
+      if (vm > st.peak_vm.von_mises) st.peak_vm = pk, st.peak_vm_t = flow_t();
     }
     S.rx.push_back(R.x()), S.ry.push_back(R.y()), S.rz.push_back(R.z());
     S.ux.push_back(u.x()), S.uy.push_back(u.y()), S.uz.push_back(u.z());
@@ -220,92 +413,100 @@ CaseResult run_case(const ResponseParams& p0, const std::string& out, bool elast
     last_progress = now;
     const double wall = std::chrono::duration<double>(now - wall_start).count();
     const double rate = wall > 0 ? double(sim.step_count() - steps_at_start) / wall : 0;
-    const double remaining = phase == 0
+    const double remaining = st.phase == 0
         ? std::max(0.0, p.deposition_max_time - sim.time()) + p.flow_time
         : std::max(0.0, p.flow_time - flow_t());
     std::cout << tag << "t = " << std::fixed << std::setprecision(4) << sim.time() << " s  "
-              << (phase == 0 ? std::string("deposition") : "flow t_gate+" + num(flow_t(), 3) + " s")
+              << (st.phase == 0 ? std::string("deposition") : "flow t_gate+" + num(flow_t(), 3) + " s")
               << std::defaultfloat << (coupler ? "  coupled" : "") << "  in canal "
               << sim.particles().size() << "  F_x " << num(obstacle_wall ? obstacle_wall->force.x() : 0.0)
               << " N";
     if (plate) std::cout << "  tip u_x " << num(plate->tip_displacement()[0]) << " m";
-    std::cout << "  " << std::lround(rate) << " steps/s  ETA " << (phase == 0 ? "<= " : "")
+    std::cout << "  " << std::lround(rate) << " steps/s  ETA " << (st.phase == 0 ? "<= " : "")
               << hms(rate > 0 ? remaining / dt / rate : kNaN) << std::endl;
   };
 
-  if (k_vtk > 0) snapshot();
+  if (!resume && k_vtk > 0) snapshot();
   progress(true);
   while (true) {
-    if (phase == 1 && flow_t() >= p.flow_time - 0.5 * dt) break;
+    if (st.phase == 1 && flow_t() >= p.flow_time - 0.5 * dt) break;
     if (coupler) {
       const coupling::IntervalResult r = coupler->advance();
       bins.add(coupler->last_impulse(), H, flow_t());
       const Vec3 u = vec(plate->tip_displacement());
-      if (u.norm() > max_defl) max_defl = u.norm(), max_defl_t = flow_t();
-      max_defl_x = std::max(max_defl_x, std::abs(u.x()));
-      max_reaction = std::max(max_reaction, vec(plate->clamp_reaction()).norm());
-      max_gap = std::max(max_gap, r.interface_gap);
+      if (u.norm() > st.max_defl) st.max_defl = u.norm(), st.max_defl_t = flow_t();
+      st.max_defl_x = std::max(st.max_defl_x, std::abs(u.x()));
+      st.max_reaction = std::max(st.max_reaction, vec(plate->clamp_reaction()).norm());
+      st.max_gap = std::max(st.max_gap, r.interface_gap);
     } else {
       sim.step();
-      if (phase == 1 && obstacle_wall) on_step(*obstacle_wall);
+      if (st.phase == 1 && obstacle_wall) on_step(*obstacle_wall);
     }
     const long s = sim.step_count();
-    if (phase == 0) {
+    if (st.phase == 0) {
       if (s % k_sample == 0) {
         double ke = 0;
         const auto& P = sim.particles();
         for (std::size_t i = 0; i < P.size(); ++i) ke += 0.5 * P.m[i] * P.v[i].squaredNorm();
         const bool settled = sim.time() >= p.deposition_min_time &&
-                             ke < p.deposition_ke_ratio * potential_scale;
+                             ke < p.deposition_ke_ratio * st.potential_scale;
         if (settled || sim.time() >= p.deposition_max_time) {
           std::cout << tag << "deposition over at t = " << num(sim.time()) << " s (KE " << num(ke)
-                    << " J = " << num(ke / potential_scale) << " x the potential scale"
+                    << " J = " << num(ke / st.potential_scale) << " x the potential scale"
                     << (settled ? "" : "; maximum time reached") << "); the gate opens"
                     << std::endl;
           sim.walls().walls[std::size_t(g.wall_gate)].remove_at = sim.time();
-          phase = 1, gate_step = s, gate_time = sim.time();
-          next_sample = s + k_sample, next_profile = s + k_profile;
+          st.phase = 1, st.gate_step = s, st.gate_time = sim.time();
+          st.next_sample = s + k_sample, st.next_profile = s + k_profile;
         }
       }
     } else {
-      if (elastic && !coupler && (s - gate_step) % k_sample == 0) {
+      if (elastic && !coupler && (s - st.gate_step) % k_sample == 0) {
         const auto& P = sim.particles();
         bool near = false;
         for (std::size_t i = 0; i < P.size() && !near; ++i)
           near = P.x[i].x() > g.face_x - p.start_distance;
         if (near) {
-          coupling::CouplingParams cp;
-          cp.substeps = n;
-          cp.motion = p.motion;
-          cp.wall_material = 2;
-          coupler = std::make_unique<coupling::CoupledSolver>(sim, *plate, cp);
-          coupler->set_step_observer([&](const dem::Simulation&, const dem::Wall& w) { on_step(w); });
-          refresh_wall();
-          coupling_time = flow_t();
-          std::cout << tag << "coupling on at t_gate+" << num(coupling_time) << " s (a bead within "
-                    << p.start_distance << " m of the plate)" << std::endl;
+          make_coupler();
+          st.coupling_time = flow_t();
+          std::cout << tag << "coupling on at t_gate+" << num(st.coupling_time)
+                    << " s (a bead within " << p.start_distance << " m of the plate)" << std::endl;
         }
       }
-      while (s >= next_sample) sample(), next_sample += k_sample;
-      if (s >= next_profile) {
+      while (s >= st.next_sample) sample(), st.next_sample += k_sample;
+      if (s >= st.next_profile) {
         const auto& P = sim.particles();
-        S.profile_t.push_back(flow_t());
-        S.velocity.push_back(dem::velocity_profile(P, window, dy, nb));
-        S.phi.push_back(dem::solid_fraction_profile(P, window, dyp, nl));
-        while (s >= next_profile) next_profile += k_profile;
+        st.S.profile_t.push_back(flow_t());
+        st.S.velocity.push_back(dem::velocity_profile(P, window, dy, nb));
+        st.S.phi.push_back(dem::solid_fraction_profile(P, window, dyp, nl));
+        while (s >= st.next_profile) st.next_profile += k_profile;
       }
     }
-    if (k_vtk > 0 && s >= next_vtk) {
+    if (k_vtk > 0 && s >= st.next_vtk) {
       snapshot();
-      while (s >= next_vtk) next_vtk += k_vtk;
+      while (s >= st.next_vtk) st.next_vtk += k_vtk;
     }
     progress(false);
+    if (p.checkpoint_minutes > 0 &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint).count() >=
+            60 * p.checkpoint_minutes)
+      save_checkpoint();
+    if (p.stop_at_step > 0 && s >= p.stop_at_step) {  // test hook: an interruption
+      save_checkpoint();
+      std::cout << tag << "stopped at step " << s << " (stop_at_step); checkpoint in " << ckpt_dir
+                << std::endl;
+      CaseResult stopped;
+      stopped.stopped = true;
+      return stopped;
+    }
   }
   progress(true);
+  save_checkpoint();  // a finished case resumes straight into this reduction
 
   // --- reduction
   CaseResult res;
   drag::Summary& sum = res.summary;
+  const Samples& S = st.S;
   const auto& t = S.t;
   if (t.size() < 3)
     throw dem::Error("the flow phase has " + std::to_string(t.size()) +
@@ -357,29 +558,29 @@ CaseResult run_case(const ResponseParams& p0, const std::string& out, bool elast
   }
 
   // quasi-static reference and dynamic amplification
-  StaticResponse st;
+  StaticResponse qs;
   double daf = kNaN, daf_stress = kNaN, daf_steady = kNaN, max_steady = 0;
   std::vector<LoadPoint> loads;
   coupling::CouplingBalance bal;
   if (plate) {
     loads = bins.mean_loads(t0, t1);
     if (!loads.empty()) {
-      st = quasi_static_response(sp, loads);
+      qs = quasi_static_response(sp, loads);
       for (std::size_t j = 0; j < t.size(); ++j)
         if (t[j] >= t0 && t[j] <= t1)
           max_steady = std::max(max_steady, Vec3(S.ux[j], S.uy[j], S.uz[j]).norm());
-      daf = dynamic_amplification(max_defl, st.tip_displacement.norm());
-      daf_steady = dynamic_amplification(max_steady, st.tip_displacement.norm());
-      daf_stress = dynamic_amplification(peak_vm.von_mises, st.peak_von_mises);
+      daf = dynamic_amplification(st.max_defl, qs.tip_displacement.norm());
+      daf_steady = dynamic_amplification(max_steady, qs.tip_displacement.norm());
+      daf_stress = dynamic_amplification(st.peak_vm.von_mises, qs.peak_von_mises);
     }
     if (coupler) bal = coupler->balance();
   }
-  res.peak_von_mises = peak_vm.von_mises;
-  res.peak_location = vec(peak_vm.location);
-  res.max_deflection = max_defl;
+  res.peak_von_mises = st.peak_vm.von_mises;
+  res.peak_location = vec(st.peak_vm.location);
+  res.max_deflection = st.max_defl;
   res.dynamic_amplification = daf;
-  res.peak_force = peak_force;
-  res.impulse = impulse.x();
+  res.peak_force = st.peak_force;
+  res.impulse = st.impulse.x();
 
   // --- files
   const std::string o = out + "/";
@@ -400,26 +601,26 @@ CaseResult run_case(const ResponseParams& p0, const std::string& out, bool elast
   }
 
   const auto& P = sim.particles();
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  const double wall_s = wall_total();
   sum.set("preset", p.preset);
   sum.set("case", elastic ? "elastic" : "rigid");
-  sum.set("peak_von_mises_Pa", elastic ? peak_vm.von_mises : kNaN);
+  sum.set("peak_von_mises_Pa", elastic ? st.peak_vm.von_mises : kNaN);
   sum.set("peak_von_mises_x_m", elastic ? res.peak_location.x() : kNaN);
   sum.set("peak_von_mises_y_m", elastic ? res.peak_location.y() : kNaN);
   sum.set("peak_von_mises_z_m", elastic ? res.peak_location.z() : kNaN);
-  sum.set("peak_von_mises_t_s", peak_vm_t);
-  sum.set("max_deflection_m", elastic ? max_defl : kNaN);
-  sum.set("max_deflection_x_m", elastic ? max_defl_x : kNaN);
-  sum.set("max_deflection_t_s", max_defl_t);
+  sum.set("peak_von_mises_t_s", st.peak_vm_t);
+  sum.set("max_deflection_m", elastic ? st.max_defl : kNaN);
+  sum.set("max_deflection_x_m", elastic ? st.max_defl_x : kNaN);
+  sum.set("max_deflection_t_s", st.max_defl_t);
   sum.set("dynamic_amplification", daf);
   sum.set("dynamic_amplification_steady", daf_steady);
   sum.set("dynamic_amplification_stress", daf_stress);
-  sum.set("static_tip_deflection_m", elastic ? st.tip_displacement.norm() : kNaN);
-  sum.set("static_tip_deflection_x_m", elastic ? st.tip_displacement.x() : kNaN);
-  sum.set("static_peak_von_mises_Pa", elastic ? st.peak_von_mises : kNaN);
-  sum.set("static_load_x_N", elastic ? st.load.x() : kNaN);
+  sum.set("static_tip_deflection_m", elastic ? qs.tip_displacement.norm() : kNaN);
+  sum.set("static_tip_deflection_x_m", elastic ? qs.tip_displacement.x() : kNaN);
+  sum.set("static_peak_von_mises_Pa", elastic ? qs.peak_von_mises : kNaN);
+  sum.set("static_load_x_N", elastic ? qs.load.x() : kNaN);
   sum.set("static_load_duration_s", elastic ? bins.duration(t0, t1) : kNaN);
-  sum.set("max_clamp_reaction_N", elastic ? max_reaction : kNaN);
+  sum.set("max_clamp_reaction_N", elastic ? st.max_reaction : kNaN);
   sum.set("steady_force_N", Fs.mean);
   sum.set("steady_force_std_N", Fs.stddev);
   sum.set("steady_normal_force_N", Fns.mean);
@@ -427,25 +628,25 @@ CaseResult run_case(const ResponseParams& p0, const std::string& out, bool elast
   sum.set("steady_t1_s", t1);
   sum.set("steady_fallback", steady.fallback ? 1 : 0);
   sum.set("steady_source", steady_source);
-  sum.set("peak_force_N", peak_force);
-  sum.set("peak_force_t_s", peak_force_t);
-  sum.set("peak_over_steady_force", Fs.mean > 0 ? peak_force / Fs.mean : kNaN);
-  sum.set("impulse_x_N_s", impulse.x());
-  sum.set("impulse_y_N_s", impulse.y());
-  sum.set("impulse_z_N_s", impulse.z());
+  sum.set("peak_force_N", st.peak_force);
+  sum.set("peak_force_t_s", st.peak_force_t);
+  sum.set("peak_over_steady_force", Fs.mean > 0 ? st.peak_force / Fs.mean : kNaN);
+  sum.set("impulse_x_N_s", st.impulse.x());
+  sum.set("impulse_y_N_s", st.impulse.y());
+  sum.set("impulse_z_N_s", st.impulse.z());
   if (elastic) {
     const double J = bal.contact_impulse.norm();
     sum.set("impulse_balance_residual_rel", J > 0 ? bal.impulse_residual().norm() / J : kNaN);
     sum.set("impulse_contacts_vs_steps_rel",
-            J > 0 ? (bal.contact_impulse - impulse).norm() / J : kNaN);
+            J > 0 ? (bal.contact_impulse - st.impulse).norm() / J : kNaN);
     sum.set("clamp_impulse_x_N_s", bal.clamp_impulse.x());
     sum.set("structure_work_J", bal.structure_work);
     sum.set("structure_energy_residual_J", bal.structure_residual());
     sum.set("staggering_mismatch_J", bal.staggering_mismatch());
     sum.set("staggering_mismatch_rel",
             bal.structure_work != 0 ? bal.staggering_mismatch() / std::abs(bal.structure_work) : kNaN);
-    sum.set("interface_gap_max_m", max_gap);
-    sum.set("coupling_start_t_s", coupling_time);
+    sum.set("interface_gap_max_m", st.max_gap);
+    sum.set("coupling_start_t_s", st.coupling_time);
     sum.set("coupled_intervals", coupler ? double(coupler->intervals()) : 0.0);
   }
   sum.set("pressure_coefficient_alpha", alpha);
@@ -461,8 +662,11 @@ CaseResult run_case(const ResponseParams& p0, const std::string& out, bool elast
   sum.set("substeps", n);
   sum.set("structure_dt_s", H);
   sum.set("contact_duration_s", T_c);
-  sum.set("wall_motion", p.motion == coupling::WallMotion::lagged ? "lagged" : "predicted");
+  sum.set("wall_motion", coupling::wall_motion_name(p.motion));
   sum.set("material", p.material_name);
+  sum.set("damping_ratio", p.damping_ratio);
+  sum.set("rayleigh_stiffness_s", sp.rayleigh_stiffness);
+  sum.set("rayleigh_mass_per_s", sp.rayleigh_mass);
   sum.set("E_Pa", sp.material.youngs_modulus);
   sum.set("nu", sp.material.poisson_ratio);
   sum.set("rho_structure_kg_m3", sp.material.density);
@@ -475,8 +679,8 @@ CaseResult run_case(const ResponseParams& p0, const std::string& out, bool elast
   sum.set("cells", plate ? double(plate->n_cells()) : 0.0);
   sum.set("n_particles", double(mass.inserted()));
   sum.set("n_removed", double(sim.removed_count()));
-  sum.set("mass_balance_error_kg", mass.mass_in_canal() + mass.mass_removed() - mass.mass_inserted());
-  sum.set("gate_time_s", gate_time);
+  sum.set("mass_balance_error_kg", st.mass_in_canal + mass.mass_removed() - mass.mass_inserted());
+  sum.set("gate_time_s", st.gate_time);
   sum.set("simulated_time_s", sim.time());
   sum.set("steps", double(sim.step_count()));
   sum.set("dt_s", dt);
@@ -486,21 +690,21 @@ CaseResult run_case(const ResponseParams& p0, const std::string& out, bool elast
 
   std::cout << tag << "steady [" << num(t0) << ", " << num(t1) << "] s after the gate ("
             << steady_source << "): F_x = " << num(Fs.mean) << " N (normal part " << num(Fns.mean)
-            << " N), peak " << num(peak_force) << " N at " << num(peak_force_t) << " s, impulse "
-            << num(impulse.x()) << " N s; alpha = " << num(alpha) << ", Fr = " << num(Fr)
+            << " N), peak " << num(st.peak_force) << " N at " << num(st.peak_force_t) << " s, impulse "
+            << num(st.impulse.x()) << " N s; alpha = " << num(alpha) << ", Fr = " << num(Fr)
             << (flow_note == "ok" ? "" : " (" + flow_note + ")") << "\n";
   if (elastic)
-    std::cout << tag << "peak von Mises " << num(peak_vm.von_mises) << " Pa at ("
+    std::cout << tag << "peak von Mises " << num(st.peak_vm.von_mises) << " Pa at ("
               << num(res.peak_location.x()) << ", " << num(res.peak_location.y()) << ", "
-              << num(res.peak_location.z()) << ") m, max tip deflection " << num(max_defl)
-              << " m; static " << num(st.tip_displacement.norm()) << " m, "
-              << num(st.peak_von_mises) << " Pa: dynamic amplification " << num(daf)
+              << num(res.peak_location.z()) << ") m, max tip deflection " << num(st.max_defl)
+              << " m; static " << num(qs.tip_displacement.norm()) << " m, "
+              << num(qs.peak_von_mises) << " Pa: dynamic amplification " << num(daf)
               << " (stress " << num(daf_stress) << ")\n";
   if (elastic) {
     // the structure must receive what the grains exert: interface impulse (the engine's contact
     // records) against sum of Wall::force dt of the same steps
     const double J = bal.contact_impulse.norm();
-    const double mis = J > 0 ? (bal.contact_impulse - impulse).norm() / J : 0.0;
+    const double mis = J > 0 ? (bal.contact_impulse - st.impulse).norm() / J : 0.0;
     if (mis > 1e-6) {
       const std::string w = "the interface impulse (contact records) differs from sum Wall::force "
                             "dt by " + num(100 * mis, 3) + " %: the engine recorded stale "
@@ -529,22 +733,41 @@ void set_rigid(drag::Summary& sum, const CaseResult& r, double rigid_normal, dou
                                                        : kNaN);
 }
 
-// steady normal and full forces of the rigid reference (NaN, NaN when none)
-std::pair<double, double> rigid_reference(const ResponseParams& p, const std::string& out,
-                                          const std::string& prm_text, std::string& source) {
+// Under --resume every case continues from its checkpoint. The first case of a study or sweep
+// must have one (run_case names the missing file); a later case without one was not reached
+// before the interruption and starts from the beginning.
+bool resume_case(bool resume, bool first, const std::string& dir) {
+  if (!resume || first) return resume;
+  if (fs::exists(dir + "/checkpoint/case.ckpt")) return true;
+  std::cout << "[structural_response] --resume: no checkpoint in " << dir
+            << " (not reached before the interruption): this case starts from the beginning"
+            << std::endl;
+  return false;
+}
+
+struct RigidRef {
+  double normal = kNaN, full = kNaN;  ///< steady normal and full forces (N), NaN when none
+  std::string source = "none";
+  bool stopped = false;               ///< the rigid case stopped (ResponseParams::stop_at_step)
+};
+
+// The rigid reference; its run (Rigid reference = run) is the first case of a study or sweep.
+RigidRef rigid_reference(const ResponseParams& p, const std::string& out,
+                         const std::string& prm_text, bool resume) {
+  RigidRef rr;
   if (p.rigid == RigidReference::run) {
     const std::string dir = out + "/rigid_reference";
-    CaseResult r = run_case(p, dir, false, prm_text);
+    const CaseResult r = run_case(p, dir, false, prm_text, resume);
+    rr.source = "run (" + dir + ")";
+    rr.stopped = r.stopped;
+    if (r.stopped) return rr;
     drag::write_summary_json(dir + "/summary.json", r.summary);
-    source = "run (" + dir + ")";
-    return {r.steady_normal_force, r.steady_force};
+    rr.normal = r.steady_normal_force, rr.full = r.steady_force;
+  } else if (p.rigid == RigidReference::file) {
+    rr.source = "file " + p.rigid_summary;
+    rr.normal = read_summary_number(p.rigid_summary, "steady_force_N");
   }
-  if (p.rigid == RigidReference::file) {
-    source = "file " + p.rigid_summary;
-    return {read_summary_number(p.rigid_summary, "steady_force_N"), kNaN};
-  }
-  source = "none";
-  return {kNaN, kNaN};
+  return rr;
 }
 
 void plots(const ResponseParams& p, const std::string& out) {
@@ -562,18 +785,21 @@ void plots(const ResponseParams& p, const std::string& out) {
 
 }  // namespace
 
-std::string run_study(const ResponseParams& p, const std::string& out, const std::string& prm_text) {
-  std::string source;
-  const auto [rn, rf] = rigid_reference(p, out, prm_text, source);
-  CaseResult r = run_case(p, out, true, prm_text);
-  set_rigid(r.summary, r, rn, rf, source);
+std::string run_study(const ResponseParams& p, const std::string& out, const std::string& prm_text,
+                      bool resume) {
+  const RigidRef rr = rigid_reference(p, out, prm_text, resume);
+  if (rr.stopped) return "";
+  CaseResult r =
+      run_case(p, out, true, prm_text, resume_case(resume, p.rigid != RigidReference::run, out));
+  if (r.stopped) return "";
+  set_rigid(r.summary, r, rr.normal, rr.full, rr.source);
   drag::write_summary_json(out + "/summary.json", r.summary);
   plots(p, out);
   return out + "/summary.json";
 }
 
 void run_sweep(const ResponseParams& p, const std::string& out, const std::string& prm_text,
-               const std::string& what, const std::vector<double>& values) {
+               const std::string& what, const std::vector<double>& values, bool resume) {
   if (what != "thickness" && what != "E")
     throw dem::Error("--sweep '" + what + "' is unknown; allowed: thickness | E");
   if (values.empty()) throw dem::Error("--sweep needs --values v1,v2,...");
@@ -589,6 +815,7 @@ void run_sweep(const ResponseParams& p, const std::string& out, const std::strin
     } else {
       q.structure.material.youngs_modulus = v;
       q.material_name = "custom";
+      set_plate_geometry(q);  // the damping follows omega_1
     }
     try {
       structure::validate(q.structure);
@@ -598,14 +825,17 @@ void run_sweep(const ResponseParams& p, const std::string& out, const std::strin
     cases.push_back(q);
   }
   fs::create_directories(out);
-  std::string source;
-  const auto [rn, rf] = rigid_reference(p, out, prm_text, source);
+  const RigidRef rr = rigid_reference(p, out, prm_text, resume);
+  if (rr.stopped) return;
+  const double rn = rr.normal;
   std::vector<std::vector<double>> col(12);
   for (std::size_t k = 0; k < cases.size(); ++k) {
     const std::string dir = out + "/sweep/" + what + "_" + num(values[k], 6);
     const std::string text = prm_text + "\n# sweep: " + what + " = " + num(values[k], 10) + "\n";
-    CaseResult r = run_case(cases[k], dir, true, text);
-    set_rigid(r.summary, r, rn, rf, source);
+    const bool first = k == 0 && p.rigid != RigidReference::run;
+    CaseResult r = run_case(cases[k], dir, true, text, resume_case(resume, first, dir));
+    if (r.stopped) return;
+    set_rigid(r.summary, r, rn, rr.full, rr.source);
     drag::write_summary_json(dir + "/summary.json", r.summary);
     const double v[12] = {values[k], r.peak_von_mises, r.peak_location.x(), r.peak_location.y(),
                           r.peak_location.z(), r.max_deflection, r.dynamic_amplification,

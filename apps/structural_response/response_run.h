@@ -11,6 +11,13 @@
 //      mean interface load) and the dynamic amplification.
 // A rigid case (dem::Box of the plate's geometry, same loop without the structure) is the rigid
 // reference. Files: see docs/structural-response.md, "The app".
+//
+// Checkpoints (every Output/Checkpoint interval wall minutes and once after the loop), per case in
+// <case out>/checkpoint/: engine.ckpt (dem::Simulation), structure.ckpt (the plate's
+// ElasticObstacle::save_state, elastic case only), case.ckpt (parameter text, step, coupler flag,
+// coupler state, load bins, the case's samples, peaks and schedules). With resume a case continues
+// from them (same parameter text; bitwise identical to an uninterrupted run at the same thread
+// count); a finished case goes straight to its reduction.
 #include <string>
 #include <vector>
 
@@ -26,19 +33,28 @@ struct CaseResult {
   double peak_von_mises = 0, max_deflection = 0, dynamic_amplification = 0, peak_force = 0;
   double impulse = 0;              ///< x impulse of the contacts over the flow (N s)
   dem::Vec3 peak_location = dem::Vec3::Zero();
+  /// ResponseParams::stop_at_step reached: checkpoint written, nothing reduced, the rest is unset
+  bool stopped = false;
 };
 
-/// One case into `out` (parameters.prm, CSV histories, VTK series, no summary.json: the caller
-/// adds the rigid comparison and writes it). elastic = false: the rigid box reference.
+/// One case into `out` (parameters.prm, CSV histories, VTK series, checkpoint/, no summary.json:
+/// the caller adds the rigid comparison and writes it). elastic = false: the rigid box reference.
+/// resume: continue from out/checkpoint (dem::Error naming the file when there is none, or when
+/// the parameter text differs from the checkpoint's).
 CaseResult run_case(const ResponseParams& p, const std::string& out, bool elastic,
-                    const std::string& prm_text);
+                    const std::string& prm_text, bool resume = false);
 
-/// Rigid reference (if asked), the coupled case, summary.json, plots. Returns the summary path.
-std::string run_study(const ResponseParams& p, const std::string& out, const std::string& prm_text);
+/// Rigid reference (if asked), the coupled case, summary.json, plots. Returns the summary path
+/// ("" when a case stopped at ResponseParams::stop_at_step). resume: the first case continues
+/// from its checkpoint (it must have one), a later one too if it has one, else it starts afresh
+/// (the interruption came before it).
+std::string run_study(const ResponseParams& p, const std::string& out, const std::string& prm_text,
+                      bool resume = false);
 
 /// The coupled case for each value of `what` ("thickness", m, or "E", Pa); sweep.csv in out.
+/// resume as run_study; a stopped case ends the sweep there.
 void run_sweep(const ResponseParams& p, const std::string& out, const std::string& prm_text,
-               const std::string& what, const std::vector<double>& values);
+               const std::string& what, const std::vector<double>& values, bool resume = false);
 
 /// A number from a flat summary.json (drag_study's or ours); throws dem::Error naming the file.
 double read_summary_number(const std::string& path, const std::string& key);

@@ -33,6 +33,7 @@ CoupledSolver::CoupledSolver(dem::Simulation& sim, structure::ElasticObstacle& o
     throw std::invalid_argument("coupling: the obstacle is not set up (call setup() first)");
   surface_ = make_interface_surface(obstacle_, prm_.surface_subdivisions);
   surface_.evaluate(obstacle_.get_displacement().begin(), x_);
+  x_prev_ = x_;
   wall_ = sim_.walls().add(make_wall_mesh(surface_, x_), prm_.wall_material, prm_.wall_name);
   sim_.walls().walls[std::size_t(wall_)].record_contacts = true;
   sim_.invalidate_lists();
@@ -45,7 +46,52 @@ CoupledSolver::CoupledSolver(dem::Simulation& sim, structure::ElasticObstacle& o
 
 double CoupledSolver::interval() const { return prm_.substeps * sim_.params().dt; }
 
+IntervalResult CoupledSolver::advance_synchronous() {
+  const double dt = sim_.params().dt, H = interval();
+  // 1. structure t_j -> t_{j+1} under F_j (the loads set at the end of the previous interval)
+  obstacle_.do_timestep(H);
+  // 2. the wall moves from u_j to u_{j+1} over the interval
+  std::swap(x_prev_, x_);
+  surface_.evaluate(obstacle_.get_displacement().begin(), x_);
+  dem::TriangleMesh& mesh =
+      sim_.walls().meshes[std::size_t(sim_.walls().walls[std::size_t(wall_)].index)];
+  set_wall_motion(mesh, x_, H);
+  // 3. n DEM steps
+  impulse_.clear();
+  for (int k = 0; k < prm_.substeps; ++k) {
+    sim_.step();
+    const dem::Wall& w = sim_.walls().walls[std::size_t(wall_)];
+    impulse_.add_step(w.contacts, surface_, sim_.walls().meshes[std::size_t(w.index)], dt);
+    if (observer_) observer_(sim_, w);
+  }
+  // 4. F_{j+1} = J_{j+1} / H, the velocity's second half kick
+  impulse_.apply_to(obstacle_, H);
+  obstacle_.apply_load_change(H);
+  ++intervals_;
+  IntervalResult r;
+  r.time = sim_.time();
+  r.mean_force = impulse_.impulse() / H;
+  r.max_contacts = impulse_.max_contacts();
+  balance_.contact_impulse += impulse_.impulse();
+  balance_.pending_impulse = 0.5 * impulse_.impulse();
+  balance_.clamp_impulse += H * to_vec3(obstacle_.clamp_reaction());
+  balance_.dem_work += impulse_.dem_work();
+  update_balance();
+  r.interface_gap = interface_gap();  // round-off: the wall is where the structure is
+  return r;
+}
+
+double CoupledSolver::interface_gap() {
+  surface_.evaluate(obstacle_.get_displacement().begin(), x_);
+  const dem::TriangleMesh& mesh =
+      sim_.walls().meshes[std::size_t(sim_.walls().walls[std::size_t(wall_)].index)];
+  double gap = 0;
+  for (std::size_t k = 0; k < x_.size(); ++k) gap = std::max(gap, (x_[k] - mesh.vertices[k]).norm());
+  return gap;
+}
+
 IntervalResult CoupledSolver::advance() {
+  if (prm_.motion == WallMotion::synchronous) return advance_synchronous();
   const double dt = sim_.params().dt, H = interval();
   impulse_.clear();
   for (int k = 0; k < prm_.substeps; ++k) {
@@ -77,18 +123,18 @@ void CoupledSolver::run_until(double t) {
 
 void CoupledSolver::hand_back_surface_motion(IntervalResult& r) {
   const double H = interval();
-  surface_.evaluate(obstacle_.get_displacement().begin(), x_);
+  std::swap(x_prev_, x_);
+  // interface error estimate: where the wall is now against where the structure is
+  r.interface_gap = interface_gap();  // also evaluates x_ = X + u_{j+1}
   dem::TriangleMesh& mesh =
       sim_.walls().meshes[std::size_t(sim_.walls().walls[std::size_t(wall_)].index)];
-  // interface error estimate: where the wall is now against where the structure is
-  double gap = 0;
-  for (std::size_t k = 0; k < x_.size(); ++k) gap = std::max(gap, (x_[k] - mesh.vertices[k]).norm());
-  r.interface_gap = gap;
   if (prm_.motion == WallMotion::predicted) {
-    surface_.evaluate(obstacle_.get_velocity().begin(), v_);  // X + v: subtract X below
-    for (std::size_t k = 0; k < x_.size(); ++k) x_[k] += H * (v_[k] - surface_.reference[k]);
+    std::vector<dem::Vec3> target(x_.size());
+    for (std::size_t k = 0; k < x_.size(); ++k) target[k] = 2.0 * x_[k] - x_prev_[k];
+    set_wall_motion(mesh, target, H);
+  } else {
+    set_wall_motion(mesh, x_, H);
   }
-  set_wall_motion(mesh, x_, H);
 }
 
 CouplingBalance CoupledSolver::balance() const {
@@ -103,6 +149,27 @@ void CoupledSolver::update_balance() {
   balance_.strain = obstacle_.strain_energy();
   balance_.damping = obstacle_.damping_dissipation();
   balance_.engine_wall_work = -sim_.walls().walls[std::size_t(wall_)].work;
+}
+
+void CoupledSolver::save_state(dem::io::Writer& out) const {
+  out.vec(x_), out.vec(x_prev_);
+  out.pod(balance_);
+  out.pod(intervals_);
+}
+
+void CoupledSolver::load_state(dem::io::Reader& in) {
+  std::vector<dem::Vec3> x, x_prev;
+  in.vec(x), in.vec(x_prev);
+  if (x.size() != x_.size() || x_prev.size() != x_.size())
+    throw dem::Error("checkpoint '" + in.name() + "': the coupling state has " +
+                     std::to_string(x.size()) + " surface vertices, this coupling " +
+                     std::to_string(x_.size()) + " (set up the same obstacle and coupling first)");
+  CouplingBalance b;
+  long n = 0;
+  in.pod(b), in.pod(n);
+  x_ = std::move(x), x_prev_ = std::move(x_prev);
+  balance_ = b;
+  intervals_ = n;
 }
 
 int choose_substeps(double dt, double contact_duration, double f_max, int points_per_contact,

@@ -1,60 +1,17 @@
 // Checkpoint and restart: the whole dynamic state (particles with their forces, contact
 // histories, neighbour lists, ghosts, walls, the energy ledger and counters), so that a resumed
-// run repeats the uninterrupted one bit for bit at the same thread count.
+// run repeats the uninterrupted one bit for bit at the same thread count. Format: dem/binary_io.h
+// after an 8-byte magic.
 #include <cstring>
 #include <fstream>
-#include <type_traits>
 
+#include "dem/binary_io.h"
 #include "dem/simulation.h"
 
 namespace dem {
 
 namespace {
 constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '1'};
-
-struct Writer {
-  std::ofstream out;
-  template <class T>
-  void pod(const T& v) {
-    // plain data only (Eigen fixed-size types are plain arrays of doubles)
-    out.write(reinterpret_cast<const char*>(&v), sizeof(T));
-  }
-  template <class T>
-  void vec(const std::vector<T>& v) {
-    pod<std::uint64_t>(v.size());
-    if (!v.empty()) out.write(reinterpret_cast<const char*>(v.data()), sizeof(T) * v.size());
-  }
-  void str(const std::string& s) {
-    pod<std::uint64_t>(s.size());
-    out.write(s.data(), std::streamsize(s.size()));
-  }
-};
-
-struct Reader {
-  std::ifstream in;
-  std::string path;
-  template <class T>
-  void pod(T& v) {
-    in.read(reinterpret_cast<char*>(&v), sizeof(T));
-    if (!in) throw Error("checkpoint '" + path + "' is truncated or unreadable");
-  }
-  template <class T>
-  void vec(std::vector<T>& v) {
-    std::uint64_t n = 0;
-    pod(n);
-    if (n > (std::uint64_t(1) << 36)) throw Error("checkpoint '" + path + "' is corrupt");
-    v.resize(n);
-    if (n) in.read(reinterpret_cast<char*>(v.data()), std::streamsize(sizeof(T) * n));
-    if (!in) throw Error("checkpoint '" + path + "' is truncated or unreadable");
-  }
-  void str(std::string& s) {
-    std::uint64_t n = 0;
-    pod(n);
-    if (n > 4096) throw Error("checkpoint '" + path + "' is corrupt");
-    s.resize(n);
-    in.read(s.data(), std::streamsize(n));
-  }
-};
 
 template <class IO, class P>
 void particles_io(IO& io, P& p) {
@@ -65,14 +22,14 @@ void particles_io(IO& io, P& p) {
 
 void Simulation::save_checkpoint(const std::string& path) const {
   const std::string tmp = path + ".tmp";
-  Writer w;
-  w.out.open(tmp, std::ios::binary | std::ios::trunc);
-  if (!w.out) throw Error("cannot write checkpoint '" + tmp + "'");
-  w.out.write(kMagic, 8);
+  std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+  if (!out) throw Error("cannot write checkpoint '" + tmp + "'");
+  out.write(kMagic, 8);
+  io::Writer w(out);
   w.pod(time_); w.pod(step_); w.pod(builds_); w.pod(next_id_); w.pod(prm_.dt);
   w.pod(removed_total_); w.pod(inserted_total_); w.pod(removed_outflow_); w.pod(ledger_); w.pod(last_kinetic_); w.pod(reference_kinetic_); w.pod(elastic_bound_); w.pod(last_elastic_bound_);
   w.pod(energy_floor_); w.pod(skin_); w.pod(wall_disp_since_build_); w.pod(need_rebuild_);
-  particles_io(w, const_cast<ParticleStore&>(p_));
+  particles_io(w, p_);
   w.vec(remove_mark_); w.vec(outflow_mark_); w.vec(x_at_build_);
   w.vec(ghosts_.owner); w.vec(ghosts_.shift); w.vec(ghosts_.x);
   w.vec(pairs_list_.start); w.vec(pairs_list_.j); w.vec(pairs_list_.state);
@@ -89,21 +46,20 @@ void Simulation::save_checkpoint(const std::string& path) const {
   w.vec(boxes);
   w.pod<std::uint64_t>(walls_.meshes.size());
   for (const auto& m : walls_.meshes) { w.vec(m.vertices); w.vec(m.vertex_velocity); }
-  w.out.close();
-  if (!w.out) throw Error("writing checkpoint '" + tmp + "' failed (disk full?)");
+  out.close();
+  if (!out) throw Error("writing checkpoint '" + tmp + "' failed (disk full?)");
   if (std::rename(tmp.c_str(), path.c_str()) != 0)
     throw Error("cannot rename checkpoint '" + tmp + "' to '" + path + "'");
 }
 
 void Simulation::load_checkpoint(const std::string& path) {
-  Reader r;
-  r.path = path;
-  r.in.open(path, std::ios::binary);
-  if (!r.in) throw Error("cannot open checkpoint '" + path + "'");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error("cannot open checkpoint '" + path + "'");
   char magic[8];
-  r.in.read(magic, 8);
-  if (!r.in || std::memcmp(magic, kMagic, 8) != 0)
+  in.read(magic, 8);
+  if (!in || std::memcmp(magic, kMagic, 8) != 0)
     throw Error("'" + path + "' is not a DEM checkpoint of this version");
+  io::Reader r(in, path);
   if (!setup_done_) setup();  // chooses the kernels; the state is overwritten below
   double dt = 0;
   r.pod(time_); r.pod(step_); r.pod(builds_); r.pod(next_id_); r.pod(dt);

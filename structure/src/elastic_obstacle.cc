@@ -372,6 +372,42 @@ namespace structure
     update_surface();
   }
 
+  void
+  ElasticObstacle::apply_load_change(double dt)
+  {
+    if (!(dt > 0.0))
+      throw std::invalid_argument("structure: apply_load_change(dt): dt = " + std::to_string(dt) +
+                                  " is not allowed; it must be > 0");
+    if (!mass_factored)
+      {
+        clamped_mass.reinit(sparsity_pattern);
+        clamped_mass.copy_from(mass_matrix);
+        apply_clamp_to_matrix(clamped_mass);
+        mass_solver.initialize(clamped_mass);
+        mass_factored = true;
+      }
+    const Vector<double> previous(load_vector); // F_j
+    assemble_load_vector();                     // F_{j+1}
+    Vector<double> half_kick(load_vector);      // dt/2 (F_{j+1} - F_j)
+    half_kick -= previous;
+    half_kick *= 0.5 * dt;
+    Vector<double> delta(half_kick);
+    zero_clamped(delta);
+    mass_solver.solve(delta); // dv = M^{-1} dt/2 dF on the free DoFs, 0 on the clamped ones
+
+    const double ke_before = kinetic_energy();
+    velocity += delta;
+    work_external += kinetic_energy() - ke_before;
+
+    // momentum of the kick, int rho dv = sum of (M dv) over all rows: the free rows receive the
+    // load's half kick, the clamped rows' share (M dv - dt/2 dF there) comes from the clamp
+    Vector<double> Mdv(delta.size());
+    mass_matrix.vmult(Mdv, delta);
+    for (const auto i : clamped_dofs)
+      reaction[dof_component[i]] += (Mdv[i] - half_kick[i]) / dt;
+    update_surface();
+  }
+
   double
   ElasticObstacle::kinetic_energy() const
   {

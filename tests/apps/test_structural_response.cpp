@@ -1,16 +1,20 @@
 // apps/structural_response: parameter validation (errors name the entry), the dynamic
 // amplification on a synthetic load history (step load on the undamped plate: D = 2 within the
 // higher modes' share; load ramped over two periods: D = 1), the binned steady load, and a tiny
-// coupled canal run (files, time-aligned VTK series, impulse balance to round-off).
+// coupled canal run (files, time-aligned VTK series, impulse balance to round-off) and the same run
+// interrupted and resumed from its checkpoints (bitwise identical).
 #include <gtest/gtest.h>
 
+#include <deal.II/base/multithread_info.h>
 #include <structure/elastic_obstacle.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
+#include <variant>
 
 #include "coupling/surface_wall.h"
 #include "response_analysis.h"
@@ -239,8 +243,9 @@ std::vector<double> pvd_times(const std::string& path) {
   return t;
 }
 
-TEST(StructuralResponseRun, TinyCoupledCanal) {
-  sr::Parameters prm;
+// The tiny case: the quick preset scaled down (flow time 0.35 s; the coupling starts about 0.22 s
+// after the gate).
+void set_tiny_case(sr::Parameters& prm) {
   prm.apply_preset("quick");
   for (const char* s :
        {"Canal/Tank length=0.1", "Canal/Flow zone length=0.25", "Canal/Wall height=0.1",
@@ -251,6 +256,11 @@ TEST(StructuralResponseRun, TinyCoupledCanal) {
         "Obstacle/Thickness=0.01", "Coupling/Substeps=2", "Coupling/Start distance=0.05",
         "Output/VTK interval=0.1", "Output/Progress interval=100", "Output/Plots=false"})
     prm.set(s);
+}
+
+TEST(StructuralResponseRun, TinyCoupledCanal) {
+  sr::Parameters prm;
+  set_tiny_case(prm);
   const auto p = prm.get();
   const std::string out =
       (std::filesystem::temp_directory_path() / "test_structural_response_tiny").string();
@@ -281,6 +291,108 @@ TEST(StructuralResponseRun, TinyCoupledCanal) {
   ASSERT_GE(tp.size(), 3u);
   ASSERT_EQ(tp.size(), ts.size());
   for (std::size_t k = 0; k < tp.size(); ++k) EXPECT_NEAR(tp[k], ts[k], 1e-9);
+}
+
+std::string file_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+double summary_number(const sr::CaseResult& r, const std::string& key) {
+  for (const auto& [k, v] : r.summary.entries())
+    if (k == key) return std::get<double>(v);
+  ADD_FAILURE() << "no summary entry " << key;
+  return 0;
+}
+
+// Checkpoint and --resume (1 thread): the tiny case interrupted in the deposition (no coupler
+// yet) and again in the coupled phase (ResponseParams::stop_at_step), each time resumed, gives the
+// uninterrupted run's summary bit for bit (every entry but the wall time) and the same
+// response_history.csv; a finished case resumed goes straight to the same reduction. Errors: no
+// checkpoint (the file is named), other parameters.
+TEST(StructuralResponseRun, InterruptedTinyCaseResumesBitwise) {
+  // deal.II's TBB-threaded sparse-matrix reductions (the plate's kinetic and strain energies, so
+  // structure_work_J and the energy residuals) differ in the last bits from run to run with more
+  // than one thread, with or without resume: one deal.II thread for this comparison
+  struct OneDealIIThread {
+    OneDealIIThread() { dealii::MultithreadInfo::set_thread_limit(1); }
+    ~OneDealIIThread() { dealii::MultithreadInfo::set_thread_limit(); }
+  } one_thread;
+  sr::Parameters prm;
+  set_tiny_case(prm);
+  auto p = prm.get();
+  std::ostringstream os;
+  prm.print(os);
+  const std::string text = os.str();
+  const auto tmp = std::filesystem::temp_directory_path();
+  const std::string a = (tmp / "test_structural_response_straight").string();
+  const std::string b = (tmp / "test_structural_response_resumed").string();
+  std::filesystem::remove_all(a);
+  std::filesystem::remove_all(b);
+
+  const sr::CaseResult straight = sr::run_case(p, a, true, text);
+  ASSERT_FALSE(straight.stopped);
+  const double dt = summary_number(straight, "dt_s");
+  const double gate = summary_number(straight, "gate_time_s");
+  const double coupled = summary_number(straight, "coupling_start_t_s");
+  const long steps = std::lround(summary_number(straight, "steps"));
+  const long stop_deposition = std::lround(0.5 * gate / dt);
+  const long stop_coupled = std::lround((gate + 0.5 * (coupled + p.flow_time)) / dt);
+  ASSERT_GT(coupled, 0);
+  ASSERT_LT(stop_coupled, steps);
+
+  // --resume without a checkpoint names the missing file
+  const std::string missing = error_of([&] { sr::run_study(p, b, text, true); });
+  EXPECT_NE(missing.find(b + "/checkpoint/case.ckpt"), std::string::npos) << missing;
+
+  p.stop_at_step = stop_deposition;
+  EXPECT_TRUE(sr::run_case(p, b, true, text).stopped);
+  for (const char* f : {"engine.ckpt", "structure.ckpt", "case.ckpt"})
+    EXPECT_TRUE(std::filesystem::exists(b + "/checkpoint/" + f)) << f;
+  EXPECT_FALSE(std::filesystem::exists(b + "/response_history.csv"));
+  const std::string other = error_of([&] { sr::run_case(p, b, true, text + "# other\n", true); });
+  EXPECT_NE(other.find("parameters differ"), std::string::npos) << other;
+
+  p.stop_at_step = stop_coupled;
+  EXPECT_TRUE(sr::run_case(p, b, true, text, true).stopped);
+  p.stop_at_step = 0;
+  const sr::CaseResult resumed = sr::run_case(p, b, true, text, true);
+  ASSERT_FALSE(resumed.stopped);
+  const sr::CaseResult finished = sr::run_case(p, b, true, text, true);  // straight to reduction
+
+  for (const sr::CaseResult* r : {&resumed, &finished}) {
+    const auto& ea = straight.summary.entries();
+    const auto& eb = r->summary.entries();
+    ASSERT_EQ(ea.size(), eb.size());
+    for (std::size_t k = 0; k < ea.size(); ++k) {
+      ASSERT_EQ(ea[k].first, eb[k].first);
+      if (ea[k].first == "wall_time_s") continue;
+      if (const double* x = std::get_if<double>(&ea[k].second)) {
+        const double y = std::get<double>(eb[k].second);
+        EXPECT_EQ(std::memcmp(x, &y, sizeof y), 0) << ea[k].first << ": " << *x << " vs " << y;
+      } else {
+        EXPECT_EQ(ea[k].second, eb[k].second) << ea[k].first;
+      }
+    }
+    EXPECT_EQ(straight.steady_force, r->steady_force);
+    EXPECT_EQ(straight.max_deflection, r->max_deflection);
+    EXPECT_EQ(straight.peak_von_mises, r->peak_von_mises);
+    EXPECT_EQ(straight.impulse, r->impulse);
+  }
+  EXPECT_GT(summary_number(straight, "structure_work_J"), 0);
+  EXPECT_GT(summary_number(straight, "max_deflection_m"), 0);
+  for (const char* f : {"response_history.csv", "force_history.csv", "steady_load.csv",
+                        "particles.pvd"}) {
+    const std::string fa = file_text(a + "/" + f);
+    EXPECT_FALSE(fa.empty()) << f;
+    EXPECT_EQ(fa, file_text(b + "/" + f)) << f;
+  }
+  // deal.II's .pvd has a date line: compare its times (the plate's series continued in step)
+  const auto ts = pvd_times(a + "/structure/obstacle.pvd");
+  EXPECT_GE(ts.size(), 3u);
+  EXPECT_EQ(ts, pvd_times(b + "/structure/obstacle.pvd"));
 }
 
 }  // namespace

@@ -42,8 +42,9 @@ inline structure::Parameters block_params(const Block& b) {
   return p;
 }
 
-inline std::unique_ptr<dem::Simulation> make_sim(double dt, bool track_energy = false) {
-  dem::SimulationParams sp = dem::testing::basic_params(dt, dem::Vec3::Zero(), 0.1);
+inline std::unique_ptr<dem::Simulation> make_sim(double dt, bool track_energy = false,
+                                                 const dem::Vec3& gravity = dem::Vec3::Zero()) {
+  dem::SimulationParams sp = dem::testing::basic_params(dt, gravity, 0.1);
   sp.track_energy = track_energy;
   return std::make_unique<dem::Simulation>(sp, dem::testing::paper_pairs(true),
                                            dem::testing::paper_materials());
@@ -80,11 +81,12 @@ struct CoupledRun {
   std::vector<dem::Vec3> force;  // per DEM step, on the wall (N)
   std::vector<int> contacts;
 
-  CoupledRun(const Block& b, double dt, const CouplingParams& cp, bool track_energy = false)
+  CoupledRun(const Block& b, double dt, const CouplingParams& cp, bool track_energy = false,
+             const dem::Vec3& gravity = dem::Vec3::Zero())
       : prm(block_params(b)) {
     obstacle = std::make_unique<structure::ElasticObstacle>(prm);
     obstacle->setup();
-    sim = make_sim(dt, track_energy);
+    sim = make_sim(dt, track_energy, gravity);
     solver = std::make_unique<CoupledSolver>(*sim, *obstacle, cp);
     solver->set_step_observer([this](const dem::Simulation&, const dem::Wall& w) {
       force.push_back(w.force);

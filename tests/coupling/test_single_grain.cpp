@@ -55,13 +55,15 @@ TEST(SingleGrain, StiffBlockGivesRigidWallRestitutionAndDuration) {
   const double m = dem::testing::sphere_mass();
   const SeriesContact rigid = series_contact(25000, 0.5, m, INFINITY);
   const SeriesContact series = series_contact(25000, 0.5, m, ks);
-  const Impact r = impact(b, dt, 1, WallMotion::lagged);
-  std::printf("stiff block: k_s = %.4e N/m (%.0f k_n); e = %.5f (rigid 0.5, series %.5f), "
-              "T = %.4e s (rigid %.4e, series %.4e)\n",
-              ks, ks / 25000, r.restitution, series.restitution, r.duration, rigid.duration,
-              series.duration);
-  EXPECT_NEAR(r.restitution, 0.5, 0.5 * 5e-3);
-  EXPECT_NEAR(r.duration, rigid.duration, rigid.duration * 5e-3 + dt);
+  for (WallMotion motion : {WallMotion::synchronous, WallMotion::lagged}) {
+    const Impact r = impact(b, dt, 1, motion);
+    std::printf("stiff block, %s: k_s = %.4e N/m (%.0f k_n); e = %.5f (rigid 0.5, series %.5f), "
+                "T = %.4e s (rigid %.4e, series %.4e)\n",
+                wall_motion_name(motion), ks, ks / 25000, r.restitution, series.restitution,
+                r.duration, rigid.duration, series.duration);
+    EXPECT_NEAR(r.restitution, 0.5, 0.5 * 5e-3) << wall_motion_name(motion);
+    EXPECT_NEAR(r.duration, rigid.duration, rigid.duration * 5e-3 + dt) << wall_motion_name(motion);
+  }
 }
 
 TEST(SingleGrain, ModerateStiffnessApproachesSeriesSprings) {
@@ -70,7 +72,7 @@ TEST(SingleGrain, ModerateStiffnessApproachesSeriesSprings) {
   // at its own frequencies during the contact, the overlap oscillates and Walton-Braun's
   // delta_max ratchets up with the oscillation peaks (more loss: lower e), so the FE result
   // departs from the series values by a few per cent (measured, see the docs). Light blocks need a
-  // small H (interface frequency sqrt(k_n / m_node) ~ 1e6 rad/s here): the predicted wall.
+  // small H (interface frequency sqrt(k_n / m_node) ~ 1e6 rad/s here).
   Block b;
   b.thickness = b.height = b.width = 0.01;
   b.E = 1e9;
@@ -82,22 +84,24 @@ TEST(SingleGrain, ModerateStiffnessApproachesSeriesSprings) {
   const SeriesContact series = series_contact(25000, 0.5, m, ks);
   const SeriesContact rigid = series_contact(25000, 0.5, m, INFINITY);
   const double dt = 1e-7;
-  for (double rho : {1.0}) {
-    b.rho = rho;  // block mass 1e-6 kg against the bead's 1.6e-4 kg
-    const Impact r = impact(b, dt, 1, WallMotion::predicted);
+  const double rho = 1.0;
+  b.rho = rho;  // block mass 1e-6 kg against the bead's 1.6e-4 kg
+  for (WallMotion motion : {WallMotion::synchronous, WallMotion::predicted}) {
+    const Impact r = impact(b, dt, 1, motion);
     const double err_e = std::abs(r.restitution / series.restitution - 1);
     const double err_T = std::abs(r.duration / series.duration - 1);
-    std::printf("k_s = k_n block (E = %.4e Pa, rho = %.2g kg/m^3, predicted wall, dt = H = %.0e s):"
+    std::printf("k_s = k_n block (E = %.4e Pa, rho = %.2g kg/m^3, %s, dt = H = %.0e s):"
                 " e = %.5f (series %.5f, %.2f %%; rigid 0.5), T = %.4e s (series %.4e, %.2f %%; "
                 "rigid %.4e)\n",
-                b.E, rho, dt, r.restitution, series.restitution, 100 * err_e, r.duration,
+                b.E, rho, wall_motion_name(motion), dt, r.restitution, series.restitution, 100 * err_e, r.duration,
                 series.duration, 100 * err_T, rigid.duration);
     // measured: e 6.3 % below the series value (the ringing loss above), T 1.3 % below
-    EXPECT_GT(r.restitution, 0.5 + 0.75 * (series.restitution - 0.5));
-    EXPECT_LT(r.restitution, series.restitution);
-    EXPECT_LT(err_e, 0.08);
-    EXPECT_LT(err_T, 0.03);
-    EXPECT_GT(r.duration, rigid.duration + 0.9 * (series.duration - rigid.duration));
+    const char* name = wall_motion_name(motion);
+    EXPECT_GT(r.restitution, 0.5 + 0.75 * (series.restitution - 0.5)) << name;
+    EXPECT_LT(r.restitution, series.restitution) << name;
+    EXPECT_LT(err_e, 0.08) << name;
+    EXPECT_LT(err_T, 0.03) << name;
+    EXPECT_GT(r.duration, rigid.duration + 0.9 * (series.duration - rigid.duration)) << name;
   }
 }
 

@@ -3,7 +3,8 @@
 // centre (E = 1.8e8 Pa, rho = 2700 kg/m^3: first bending mode ~ 130 Hz, so the structure's motion
 // matters). Against the n = 1 run, the tip
 // displacement history and the contact force history converge as n decreases: first order in H
-// with the lagged wall (one-interval lag), faster with the predicted wall. The staggering
+// with the lagged wall (one-interval lag), faster with the predicted wall and the synchronous
+// scheme (for n > 1 its kick comes (n - 1) dt / 2 late on average). The staggering
 // mismatch of the work (FE side minus DEM side) shrinks with H too.
 #include <gtest/gtest.h>
 
@@ -55,8 +56,8 @@ double rel_l2(const std::vector<double>& a, const std::vector<double>& b) {
 }
 
 TEST(Substeps, ConvergesInTheSubcyclingRatio) {
-  for (WallMotion motion : {WallMotion::lagged, WallMotion::predicted}) {
-    const char* name = motion == WallMotion::lagged ? "lagged" : "predicted";
+  for (WallMotion motion : {WallMotion::synchronous, WallMotion::lagged, WallMotion::predicted}) {
+    const char* name = wall_motion_name(motion);
     const Result ref = run(1, motion);
     std::printf("%s wall: n = 1: W_FE = %.5e J, mismatch %.3e J (%.3f %%)\n", name, ref.work,
                 ref.mismatch, 100 * ref.mismatch / ref.work);

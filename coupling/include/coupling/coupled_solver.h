@@ -1,33 +1,62 @@
 #pragma once
-// Staggered DEM-FEM coupling of the grains (dem::Simulation) and the elastic obstacle
+// Partitioned DEM-FEM coupling of the grains (dem::Simulation) and the elastic obstacle
 // (structure::ElasticObstacle), sub-cycled: the structure makes one Newmark step of H = n dt for
-// every n DEM steps of dt. One coupling interval [t_j, t_j + H] (advance()):
+// every n DEM steps of dt. Three schemes (WallMotion), one coupling interval [t_j, t_j + H] each:
 //
-//   1. n DEM steps; the obstacle wall moves with constant vertex velocities set at the end of the
-//      previous interval; every contact's impulse F_k dt is accumulated at its reference point
-//   2. the structure steps t_j -> t_j + H under the impulse average F = J / H (constant over its
-//      step: impulse given = impulse received, exactly)
-//   3. the surface motion is handed back: vertex velocities (x_target - x_wall) / H, so the wall
-//      reaches x_target exactly at the end of the next interval, with
-//        WallMotion::lagged     x_target = X + u_{j+1}           (one-interval lag, first order)
-//        WallMotion::predicted  x_target = X + u_{j+1} + H v_{j+1} (linear predictor of u_{j+2})
-//      (u and v the FE fields at the interface surface's vertices, surface_wall.h)
+// WallMotion::synchronous: structure first, no lag between the wall and the FE
+// surface when the grains' forces are evaluated:
+//   1. the structure steps t_j -> t_{j+1} under the load F_j (the impulse average J_j / H of the
+//      previous interval, evaluated with the wall at u_j): u_{j+1}, v*;
+//   2. the wall vertices get the velocities (X + u_{j+1} - x_wall) / H, so over the n DEM steps
+//      the wall moves from u_j to u_{j+1} (linear in time) and is exactly at u_{j+1} when the
+//      interval's last forces are evaluated;
+//   3. n DEM steps; the contacts' impulses sum to J_{j+1};
+//   4. the load becomes F_{j+1} = J_{j+1} / H and ElasticObstacle::apply_load_change completes
+//      the step: v_{j+1} = v* + H/2 M^{-1} (F_{j+1} - F_j).
+//   For n = 1 this is velocity Verlet on the whole system (grains and structure kicked by the
+//   contact forces evaluated at the same positions, the structure's internal forces drifted by
+//   the trapezoidal rule): symplectic, no negative damping from a lag, stable for
+//   H omega_i < 2 (omega_i^2 = contact stiffness / the structure's modal mass at the contacts).
+//   For n > 1 the interval's impulse acts as one kick at its end, i.e. (n - 1) dt / 2 late on
+//   average. The structure has received sum_j (J_j + J_{j+1}) / 2: half of the last interval's
+//   impulse is pending (CouplingBalance::pending_impulse) and goes in at the next interval.
 //
-// The scheme is explicit in the interface (conventional serial staggered, CSS): the structure is
-// implicit (trapezoidal rule, unconditionally stable), the DEM explicit (dt below its own critical
-// step), and the interface stable for H omega_i < 2, omega_i^2 = k_c / m_s with k_c the summed
-// contact stiffness and m_s the structure's effective mass at the contacts (the lag makes the
-// contact a delayed spring on the structure). Accuracy asks more: H well below the grain-obstacle
-// contact duration T_c and the period of the highest structural mode the impacts excite
-// (choose_substeps). See docs/structural-response.md.
+// WallMotion::lagged and WallMotion::predicted (conventional serial staggered, CSS): grains first:
+//   1. n DEM steps with the wall moving toward the target set at the end of the previous
+//      interval; 2. the structure steps under F = J / H; 3. the target becomes
+//        lagged     x_target = X + u_{j+1}                  (one-interval lag, first order)
+//        predicted  x_target = X + u_{j+1} + (u_{j+1} - u_j)  (linear predictor of u_{j+2})
+//   The wall lags the structure by H (lagged): a delayed contact spring k_c on a modal mass m
+//   is a negative damping with growth rate about k_c H / (2 m), independent of the mode's
+//   frequency. A single bead stream survives it (tests), but in the canal, where tens of beads
+//   press on the plate for tenths of a second, the plate's motion grew without bound
+//   (docs/structural-response.md, "Interface accuracy"). The predictor extrapolates with the
+//   step-mean velocity (u_{j+1} - u_j)/H, not with the end velocity v_{j+1}: the trapezoidal
+//   rule's v_{n+1} = 2 du/H - v_n flips sign every step in the mesh modes with H omega >> 1.
+//   Both are kept for comparison.
+//
+// Accuracy asks more than stability: H well below the grain-obstacle contact duration T_c and
+// the period of the highest structural mode the impacts excite (choose_substeps).
 //
 // Balances (CouplingBalance) are kept from the start: impulse (contacts, clamp, structure
 // momentum) and energy (structure: W = E_kin + E_strain + D exactly; DEM side: work of the grains
 // on the moving wall; their difference is the staggering mismatch).
+//
+// Checkpoints: the coupled state lives in three places, each saving its own part: the engine
+// (dem::Simulation::save_checkpoint: grains, contacts, the mesh wall's vertices and velocities),
+// the structure (ElasticObstacle::save_state: u, v, loads, time, work) and this class (save_state:
+// the FE surface positions now and one H ago, the balances, the interval count). Resume order:
+//   1. build the same scene (walls in the same order),
+//   2. set up the ElasticObstacle with the same parameters,
+//   3. construct the CoupledSolver with the same CouplingParams (it adds its mesh wall, so the
+//      scene's wall count matches the checkpoint's) and set its step observer,
+//   4. sim.load_checkpoint(...), obstacle.load_state(...), coupler.load_state(...).
+// The resumed run then repeats the uninterrupted one bit for bit at the same thread count.
 #include <functional>
 #include <string>
 
 #include "coupling/interface_load.h"
+#include "dem/binary_io.h"
 #include "dem/simulation.h"
 
 namespace structure {
@@ -36,7 +65,10 @@ class ElasticObstacle;
 
 namespace coupling {
 
-enum class WallMotion { lagged, predicted };
+enum class WallMotion { synchronous, lagged, predicted };
+inline const char* wall_motion_name(WallMotion m) {
+  return m == WallMotion::synchronous ? "synchronous" : m == WallMotion::lagged ? "lagged" : "predicted";
+}
 
 struct CouplingParams {
   int substeps = 1;                          ///< n: DEM steps per structure step, >= 1
@@ -61,9 +93,12 @@ struct CouplingBalance {
   double structure_residual() const { return structure_work - (kinetic + strain - energy_initial + damping); }
   /// FE-side minus DEM-side work of the grains: what the staggering creates or loses
   double staggering_mismatch() const { return structure_work - dem_work; }
-  /// impulse balance residual: momentum change - contact impulse - clamp impulse
+  /// synchronous scheme: the half of the last interval's impulse the structure gets at the
+  /// next interval (zero for the other schemes)
+  dem::Vec3 pending_impulse = dem::Vec3::Zero();
+  /// impulse balance residual: momentum change - (contact impulse - pending) - clamp impulse
   dem::Vec3 impulse_residual() const {
-    return momentum - momentum_initial - contact_impulse - clamp_impulse;
+    return momentum - momentum_initial - (contact_impulse - pending_impulse) - clamp_impulse;
   }
 };
 
@@ -103,8 +138,17 @@ class CoupledSolver {
   const CouplingParams& params() const { return prm_; }
   long intervals() const { return intervals_; }
 
+  /// Checkpoint of what neither the engine nor the structure holds: the FE surface positions x_j,
+  /// x_{j-1} (the predictor's), the balances and the interval count (dem/binary_io.h format).
+  /// last_impulse() is not saved: advance() clears it first. load_state needs a solver built as
+  /// in the resume order above; it refuses a state of another surface size (dem::Error).
+  void save_state(dem::io::Writer& out) const;
+  void load_state(dem::io::Reader& in);
+
  private:
   void hand_back_surface_motion(IntervalResult& r);
+  IntervalResult advance_synchronous();
+  double interface_gap();  // max |X + u - x_wall| over the vertices now (evaluates x_)
   void update_balance();
 
   dem::Simulation& sim_;
@@ -112,7 +156,7 @@ class CoupledSolver {
   CouplingParams prm_;
   int wall_ = -1;
   InterfaceSurface surface_;
-  std::vector<dem::Vec3> x_, v_;  // FE positions and velocities at the surface vertices
+  std::vector<dem::Vec3> x_, x_prev_;  // FE positions at the surface vertices: now, one H ago
   InterfaceImpulse impulse_;
   CouplingBalance balance_;
   long intervals_ = 0;

@@ -21,6 +21,19 @@
 //   (E_kin + E_strain)_{n+1} - (E_kin + E_strain)_n = F . du - du . C du / dt,
 // which is what external_work() and damping_dissipation() accumulate.
 //
+// Split step for a partitioned coupling (apply_load_change): when the load of a step, F_j, was
+// evaluated with the surface at u_j and the next one, F_{j+1}, is evaluated (by the caller, e.g.
+// the DEM) with the surface at u_{j+1}, do_timestep(dt) under F_j followed by
+// apply_load_change(dt) under F_{j+1} corrects the velocity to
+//   v_{j+1} = (2 du/dt - v_j) + dt/2 M^{-1} (F_{j+1} - F_j),
+// which is exactly kick(F_j dt/2) - trapezoidal drift without load - kick(F_{j+1} dt/2): the
+// structural analogue of velocity Verlet in the load (symplectic, no lag between where the
+// surface is and where the load was evaluated; stable for dt omega_c < 2 with omega_c the
+// contact stiffness on the surface's modal mass). The kick's kinetic-energy change is booked as
+// external work, so the energy balance stays exact; the clamped rows' share of the kick's
+// momentum is added to the clamp reaction of the step, so the impulse balance stays exact. The
+// mass matrix (clamped) is factorized on first use: one more back-substitution per step.
+//
 // Static mode: K u = f (own factorization, made on first use).
 //
 // Clamp reaction: from the residual at the clamped DoFs, R = K u_bar + C v_bar + M a_bar - F
@@ -107,6 +120,11 @@ namespace structure
     void solve_static();
     /// One Newmark step of length dt with the current loads held constant over the step.
     void do_timestep(double dt);
+    /// Second half of the split step (see above): assembles the current loads F_{j+1}, sets
+    /// v += dt/2 M^{-1} (F_{j+1} - F_j) (F_j: the loads of the last do_timestep), books the
+    /// kinetic-energy change as external work and the clamp's share of the kick in
+    /// clamp_reaction() (as a mean force over dt).
+    void apply_load_change(double dt);
     /// Sets v = 0 and the time to zero, keeps u; resets the work and dissipation counters.
     void restart_at_rest();
     /// Checkpoint: writes / reads the dynamic state (u, v, loads, time, work and damping
@@ -174,6 +192,9 @@ namespace structure
     dealii::SparseMatrix<double> static_matrix;
     dealii::SparseDirectUMFPACK  effective_solver;
     dealii::SparseDirectUMFPACK  static_solver;
+    dealii::SparseMatrix<double> clamped_mass;     // M, clamped rows/columns eliminated
+    dealii::SparseDirectUMFPACK  mass_solver;
+    bool                         mass_factored    = false;
     double                       factorized_dt    = 0.0;
     bool                         static_factored  = false;
     std::vector<bool>            is_clamped;
