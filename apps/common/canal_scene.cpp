@@ -60,6 +60,8 @@ void validate(const CanalParams& p) {
           "(1, 3)");
   require(p.jitter >= 0 && p.jitter < 1, "jitter", p.jitter, "[0, 1)");
   require(p.dt_fraction > 0 && p.dt_fraction <= 0.5, "dt_fraction", p.dt_fraction, "(0, 0.5]");
+  require(p.max_wall_overlap > 0 && p.max_wall_overlap <= 1, "max_wall_overlap",
+          p.max_wall_overlap, "(0, 1]");
   require(p.skin >= 0, "skin", p.skin, ">= 0 m");
   require_pair(p.grain_grain, "grain-grain");
   require_pair(p.grain_wall, "grain-wall");
@@ -148,6 +150,7 @@ CanalScene build_canal(const CanalParams& p) {
   sp.outflow = true;
   sp.normal_law = p.normal_law;
   sp.skin = p.skin;
+  sp.max_wall_overlap_fraction = p.max_wall_overlap;
   sc.sim = std::make_unique<dem::Simulation>(sp, make_pairs(p), make_materials(p));
   dem::Simulation& sim = *sc.sim;
 

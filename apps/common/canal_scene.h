@@ -78,6 +78,8 @@ struct CanalParams {
   // --- time step
   double dt_fraction = 0.1;    ///< dt = dt_fraction * the engine's critical step, in (0, 0.5]
   double skin = 0;             ///< Verlet skin (m); 0: the engine's default (0.2 d)
+  /// engine guard: stop when a bead sinks deeper than this fraction of its radius into a wall
+  double max_wall_overlap = 0.9;
 };
 
 /// Derived positions of the scene (m), for the measurements.

@@ -165,6 +165,13 @@ Parameters::Parameters() {
         "Neighbour-list skin in mean diameters; 0: the engine's default (0.2 d). The lists are "
         "rebuilt when a bead moved more than half the skin: a larger skin means fewer rebuilds "
         "in a fast flow but longer lists. Changes only the cost, not the result beyond round-off.");
+  entry("Maximum wall overlap", "0.9", Patterns::Double(0.01, 1),
+        "Guard: the run stops when a bead sinks deeper than this fraction of its radius into a "
+        "wall (base, lateral walls, gate, obstacle); at 1 its centre would reach the surface. "
+        "With Table 1(b)'s soft grain-wall pair (k_n1 = 964 N/m, 26 x softer than grain-grain) "
+        "the force chains of the jammed zone in front of the obstacle press base beads more than "
+        "half a radius deep (paper preset: 0.50 r at t = 0.70 s), hence 0.9. Only a guard: it "
+        "does not change the result of a run that passes it; may change on --resume.");
   entry("Deposition minimum time", "0.1", Patterns::Double(0, 100),
         "The deposition lasts at least this long (s).");
   entry("Deposition maximum time", "1.0", Patterns::Double(0, 100),
@@ -338,6 +345,7 @@ StudyParams Parameters::get() const {
   P.enter_subsection("Time");
   c.dt_fraction = P.get_double("Time step fraction");
   c.skin = P.get_double("Verlet skin") * 2 * c.radius;
+  c.max_wall_overlap = P.get_double("Maximum wall overlap");
   s.deposition_min_time = P.get_double("Deposition minimum time");
   s.deposition_max_time = P.get_double("Deposition maximum time");
   s.deposition_ke_ratio = P.get_double("Deposition kinetic energy ratio");

@@ -1,3 +1,4 @@
+#include "prm_compare.h"
 #include "study.h"
 
 #include <omp.h>
@@ -305,10 +306,24 @@ void DragStudy::load_checkpoint() {
   dem::io::Reader r(in, path);
   std::string text;
   r.str(text);
-  if (text != prm_text_)
-    throw dem::Error("--resume: the parameters differ from those of the checkpoint in '" + dir +
-                     "' (see " + out_ + "/parameters.prm); resume with the same preset, file "
-                     "and --set options");
+  if (text != prm_text_) {
+    const auto d = apps_prm::differences(text, prm_text_);
+    if (!d.refused.empty()) {
+      std::string list;
+      for (const auto& l : d.refused) list += "\n  " + l;
+      throw dem::Error("--resume: the parameters differ from those of the checkpoint in '" + dir +
+                       "' (see " + out_ + "/parameters.prm):" + list +
+                       "\nresume with the same preset, file and --set options (only Output/ "
+                       "entries and Time/Maximum wall overlap may change)");
+    }
+    for (const auto& l : d.allowed)
+      std::cout << "[drag_study] resuming with a changed entry (not physics): " << l << std::endl;
+    atomic_write(out_ + "/parameters.prm", [&](const std::string& tmp) {
+      std::ofstream o(tmp);
+      o << prm_text_;
+      if (!o) throw dem::Error("cannot write '" + tmp + "'");
+    });
+  }
   int threads = 0;
   long step = 0;
   r.pod(threads), r.pod(step);

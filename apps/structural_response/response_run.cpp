@@ -1,3 +1,4 @@
+#include "prm_compare.h"
 #include "response_run.h"
 
 #include <deal.II/base/multithread_info.h>
@@ -188,10 +189,19 @@ void load_case(const std::string& dir, const std::string& prm_text, const std::s
   dem::io::Reader r(in, path);
   std::string text;
   r.str(text);
-  if (text != prm_text)
-    throw dem::Error("--resume: the parameters differ from those of the checkpoint '" + path +
-                     "' (see the case folder's parameters.prm); resume with the same preset, "
-                     "file and --set options");
+  if (text != prm_text) {
+    const auto d = apps_prm::differences(text, prm_text);
+    if (!d.refused.empty()) {
+      std::string list;
+      for (const auto& l : d.refused) list += "\n  " + l;
+      throw dem::Error("--resume: the parameters differ from those of the checkpoint '" + path +
+                       "' (see the case folder's parameters.prm):" + list +
+                       "\nresume with the same preset, file and --set options (only Output/ "
+                       "entries and Time/Maximum wall overlap may change)");
+    }
+    for (const auto& l : d.allowed)
+      std::cout << tag << "resuming with a changed entry (not physics): " << l << std::endl;
+  }
   int threads = 0, fe_threads = 0;  // OpenMP (engine), deal.II (plate)
   long step = 0;
   double plate_time = 0;

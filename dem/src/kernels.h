@@ -68,7 +68,8 @@ struct Context {
   const PairParams* table;
   int nmat;
   double dt;
-  double max_overlap_fraction;
+  double max_overlap_fraction;       // particle-particle
+  double max_wall_overlap_fraction;  // particle-wall
   Buffers& buf;
 };
 
@@ -253,7 +254,7 @@ void wall_forces(Context& c) {
   WallList& wl = c.wl;
   const std::size_t nrows = wl.rows_with_walls.size();
   const std::size_t nwalls = c.walls.size();
-  const double frac = c.max_overlap_fraction;
+  const double frac = c.max_wall_overlap_fraction;
   const double dt = c.dt;
 #pragma omp parallel num_threads(threads_for(nrows))
   {

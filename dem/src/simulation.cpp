@@ -75,6 +75,18 @@ Simulation::Simulation(const SimulationParams& params, const PairTable& pairs,
       << " must be in (0, 1]";
     throw Error(s.str());
   }
+  if (!(prm_.max_overlap_fraction > 0 && prm_.max_overlap_fraction <= 1)) {
+    std::ostringstream s;
+    s << "Simulation: parameter 'max_overlap_fraction' = " << prm_.max_overlap_fraction
+      << " must be in (0, 1]";
+    throw Error(s.str());
+  }
+  if (!(prm_.max_wall_overlap_fraction > 0 && prm_.max_wall_overlap_fraction <= 1)) {
+    std::ostringstream s;
+    s << "Simulation: parameter 'max_wall_overlap_fraction' = " << prm_.max_wall_overlap_fraction
+      << " must be in (0, 1] (1: the centre reaches the wall's surface)";
+    throw Error(s.str());
+  }
 }
 
 Simulation::~Simulation() = default;
@@ -433,7 +445,7 @@ void Simulation::compute_forces() {
     ghosts_.x[q] = p_.x[ghosts_.owner[q]] + ghosts_.shift[q];
   buf_->resize(omp_get_max_threads(), n, walls_.size());  // sized for the most threads
   Context c{p_, ghosts_, pairs_list_, wall_list_, walls_, pairs_.data(), pairs_.size(),
-            prm_.dt, prm_.max_overlap_fraction, *buf_};
+            prm_.dt, prm_.max_overlap_fraction, prm_.max_wall_overlap_fraction, *buf_};
   kernels_->pairs(c);
   kernels_->walls(c);
   for (auto& w : walls_.walls) {
@@ -460,8 +472,11 @@ void Simulation::compute_forces() {
   for (const auto& v : buf_->violation)
     if (v.set) {
       std::ostringstream s;
-      s << "overlap " << v.delta << " m with " << v.partner << " exceeds max_overlap_fraction "
-        << prm_.max_overlap_fraction << " of the radius (time step too large, or a wall "
+      const bool wall = v.partner.rfind("wall", 0) == 0;
+      s << "overlap " << v.delta << " m with " << v.partner << " exceeds "
+        << (wall ? "max_wall_overlap_fraction " : "max_overlap_fraction ")
+        << (wall ? prm_.max_wall_overlap_fraction : prm_.max_overlap_fraction)
+        << " of the radius (time step too large, a contact too soft for its load, or a wall "
         << "passed through?)";
       fail(s.str(), v.i);
     }

@@ -9,6 +9,7 @@
 
 #include "canal_scene.h"
 #include "parameters.h"
+#include "prm_compare.h"
 
 namespace {
 
@@ -270,6 +271,42 @@ TEST(DragStudyParameters, BadValuesGiveAClearError) {
   EXPECT_NE(w.find("Flow zone length"), std::string::npos) << w;
   drag_study::Parameters prm;
   EXPECT_THROW(prm.apply_preset("fast"), dem::Error);
+}
+
+TEST(DragStudyParameters, ResumeMayChangeOnlyNonPhysicsEntries) {
+  drag_study::Parameters a;
+  std::ostringstream ta;
+  a.print(ta);
+  EXPECT_DOUBLE_EQ(a.get().scene.max_wall_overlap, 0.9);
+  // the guard and the output cadence may change, nothing else
+  drag_study::Parameters b;
+  b.set("Time/Maximum wall overlap=0.95");
+  b.set("Output/VTK interval=0.1");
+  std::ostringstream tb;
+  b.print(tb);
+  auto d = apps_prm::differences(ta.str(), tb.str());
+  EXPECT_EQ(d.allowed.size(), 2u);
+  EXPECT_TRUE(d.refused.empty());
+  drag_study::Parameters c;
+  c.set("Time/Time step fraction=0.05");
+  std::ostringstream tc;
+  c.print(tc);
+  d = apps_prm::differences(ta.str(), tc.str());
+  ASSERT_EQ(d.refused.size(), 1u);
+  EXPECT_NE(d.refused[0].find("Time/Time step fraction: '0.1' -> '0.05'"), std::string::npos)
+      << d.refused[0];
+  // an entry the checkpoint's text lacks (written before it existed) is allowed only if it may
+  // change
+  std::string old_text = ta.str();
+  const auto at = old_text.find("set Maximum wall overlap");
+  old_text.erase(at, old_text.find('\n', at) - at);
+  d = apps_prm::differences(old_text, ta.str());
+  EXPECT_EQ(d.allowed.size(), 1u);
+  EXPECT_TRUE(d.refused.empty());
+  const auto entries = apps_prm::entries("subsection A\n  set x = 1 # c\n  subsection B\n"
+                                         "    set y = two words\n  end\nend\n");
+  EXPECT_EQ(entries.at("A/x"), "1");
+  EXPECT_EQ(entries.at("A/B/y"), "two words");
 }
 
 }  // namespace

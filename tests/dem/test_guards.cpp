@@ -94,6 +94,26 @@ TEST(Stability, RunawayOverlapStops) {
   expect_error([&] { sim.setup(); }, {"overlap", "particle id 1", "max_overlap_fraction"});
 }
 
+TEST(Stability, WallOverlapHasItsOwnLimit) {
+  // a bead 0.7 r into a floor: refused at the default wall limit 0.5, accepted at 0.9 (a soft
+  // wall under a heavy load: the paper's grain-wall stiffness in a force chain), refused again
+  // beyond; the message names the wall and the parameter
+  for (double limit : {0.5, 0.9, 0.6}) {
+    auto prm = basic_params(1e-6);
+    prm.max_wall_overlap_fraction = limit;
+    Simulation sim(prm, paper_pairs(), paper_materials());
+    sim.walls().add(Plane{Vec3::Zero(), Vec3::UnitZ()}, 1, "floor");
+    sim.add_particle(Vec3(0, 0, 0.3 * kRadius), Vec3::Zero(), kRadius, 0);
+    if (limit > 0.7)
+      EXPECT_NO_THROW(sim.setup());
+    else
+      expect_error([&] { sim.setup(); }, {"overlap", "wall 'floor'", "max_wall_overlap_fraction"});
+  }
+  auto prm = basic_params(1e-6);
+  prm.max_wall_overlap_fraction = 1.5;
+  EXPECT_THROW(Simulation(prm, paper_pairs(), paper_materials()), Error);
+}
+
 TEST(Stability, LeavingTheDomainIsExplained) {
   auto prm = basic_params(1e-6, Vec3::Zero(), 0.01);
   Simulation sim(prm, paper_pairs(), paper_materials());

@@ -37,7 +37,11 @@ struct SimulationParams {
   NormalLawKind normal_law = NormalLawKind::WaltonBraun;
   bool track_energy = false;
   double max_dt_fraction = 0.5;  ///< refuse dt above this fraction of the critical step
-  double max_overlap_fraction = 0.5;  ///< stop when an overlap exceeds this fraction of the radius
+  double max_overlap_fraction = 0.5;  ///< stop when a particle-particle overlap exceeds this
+                                      ///< fraction of the smaller radius
+  /// the same for particle-wall overlaps (fraction of the radius): at 1 the centre reaches the
+  /// wall's surface, beyond which a box or mesh contact's normal is no longer the outer one
+  double max_wall_overlap_fraction = 0.5;
   double energy_jump_factor = 10;     ///< stop when KE grows by more than this factor in one step
                                       ///< (above a floor of N m g r_mean)
 };
