@@ -355,6 +355,7 @@ void DragStudy::load_checkpoint() {
   balance_.mass_of_id = st_.mass_of_id;
   balance_.present = st_.present;
   balance_.restore(st_.mb_inserted, st_.mb_removed, st_.mb_mass_inserted, st_.mb_mass_removed);
+  balance_.check(*scene_.sim);  // the mass in the canal (restore() does not hold it)
   std::cout << "[drag_study] resumed at t = " << scene_.sim->time() << " s, step " << step
             << std::endl;
 }

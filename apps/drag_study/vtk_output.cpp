@@ -164,6 +164,44 @@ void write_obstacle_vtp(const std::string& path, const dem::Box& b,
   write_polydata(path, pd);
 }
 
+void write_surface_vtp(const std::string& path, const std::vector<dem::Vec3>& vertices,
+                       const std::vector<std::array<int, 3>>& triangles,
+                       const SurfaceTractions& t) {
+  const std::size_t n = triangles.size();
+  if (t.pressure.size() != n || t.pressure_mean.size() != n || t.shear.size() != n ||
+      t.shear_mean.size() != n || t.normal.size() != n)
+    throw dem::Error("write_surface_vtp: " + std::to_string(n) +
+                     " triangles but traction arrays of other sizes ('" + path + "')");
+  auto pts = Ptr<vtkPoints>::New();
+  pts->SetDataTypeToDouble();
+  for (const auto& v : vertices) pts->InsertNextPoint(v.data());
+  auto polys = Ptr<vtkCellArray>::New();
+  auto mk = [](const char* name, int comps) {
+    auto a = Ptr<vtkDoubleArray>::New();
+    a->SetName(name);
+    a->SetNumberOfComponents(comps);
+    return a;
+  };
+  auto p_now = mk("pressure", 1), s_now = mk("shear_traction", 3);
+  auto p_avg = mk("pressure_mean", 1), s_avg = mk("shear_traction_mean", 3);
+  auto normal = mk("normal", 3);
+  for (std::size_t k = 0; k < n; ++k) {
+    const vtkIdType ids[3] = {triangles[k][0], triangles[k][1], triangles[k][2]};
+    polys->InsertNextCell(3, ids);
+    p_now->InsertNextValue(t.pressure[k]);
+    s_now->InsertNextTuple(t.shear[k].data());
+    p_avg->InsertNextValue(t.pressure_mean[k]);
+    s_avg->InsertNextTuple(t.shear_mean[k].data());
+    normal->InsertNextTuple(t.normal[k].data());
+  }
+  auto pd = Ptr<vtkPolyData>::New();
+  pd->SetPoints(pts);
+  pd->SetPolys(polys);
+  for (auto* a : {p_now.Get(), s_now.Get(), p_avg.Get(), s_avg.Get(), normal.Get()})
+    pd->GetCellData()->AddArray(a);
+  write_polydata(path, pd);
+}
+
 void write_pvd(const std::string& path, const std::vector<std::pair<double, std::string>>& items) {
   const std::string tmp = path + ".tmp";
   {

@@ -40,6 +40,18 @@ void write_obstacle_vtp(const std::string& path, const dem::Box& b,
                         const std::array<FaceTraction, 6>& now,
                         const std::array<FaceTraction, 6>& mean);
 /// .pvd index of (time, relative file name) entries.
+/// A triangulated surface (e.g. the elastic obstacle's DEM wall, deformed) with per-triangle cell
+/// data: contact pressure (Pa, positive in compression) and shear traction vector (Pa), each
+/// instantaneous ("pressure", "shear_traction") and averaged since the previous snapshot
+/// ("pressure_mean", "shear_traction_mean"), and the outward normal.
+struct SurfaceTractions {
+  std::vector<double> pressure, pressure_mean;
+  std::vector<dem::Vec3> shear, shear_mean, normal;
+};
+void write_surface_vtp(const std::string& path, const std::vector<dem::Vec3>& vertices,
+                       const std::vector<std::array<int, 3>>& triangles,
+                       const SurfaceTractions& t);
+
 void write_pvd(const std::string& path, const std::vector<std::pair<double, std::string>>& items);
 
 }  // namespace drag_study

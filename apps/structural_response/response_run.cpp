@@ -85,6 +85,9 @@ struct CaseState {
   structure::StressPeak peak_vm;
   double peak_vm_t = kNaN;
   std::vector<std::pair<double, std::string>> vtk_particles;
+  std::vector<std::pair<double, std::string>> vtk_surface;  ///< contact tractions on the plate
+  std::vector<Vec3> surface_J;   ///< per interface triangle: impulse since the last snapshot (N s)
+  double surface_T = 0;          ///< time those impulses cover (s)
   long next_vtk = 0, next_sample = 0, next_profile = 0;  ///< steps of the next events
   double wall_seconds = 0;      ///< wall time of the previous sessions (s)
   // canal::MassBalance's checkpoint fields (as drag_study saves them)
@@ -116,6 +119,8 @@ void state_io(IO& io, St& st) {
   for (unsigned d = 0; d < 3; ++d) io.pod(st.peak_vm.location[d]);
   io.pod(st.peak_vm_t);
   io.list(st.vtk_particles, [&](auto& e) { io.pod(e.first), io.str(e.second); });
+  io.list(st.vtk_surface, [&](auto& e) { io.pod(e.first), io.str(e.second); });
+  io.vec(st.surface_J), io.pod(st.surface_T);
   io.pod(st.next_vtk), io.pod(st.next_sample), io.pod(st.next_profile);
   io.vec(st.mass_of_id), io.vec(st.present);
   io.pod(st.mb_inserted), io.pod(st.mb_removed), io.pod(st.mb_mass_inserted);
@@ -387,6 +392,42 @@ CaseResult run_case(const ResponseParams& p0, const std::string& out, bool elast
     st.vtk_particles.emplace_back(sim.time(), name);
     drag_study::write_pvd(out + "/particles.pvd", st.vtk_particles);
     if (plate) plate->output_results(unsigned(k), sim.time());  // same times: structure/obstacle.pvd
+    if (coupler) {  // contact tractions on the plate's (deformed) surface, same times
+      const auto& mesh = sim.walls().meshes[std::size_t(obstacle_wall->index)];
+      const auto& tris = coupler->surface().triangles;
+      drag_study::SurfaceTractions tr;
+      const std::size_t nt = tris.size();
+      tr.pressure.assign(nt, 0), tr.pressure_mean.assign(nt, 0);
+      tr.shear.assign(nt, Vec3::Zero()), tr.shear_mean.assign(nt, Vec3::Zero());
+      tr.normal.assign(nt, Vec3::Zero());
+      std::vector<Vec3> J_now(nt, Vec3::Zero());
+      const auto& li = coupler->last_impulse();
+      for (std::size_t q = 0; q < li.triangles().size(); ++q)
+        J_now[std::size_t(li.triangles()[q])] += li.impulses()[q];
+      st.surface_J.resize(nt, Vec3::Zero());
+      for (std::size_t k = 0; k < nt; ++k) {
+        const Vec3 a = mesh.vertices[std::size_t(tris[k][0])], b = mesh.vertices[std::size_t(tris[k][1])],
+                   c2 = mesh.vertices[std::size_t(tris[k][2])];
+        const Vec3 cr = (b - a).cross(c2 - a);
+        const double area = 0.5 * cr.norm();
+        const Vec3 nrm = cr / cr.norm();
+        tr.normal[k] = nrm;
+        // the grains' force on the wall points into it: pressure = -F.n / A
+        auto split = [&](const Vec3& F, double& pr, Vec3& sh) {
+          pr = -F.dot(nrm) / area;
+          sh = (F - F.dot(nrm) * nrm) / area;
+        };
+        split(J_now[k] / H, tr.pressure[k], tr.shear[k]);
+        if (st.surface_T > 0) split(st.surface_J[k] / st.surface_T, tr.pressure_mean[k], tr.shear_mean[k]);
+      }
+      char sname[64];
+      std::snprintf(sname, sizeof sname, "vtk/surface_%05d.vtp", k);
+      drag_study::write_surface_vtp(out + "/" + sname, mesh.vertices, tris, tr);
+      st.vtk_surface.emplace_back(sim.time(), sname);
+      drag_study::write_pvd(out + "/surface_tractions.pvd", st.vtk_surface);
+      std::fill(st.surface_J.begin(), st.surface_J.end(), Vec3::Zero());
+      st.surface_T = 0;
+    }
   };
 
   auto sample = [&] {
@@ -443,6 +484,13 @@ CaseResult run_case(const ResponseParams& p0, const std::string& out, bool elast
     if (coupler) {
       const coupling::IntervalResult r = coupler->advance();
       bins.add(coupler->last_impulse(), H, flow_t());
+      {  // for the surface traction series (mean since the last snapshot)
+        const auto& li = coupler->last_impulse();
+        st.surface_J.resize(coupler->surface().triangles.size(), Vec3::Zero());
+        for (std::size_t q = 0; q < li.triangles().size(); ++q)
+          st.surface_J[std::size_t(li.triangles()[q])] += li.impulses()[q];
+        st.surface_T += H;
+      }
       const Vec3 u = vec(plate->tip_displacement());
       if (u.norm() > st.max_defl) st.max_defl = u.norm(), st.max_defl_t = flow_t();
       st.max_defl_x = std::max(st.max_defl_x, std::abs(u.x()));

@@ -291,6 +291,13 @@ TEST(StructuralResponseRun, TinyCoupledCanal) {
   ASSERT_GE(tp.size(), 3u);
   ASSERT_EQ(tp.size(), ts.size());
   for (std::size_t k = 0; k < tp.size(); ++k) EXPECT_NEAR(tp[k], ts[k], 1e-9);
+  // contact tractions on the plate's surface: every snapshot after the coupling started, at the
+  // particle series' times
+  const auto tt = pvd_times(out + "/surface_tractions.pvd");
+  ASSERT_GE(tt.size(), 1u);
+  ASSERT_LE(tt.size(), tp.size());
+  for (std::size_t k = 0; k < tt.size(); ++k)
+    EXPECT_NEAR(tt[k], tp[tp.size() - tt.size() + k], 1e-9);
 }
 
 std::string file_text(const std::string& path) {
@@ -352,8 +359,12 @@ TEST(StructuralResponseRun, InterruptedTinyCaseResumesBitwise) {
   for (const char* f : {"engine.ckpt", "structure.ckpt", "case.ckpt"})
     EXPECT_TRUE(std::filesystem::exists(b + "/checkpoint/" + f)) << f;
   EXPECT_FALSE(std::filesystem::exists(b + "/response_history.csv"));
-  const std::string other = error_of([&] { sr::run_case(p, b, true, text + "# other\n", true); });
+  // a physics entry changed: refused, naming it (comments and Output/ entries may change)
+  const std::string other = error_of([&] {
+    sr::run_case(p, b, true, text + "subsection Time\n  set Time step fraction = 0.0123\nend\n", true);
+  });
   EXPECT_NE(other.find("parameters differ"), std::string::npos) << other;
+  EXPECT_NE(other.find("Time/Time step fraction"), std::string::npos) << other;
 
   p.stop_at_step = stop_coupled;
   EXPECT_TRUE(sr::run_case(p, b, true, text, true).stopped);
@@ -384,7 +395,7 @@ TEST(StructuralResponseRun, InterruptedTinyCaseResumesBitwise) {
   EXPECT_GT(summary_number(straight, "structure_work_J"), 0);
   EXPECT_GT(summary_number(straight, "max_deflection_m"), 0);
   for (const char* f : {"response_history.csv", "force_history.csv", "steady_load.csv",
-                        "particles.pvd"}) {
+                        "particles.pvd", "surface_tractions.pvd"}) {
     const std::string fa = file_text(a + "/" + f);
     EXPECT_FALSE(fa.empty()) << f;
     EXPECT_EQ(fa, file_text(b + "/" + f)) << f;
