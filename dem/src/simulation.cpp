@@ -327,13 +327,15 @@ void Simulation::kick(bool second) {
       }
     }
     if (bad >= 0) fail("non-finite position or velocity (the run went unstable)", std::size_t(bad));
-    if (out >= 0) {
-      if (!prm_.outflow)
-        fail("a particle left the domain " + vec_str(prm_.domain_lo) + " - " +
-                 vec_str(prm_.domain_hi) + " (enable outflow to remove such particles)",
-             std::size_t(out));
-      need_rebuild_ = true;
-    }
+    if (out >= 0 && !prm_.outflow)
+      fail("a particle left the domain " + vec_str(prm_.domain_lo) + " - " +
+               vec_str(prm_.domain_hi) + " (enable outflow to remove such particles)",
+           std::size_t(out));
+    // an outflowing particle is removed at the next list build (the displacement criterion
+    // below, at most skin / (2 v dt) steps later), not by a build of its own: in a draining
+    // canal beads leave every few steps, and a build per departure made the list builds half of
+    // the run time. Until then it moves on beyond the domain with its neighbours of the last
+    // build (only other leaving beads can be there: the domain ends past every wall).
     const double d = std::sqrt(disp2);
     if (2 * d > skin_ || d + wall_disp_since_build_ > skin_) need_rebuild_ = true;
     return;

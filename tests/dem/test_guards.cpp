@@ -114,6 +114,24 @@ TEST(Stability, WallOverlapHasItsOwnLimit) {
   EXPECT_THROW(Simulation(prm, paper_pairs(), paper_materials()), Error);
 }
 
+TEST(Stability, OutflowWaitsForADueListBuild) {
+  // 20 beads leave the domain one after the other (one every 10 steps); they are removed at list
+  // builds that the displacement criterion asks for anyway, not by a build each: far fewer
+  // builds than departures, and every bead is gone at the end
+  auto prm = basic_params(1e-6, Vec3::Zero(), 0.02);
+  prm.outflow = true;
+  Simulation sim(prm, paper_pairs(), paper_materials());
+  for (int k = 0; k < 20; ++k)  // 1 m/s: bead k crosses x = 0.02 at step about 10 (k + 1)
+    sim.add_particle(Vec3(0.02 - 1e-5 * (k + 1), 0.006 * (k % 4) - 0.009, 0.006 * (k / 4) - 0.012),
+                     Vec3(1, 0, 0), kRadius, 0);
+  sim.setup();
+  const long before = sim.list_builds();
+  sim.run(2000);  // 2 mm of travel: about 2 builds for the skin (0.2 d ~ 1 mm)
+  EXPECT_EQ(sim.particles().size(), 0u);
+  EXPECT_EQ(sim.removed_outflow(), 20u);
+  EXPECT_LE(sim.list_builds() - before, 5);
+}
+
 TEST(Stability, LeavingTheDomainIsExplained) {
   auto prm = basic_params(1e-6, Vec3::Zero(), 0.01);
   Simulation sim(prm, paper_pairs(), paper_materials());

@@ -5,7 +5,9 @@
 //   1. kick:  v += dt/2 (f/m + g),  w += dt/2 t/I;   drift: x += dt v
 //   2. walls move; walls whose removal time has passed vanish
 //   3. if any particle moved more than skin/2 since the last build (or particles were added or
-//      removed, or walls changed): outflow removal, spatial sort, ghosts, lists, history transfer
+//      removed by the scene, or walls changed): removal (of the particles the scene removed and
+//      of those that left the domain since the last build: outflow removal waits for a build
+//      that is due anyway), spatial sort, ghosts, lists, history transfer
 //   4. forward ghost exchange; contact forces: particle pairs, then walls
 //   5. kick:  v += dt/2 (f/m + g),  w += dt/2 t/I;   energy ledger; stability guards
 // Forces use the half-step velocities, so the tangential spring increment v_t dt is the actual
@@ -31,7 +33,8 @@ struct SimulationParams {
   Vec3 domain_lo = Vec3::Constant(-1);    ///< particles must stay inside [lo, hi] (m)
   Vec3 domain_hi = Vec3::Constant(1);
   std::array<bool, 3> periodic{false, false, false};
-  bool outflow = false;          ///< particles leaving the domain are removed (else: error)
+  bool outflow = false;          ///< particles leaving the domain are removed at the next list
+                                 ///< build (else: error)
   double skin = 0;               ///< Verlet skin (m); <= 0 means 0.2 * mean diameter at setup
   int sort_every = 20;           ///< spatial re-sort every this many list builds (0: never)
   NormalLawKind normal_law = NormalLawKind::WaltonBraun;
