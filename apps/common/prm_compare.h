@@ -5,10 +5,13 @@
 // (intervals, plots, checkpoint cadence) and Time/Maximum wall overlap (a guard: a run that
 // passes it is unchanged by it). Any other difference, or an entry present on one side only,
 // is a physics difference and resuming is refused.
+#include <iostream>
 #include <map>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "dem/types.h"
 
 namespace apps_prm {
 
@@ -63,6 +66,26 @@ inline Differences differences(const std::string& old_text, const std::string& n
   for (const auto& [k, v] : b)
     if (!a.count(k)) add(k, "(absent)", v);
   return d;
+}
+
+/// --resume: refuses (dem::Error listing the entries) when a physics entry of `stored` (the
+/// checkpoint's parameter text) differs from `current`; `where` names the checkpoint in the
+/// message. Prints the entries that may change and did, each after `tag`. Returns whether the
+/// texts differ at all (the caller then rewrites parameters.prm).
+inline bool check_resume_parameters(const std::string& stored, const std::string& current,
+                                    const std::string& where, const std::string& tag) {
+  if (stored == current) return false;
+  const Differences d = differences(stored, current);
+  if (!d.refused.empty()) {
+    std::string list;
+    for (const auto& l : d.refused) list += "\n  " + l;
+    throw dem::Error("--resume: the parameters differ from those of " + where + ":" + list +
+                     "\nresume with the same preset, file and --set options (only Output/ "
+                     "entries and Time/Maximum wall overlap may change)");
+  }
+  for (const auto& l : d.allowed)
+    std::cout << tag << "resuming with a changed entry (not physics): " << l << std::endl;
+  return true;
 }
 
 }  // namespace apps_prm

@@ -1,3 +1,4 @@
+#include "checkpoint_file.h"
 #include "prm_compare.h"
 #include "study.h"
 
@@ -41,15 +42,7 @@ void slice(IO& io, P& p) {
   io.pod(p.dy), io.vec(p.phi);
 }
 
-// Writes through a temporary file and renames it, so a failure never destroys an older result.
-template <class F>
-void atomic_write(const std::string& path, F write) {
-  const std::string tmp = path + ".tmp";
-  write(tmp);
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw dem::Error("cannot rename '" + tmp + "' to '" + path + "'");
-}
-
+using apps_ckpt::atomic_write;
 using apps_text::hms;
 using apps_text::num;
 
@@ -296,34 +289,14 @@ void DragStudy::save_checkpoint() {
 void DragStudy::load_checkpoint() {
   const std::string dir = out_ + "/checkpoint";
   const std::string path = dir + "/study.ckpt";
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw dem::Error("--resume: no checkpoint '" + path + "' (run without --resume first)");
-  char magic[8];
-  in.read(magic, 8);
-  if (!in || std::string(magic, 8) != std::string(kMagic, 8))
-    throw dem::Error("--resume: '" + path + "' is not a drag_study checkpoint");
+  std::ifstream in = apps_ckpt::open_checkpoint(path, kMagic, "a drag_study checkpoint");
   dem::io::Reader r(in, path);
   std::string text;
   r.str(text);
-  if (text != prm_text_) {
-    const auto d = apps_prm::differences(text, prm_text_);
-    if (!d.refused.empty()) {
-      std::string list;
-      for (const auto& l : d.refused) list += "\n  " + l;
-      throw dem::Error("--resume: the parameters differ from those of the checkpoint in '" + dir +
-                       "' (see " + out_ + "/parameters.prm):" + list +
-                       "\nresume with the same preset, file and --set options (only Output/ "
-                       "entries and Time/Maximum wall overlap may change)");
-    }
-    for (const auto& l : d.allowed)
-      std::cout << "[drag_study] resuming with a changed entry (not physics): " << l << std::endl;
-    atomic_write(out_ + "/parameters.prm", [&](const std::string& tmp) {
-      std::ofstream o(tmp);
-      o << prm_text_;
-      if (!o) throw dem::Error("cannot write '" + tmp + "'");
-    });
-  }
+  if (apps_prm::check_resume_parameters(
+          text, prm_text_,
+          "the checkpoint in '" + dir + "' (see " + out_ + "/parameters.prm)", "[drag_study] "))
+    apps_ckpt::write_text(out_ + "/parameters.prm", prm_text_);
   int threads = 0;
   long step = 0;
   r.pod(threads), r.pod(step);
@@ -375,11 +348,7 @@ std::string DragStudy::run(bool resume) {
   if (resume) {
     load_checkpoint();
   } else {
-    atomic_write(out_ + "/parameters.prm", [&](const std::string& tmp) {
-      std::ofstream o(tmp);
-      o << prm_text_;
-      if (!o) throw dem::Error("cannot write '" + tmp + "'");
-    });
+    apps_ckpt::write_text(out_ + "/parameters.prm", prm_text_);
     sim.setup();
     balance_.init(sim);
     if (k_vtk_ > 0) write_snapshot();

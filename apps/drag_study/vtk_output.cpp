@@ -38,6 +38,40 @@ void write_polydata(const std::string& path, vtkPolyData* pd) {
     throw dem::Error("cannot rename '" + tmp + "' to '" + path + "'");
 }
 
+Ptr<vtkDoubleArray> double_array(const char* name, int components) {
+  auto a = Ptr<vtkDoubleArray>::New();
+  a->SetName(name);
+  a->SetNumberOfComponents(components);
+  return a;
+}
+
+// Polygons with the traction cell data written by write_obstacle_vtp and write_surface_vtp.
+struct TractionCells {
+  Ptr<vtkPoints> points = Ptr<vtkPoints>::New();
+  Ptr<vtkCellArray> polys = Ptr<vtkCellArray>::New();
+  Ptr<vtkDoubleArray> p_now, s_now, p_avg, s_avg, normal = double_array("normal", 3);
+  TractionCells(const char* pressure_mean, const char* shear_mean)
+      : p_now(double_array("pressure", 1)), s_now(double_array("shear_traction", 3)),
+        p_avg(double_array(pressure_mean, 1)), s_avg(double_array(shear_mean, 3)) {
+    points->SetDataTypeToDouble();
+  }
+  void add_values(double p, const dem::Vec3& s, double pm, const dem::Vec3& sm, const dem::Vec3& n) {
+    p_now->InsertNextValue(p);
+    s_now->InsertNextTuple(s.data());
+    p_avg->InsertNextValue(pm);
+    s_avg->InsertNextTuple(sm.data());
+    normal->InsertNextTuple(n.data());
+  }
+  void write(const std::string& path) {
+    auto pd = Ptr<vtkPolyData>::New();
+    pd->SetPoints(points);
+    pd->SetPolys(polys);
+    for (auto* a : {p_now.Get(), s_now.Get(), p_avg.Get(), s_avg.Get(), normal.Get()})
+      pd->GetCellData()->AddArray(a);
+    write_polydata(path, pd);
+  }
+};
+
 }  // namespace
 
 std::array<BoxFace, 6> box_faces(const dem::Box& b) {
@@ -134,34 +168,15 @@ void write_obstacle_vtp(const std::string& path, const dem::Box& b,
                         const std::array<FaceTraction, 6>& now,
                         const std::array<FaceTraction, 6>& mean) {
   const auto faces = box_faces(b);
-  auto pts = Ptr<vtkPoints>::New();
-  pts->SetDataTypeToDouble();
-  auto polys = Ptr<vtkCellArray>::New();
-  auto mk = [](const char* name, int comps) {
-    auto a = Ptr<vtkDoubleArray>::New();
-    a->SetName(name);
-    a->SetNumberOfComponents(comps);
-    return a;
-  };
-  auto p_now = mk("pressure", 1), s_now = mk("shear_traction", 3);
-  auto p_avg = mk("pressure_steady_mean", 1), s_avg = mk("shear_traction_steady_mean", 3);
-  auto normal = mk("normal", 3);
+  TractionCells cells("pressure_steady_mean", "shear_traction_steady_mean");
   for (int k = 0; k < 6; ++k) {
     vtkIdType ids[4];
-    for (int q = 0; q < 4; ++q) ids[q] = pts->InsertNextPoint(faces[k].corners[q].data());
-    polys->InsertNextCell(4, ids);
-    p_now->InsertNextValue(now[k].pressure);
-    s_now->InsertNextTuple(now[k].shear.data());
-    p_avg->InsertNextValue(mean[k].pressure);
-    s_avg->InsertNextTuple(mean[k].shear.data());
-    normal->InsertNextTuple(faces[k].normal.data());
+    for (int q = 0; q < 4; ++q) ids[q] = cells.points->InsertNextPoint(faces[k].corners[q].data());
+    cells.polys->InsertNextCell(4, ids);
+    cells.add_values(now[k].pressure, now[k].shear, mean[k].pressure, mean[k].shear,
+                     faces[k].normal);
   }
-  auto pd = Ptr<vtkPolyData>::New();
-  pd->SetPoints(pts);
-  pd->SetPolys(polys);
-  for (auto* a : {p_now.Get(), s_now.Get(), p_avg.Get(), s_avg.Get(), normal.Get()})
-    pd->GetCellData()->AddArray(a);
-  write_polydata(path, pd);
+  cells.write(path);
 }
 
 void write_surface_vtp(const std::string& path, const std::vector<dem::Vec3>& vertices,
@@ -172,34 +187,14 @@ void write_surface_vtp(const std::string& path, const std::vector<dem::Vec3>& ve
       t.shear_mean.size() != n || t.normal.size() != n)
     throw dem::Error("write_surface_vtp: " + std::to_string(n) +
                      " triangles but traction arrays of other sizes ('" + path + "')");
-  auto pts = Ptr<vtkPoints>::New();
-  pts->SetDataTypeToDouble();
-  for (const auto& v : vertices) pts->InsertNextPoint(v.data());
-  auto polys = Ptr<vtkCellArray>::New();
-  auto mk = [](const char* name, int comps) {
-    auto a = Ptr<vtkDoubleArray>::New();
-    a->SetName(name);
-    a->SetNumberOfComponents(comps);
-    return a;
-  };
-  auto p_now = mk("pressure", 1), s_now = mk("shear_traction", 3);
-  auto p_avg = mk("pressure_mean", 1), s_avg = mk("shear_traction_mean", 3);
-  auto normal = mk("normal", 3);
+  TractionCells cells("pressure_mean", "shear_traction_mean");
+  for (const auto& v : vertices) cells.points->InsertNextPoint(v.data());
   for (std::size_t k = 0; k < n; ++k) {
     const vtkIdType ids[3] = {triangles[k][0], triangles[k][1], triangles[k][2]};
-    polys->InsertNextCell(3, ids);
-    p_now->InsertNextValue(t.pressure[k]);
-    s_now->InsertNextTuple(t.shear[k].data());
-    p_avg->InsertNextValue(t.pressure_mean[k]);
-    s_avg->InsertNextTuple(t.shear_mean[k].data());
-    normal->InsertNextTuple(t.normal[k].data());
+    cells.polys->InsertNextCell(3, ids);
+    cells.add_values(t.pressure[k], t.shear[k], t.pressure_mean[k], t.shear_mean[k], t.normal[k]);
   }
-  auto pd = Ptr<vtkPolyData>::New();
-  pd->SetPoints(pts);
-  pd->SetPolys(polys);
-  for (auto* a : {p_now.Get(), s_now.Get(), p_avg.Get(), s_avg.Get(), normal.Get()})
-    pd->GetCellData()->AddArray(a);
-  write_polydata(path, pd);
+  cells.write(path);
 }
 
 void write_pvd(const std::string& path, const std::vector<std::pair<double, std::string>>& items) {

@@ -1,3 +1,4 @@
+#include "checkpoint_file.h"
 #include "prm_compare.h"
 #include "response_run.h"
 
@@ -129,14 +130,7 @@ void state_io(IO& io, St& st) {
 
 constexpr char kCaseMagic[8] = {'S', 'R', 'C', 'A', 'S', 'E', '0', '1'};
 
-// Writes through a temporary file and renames it, so a failure never destroys an older file.
-template <class F>
-void atomic_write(const std::string& path, F write) {
-  const std::string tmp = path + ".tmp";
-  write(tmp);
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw dem::Error("cannot rename '" + tmp + "' to '" + path + "'");
-}
+using apps_ckpt::atomic_write;
 
 // The case's checkpoint in `dir`: engine.ckpt (dem), structure.ckpt (the plate, when there is
 // one), case.ckpt (magic, parameter text, OpenMP and deal.II thread counts, step, plate time,
@@ -184,29 +178,14 @@ void load_case(const std::string& dir, const std::string& prm_text, const std::s
                const std::function<coupling::CoupledSolver&()>& make_coupler, LoadBins& bins,
                CaseState& st) {
   const std::string path = dir + "/case.ckpt";
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw dem::Error("--resume: no checkpoint '" + path + "' (run without --resume first)");
-  char magic[8];
-  in.read(magic, 8);
-  if (!in || std::string(magic, 8) != std::string(kCaseMagic, 8))
-    throw dem::Error("--resume: '" + path + "' is not a structural_response case checkpoint");
+  std::ifstream in =
+      apps_ckpt::open_checkpoint(path, kCaseMagic, "a structural_response case checkpoint");
   dem::io::Reader r(in, path);
   std::string text;
   r.str(text);
-  if (text != prm_text) {
-    const auto d = apps_prm::differences(text, prm_text);
-    if (!d.refused.empty()) {
-      std::string list;
-      for (const auto& l : d.refused) list += "\n  " + l;
-      throw dem::Error("--resume: the parameters differ from those of the checkpoint '" + path +
-                       "' (see the case folder's parameters.prm):" + list +
-                       "\nresume with the same preset, file and --set options (only Output/ "
-                       "entries and Time/Maximum wall overlap may change)");
-    }
-    for (const auto& l : d.allowed)
-      std::cout << tag << "resuming with a changed entry (not physics): " << l << std::endl;
-  }
+  apps_prm::check_resume_parameters(
+      text, prm_text,
+      "the checkpoint '" + path + "' (see the case folder's parameters.prm)", tag);
   int threads = 0, fe_threads = 0;  // OpenMP (engine), deal.II (plate)
   long step = 0;
   double plate_time = 0;
@@ -267,12 +246,7 @@ CaseResult run_case(const ResponseParams& p0, const std::string& out, bool elast
   const std::string tag = elastic ? "[structural_response] " : "[structural_response rigid] ";
   const std::string ckpt_dir = out + "/checkpoint";
   fs::create_directories(out + "/vtk");
-  if (!resume)
-    atomic_write(out + "/parameters.prm", [&](const std::string& tmp) {
-      std::ofstream o(tmp);
-      o << prm_text;
-      if (!o) throw dem::Error("cannot write '" + tmp + "'");
-    });
+  if (!resume) apps_ckpt::write_text(out + "/parameters.prm", prm_text);
   canal::CanalScene scene = canal::build_canal(p.scene);
   dem::Simulation& sim = *scene.sim;
   const auto& c = p.scene;
@@ -401,9 +375,7 @@ CaseResult run_case(const ResponseParams& p0, const std::string& out, bool elast
       tr.shear.assign(nt, Vec3::Zero()), tr.shear_mean.assign(nt, Vec3::Zero());
       tr.normal.assign(nt, Vec3::Zero());
       std::vector<Vec3> J_now(nt, Vec3::Zero());
-      const auto& li = coupler->last_impulse();
-      for (std::size_t q = 0; q < li.triangles().size(); ++q)
-        J_now[std::size_t(li.triangles()[q])] += li.impulses()[q];
+      coupler->last_impulse().add_by_triangle(J_now);
       st.surface_J.resize(nt, Vec3::Zero());
       for (std::size_t k = 0; k < nt; ++k) {
         const Vec3 a = mesh.vertices[std::size_t(tris[k][0])], b = mesh.vertices[std::size_t(tris[k][1])],
@@ -484,13 +456,9 @@ CaseResult run_case(const ResponseParams& p0, const std::string& out, bool elast
     if (coupler) {
       const coupling::IntervalResult r = coupler->advance();
       bins.add(coupler->last_impulse(), H, flow_t());
-      {  // for the surface traction series (mean since the last snapshot)
-        const auto& li = coupler->last_impulse();
-        st.surface_J.resize(coupler->surface().triangles.size(), Vec3::Zero());
-        for (std::size_t q = 0; q < li.triangles().size(); ++q)
-          st.surface_J[std::size_t(li.triangles()[q])] += li.impulses()[q];
-        st.surface_T += H;
-      }
+      // for the surface traction series (mean since the last snapshot)
+      coupler->last_impulse().add_by_triangle(st.surface_J);
+      st.surface_T += H;
       const Vec3 u = vec(plate->tip_displacement());
       if (u.norm() > st.max_defl) st.max_defl = u.norm(), st.max_defl_t = flow_t();
       st.max_defl_x = std::max(st.max_defl_x, std::abs(u.x()));

@@ -46,17 +46,22 @@ CoupledSolver::CoupledSolver(dem::Simulation& sim, structure::ElasticObstacle& o
 
 double CoupledSolver::interval() const { return prm_.substeps * sim_.params().dt; }
 
-IntervalResult CoupledSolver::advance_synchronous() {
+dem::TriangleMesh& CoupledSolver::wall_mesh() {
+  return sim_.walls().meshes[std::size_t(sim_.walls().walls[std::size_t(wall_)].index)];
+}
+
+IntervalResult CoupledSolver::advance() {
+  const bool synchronous = prm_.motion == WallMotion::synchronous;
   const double dt = sim_.params().dt, H = interval();
-  // 1. structure t_j -> t_{j+1} under F_j (the loads set at the end of the previous interval)
-  obstacle_.do_timestep(H);
-  // 2. the wall moves from u_j to u_{j+1} over the interval
-  std::swap(x_prev_, x_);
-  surface_.evaluate(obstacle_.get_displacement().begin(), x_);
-  dem::TriangleMesh& mesh =
-      sim_.walls().meshes[std::size_t(sim_.walls().walls[std::size_t(wall_)].index)];
-  set_wall_motion(mesh, x_, H);
-  // 3. n DEM steps
+  if (synchronous) {
+    // the structure first, t_j -> t_{j+1} under F_j (the loads set at the end of the previous
+    // interval); the wall then moves from u_j to u_{j+1} over the interval
+    obstacle_.do_timestep(H);
+    std::swap(x_prev_, x_);
+    surface_.evaluate(obstacle_.get_displacement().begin(), x_);
+    set_wall_motion(wall_mesh(), x_, H);
+  }
+  // n DEM steps, the contacts' impulses summed
   impulse_.clear();
   for (int k = 0; k < prm_.substeps; ++k) {
     sim_.step();
@@ -64,56 +69,35 @@ IntervalResult CoupledSolver::advance_synchronous() {
     impulse_.add_step(w.contacts, surface_, sim_.walls().meshes[std::size_t(w.index)], dt);
     if (observer_) observer_(sim_, w);
   }
-  // 4. F_{j+1} = J_{j+1} / H, the velocity's second half kick
+  // the load J / H: the structure's step (grains first) or its second half kick (synchronous)
   impulse_.apply_to(obstacle_, H);
-  obstacle_.apply_load_change(H);
+  if (synchronous)
+    obstacle_.apply_load_change(H);
+  else
+    obstacle_.do_timestep(H);
   ++intervals_;
   IntervalResult r;
   r.time = sim_.time();
   r.mean_force = impulse_.impulse() / H;
   r.max_contacts = impulse_.max_contacts();
   balance_.contact_impulse += impulse_.impulse();
-  balance_.pending_impulse = 0.5 * impulse_.impulse();
+  if (synchronous) balance_.pending_impulse = 0.5 * impulse_.impulse();
   balance_.clamp_impulse += H * to_vec3(obstacle_.clamp_reaction());
   balance_.dem_work += impulse_.dem_work();
   update_balance();
-  r.interface_gap = interface_gap();  // round-off: the wall is where the structure is
+  if (synchronous)
+    r.interface_gap = interface_gap();  // round-off: the wall is where the structure is
+  else
+    hand_back_surface_motion(r);
   return r;
 }
 
 double CoupledSolver::interface_gap() {
   surface_.evaluate(obstacle_.get_displacement().begin(), x_);
-  const dem::TriangleMesh& mesh =
-      sim_.walls().meshes[std::size_t(sim_.walls().walls[std::size_t(wall_)].index)];
+  const dem::TriangleMesh& mesh = wall_mesh();
   double gap = 0;
   for (std::size_t k = 0; k < x_.size(); ++k) gap = std::max(gap, (x_[k] - mesh.vertices[k]).norm());
   return gap;
-}
-
-IntervalResult CoupledSolver::advance() {
-  if (prm_.motion == WallMotion::synchronous) return advance_synchronous();
-  const double dt = sim_.params().dt, H = interval();
-  impulse_.clear();
-  for (int k = 0; k < prm_.substeps; ++k) {
-    sim_.step();
-    const dem::Wall& w = sim_.walls().walls[std::size_t(wall_)];
-    impulse_.add_step(w.contacts, surface_, sim_.walls().meshes[std::size_t(w.index)],
-                      dt);
-    if (observer_) observer_(sim_, w);
-  }
-  impulse_.apply_to(obstacle_, H);
-  obstacle_.do_timestep(H);
-  ++intervals_;
-  IntervalResult r;
-  r.time = sim_.time();
-  r.mean_force = impulse_.impulse() / H;
-  r.max_contacts = impulse_.max_contacts();
-  balance_.contact_impulse += impulse_.impulse();
-  balance_.clamp_impulse += H * to_vec3(obstacle_.clamp_reaction());
-  balance_.dem_work += impulse_.dem_work();
-  update_balance();
-  hand_back_surface_motion(r);
-  return r;
 }
 
 void CoupledSolver::run_until(double t) {
@@ -126,8 +110,7 @@ void CoupledSolver::hand_back_surface_motion(IntervalResult& r) {
   std::swap(x_prev_, x_);
   // interface error estimate: where the wall is now against where the structure is
   r.interface_gap = interface_gap();  // also evaluates x_ = X + u_{j+1}
-  dem::TriangleMesh& mesh =
-      sim_.walls().meshes[std::size_t(sim_.walls().walls[std::size_t(wall_)].index)];
+  dem::TriangleMesh& mesh = wall_mesh();
   if (prm_.motion == WallMotion::predicted) {
     std::vector<dem::Vec3> target(x_.size());
     for (std::size_t k = 0; k < x_.size(); ++k) target[k] = 2.0 * x_[k] - x_prev_[k];

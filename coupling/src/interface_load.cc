@@ -48,6 +48,14 @@ void InterfaceImpulse::apply_to(structure::ElasticObstacle& obstacle, double int
   obstacle.set_point_loads(loads);
 }
 
+void InterfaceImpulse::add_by_triangle(std::vector<dem::Vec3>& J) const {
+  for (std::size_t p = 0; p < impulses_.size(); ++p) {
+    const std::size_t t = std::size_t(triangles_[p]);
+    if (t >= J.size()) J.resize(t + 1, dem::Vec3::Zero());
+    J[t] += impulses_[p];
+  }
+}
+
 void LoadAverage::add(const InterfaceImpulse& in, double interval) {
   duration_ += interval;
   for (std::size_t p = 0; p < in.points().size(); ++p) {

@@ -69,24 +69,16 @@ Simulation::Simulation(const SimulationParams& params, const PairTable& pairs,
     s << "Simulation: parameter 'dt' = " << prm_.dt << " s must be a finite value > 0";
     throw Error(s.str());
   }
-  if (!(prm_.max_dt_fraction > 0 && prm_.max_dt_fraction <= 1)) {
+  auto require_fraction = [](const char* name, double value, const char* note) {
+    if (value > 0 && value <= 1) return;
     std::ostringstream s;
-    s << "Simulation: parameter 'max_dt_fraction' = " << prm_.max_dt_fraction
-      << " must be in (0, 1]";
+    s << "Simulation: parameter '" << name << "' = " << value << " must be in (0, 1]" << note;
     throw Error(s.str());
-  }
-  if (!(prm_.max_overlap_fraction > 0 && prm_.max_overlap_fraction <= 1)) {
-    std::ostringstream s;
-    s << "Simulation: parameter 'max_overlap_fraction' = " << prm_.max_overlap_fraction
-      << " must be in (0, 1]";
-    throw Error(s.str());
-  }
-  if (!(prm_.max_wall_overlap_fraction > 0 && prm_.max_wall_overlap_fraction <= 1)) {
-    std::ostringstream s;
-    s << "Simulation: parameter 'max_wall_overlap_fraction' = " << prm_.max_wall_overlap_fraction
-      << " must be in (0, 1] (1: the centre reaches the wall's surface)";
-    throw Error(s.str());
-  }
+  };
+  require_fraction("max_dt_fraction", prm_.max_dt_fraction, "");
+  require_fraction("max_overlap_fraction", prm_.max_overlap_fraction, "");
+  require_fraction("max_wall_overlap_fraction", prm_.max_wall_overlap_fraction,
+                   " (1: the centre reaches the wall's surface)");
 }
 
 Simulation::~Simulation() = default;

@@ -395,14 +395,13 @@ namespace structure
     zero_clamped(delta);
     mass_solver.solve(delta); // dv = M^{-1} dt/2 dF on the free DoFs, 0 on the clamped ones
 
-    const double ke_before = kinetic_energy();
-    velocity += delta;
-    work_external += kinetic_energy() - ke_before;
-
+    // kinetic-energy change 1/2 (v + dv).M (v + dv) - 1/2 v.M v = v.M dv + 1/2 dv.M dv, and the
     // momentum of the kick, int rho dv = sum of (M dv) over all rows: the free rows receive the
     // load's half kick, the clamped rows' share (M dv - dt/2 dF there) comes from the clamp
     Vector<double> Mdv(delta.size());
     mass_matrix.vmult(Mdv, delta);
+    work_external += (velocity * Mdv) + 0.5 * (delta * Mdv);
+    velocity += delta;
     for (const auto i : clamped_dofs)
       reaction[dof_component[i]] += (Mdv[i] - half_kick[i]) / dt;
     update_surface();

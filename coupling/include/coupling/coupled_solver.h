@@ -147,8 +147,8 @@ class CoupledSolver {
 
  private:
   void hand_back_surface_motion(IntervalResult& r);
-  IntervalResult advance_synchronous();
   double interface_gap();  // max |X + u - x_wall| over the vertices now (evaluates x_)
+  dem::TriangleMesh& wall_mesh();  // the obstacle wall's mesh in the engine
   void update_balance();
 
   dem::Simulation& sim_;

@@ -39,6 +39,9 @@ class InterfaceImpulse {
   /// Applies F_p = J_p / interval as the structure's point loads (replacing the previous ones).
   void apply_to(structure::ElasticObstacle& obstacle, double interval) const;
 
+  /// Adds every contact's impulse to J[its surface triangle] (J grows to fit; N s).
+  void add_by_triangle(std::vector<dem::Vec3>& J) const;
+
   const std::vector<dem::Vec3>& points() const { return points_; }      ///< reference, m
   const std::vector<int>& triangles() const { return triangles_; }      ///< surface triangle
   const std::vector<dem::Vec3>& impulses() const { return impulses_; }  ///< N s
