@@ -30,6 +30,7 @@ constexpr long kSteps = 1500;  // 3 ms
 struct PressedRun {
   std::vector<double> energy;  // plate E_kin + E_strain every interval (J)
   double static_energy = 0, mismatch = 0, work = 0, impulse_residual = 0;
+  double energy_residual = 0;  // W_FE - (E_kin + E_strain - E_0 + D): round-off
 };
 
 PressedRun pressed(WallMotion motion, double beta = 0) {
@@ -61,6 +62,7 @@ PressedRun pressed(WallMotion motion, double beta = 0) {
   const CouplingBalance bal = r.solver->balance();
   out.mismatch = bal.staggering_mismatch();
   out.work = bal.structure_work;
+  out.energy_residual = bal.structure_residual();
   out.impulse_residual = bal.impulse_residual().norm() / bal.contact_impulse.norm();
   return out;
 }
@@ -96,6 +98,7 @@ TEST(PressedLayer, DampedSynchronousSchemeKeepsThePlateEnergyBounded) {
   const PressedRun r = pressed(WallMotion::synchronous, beta_for(0.02));
   const Thirds t = report("synchronous, zeta_1 = 2 %", r);
   EXPECT_LT(r.impulse_residual, 1e-9);
+  EXPECT_LT(std::abs(r.energy_residual), 1e-9 * std::abs(r.work));
   EXPECT_LT(t.last, 8 * r.static_energy);  // sudden load on an oscillator: <= 4 x; bounces: more
   EXPECT_LT(t.last, t.first);              // decays
 }
@@ -105,6 +108,7 @@ TEST(PressedLayer, DampedLaggedSchemeKeepsThePlateEnergyBounded) {
   const PressedRun r = pressed(WallMotion::lagged, beta_for(0.02));
   const Thirds t = report("lagged, zeta_1 = 2 %", r);
   EXPECT_LT(r.impulse_residual, 1e-9);
+  EXPECT_LT(std::abs(r.energy_residual), 1e-9 * std::abs(r.work));
   EXPECT_LT(t.last, 8 * r.static_energy);
   EXPECT_LT(t.last, t.first);
 }
@@ -114,6 +118,7 @@ TEST(PressedLayer, UndampedSynchronousSchemeResonatesWithTheMeshModes) {
   const PressedRun r = pressed(WallMotion::synchronous, 0.0);
   const Thirds t = report("synchronous, undamped", r);
   EXPECT_LT(r.impulse_residual, 1e-9);
+  EXPECT_LT(std::abs(r.energy_residual), 1e-9 * std::abs(r.work));
   EXPECT_GT(t.last, 2 * t.first);
 }
 
