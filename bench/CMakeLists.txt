@@ -1,6 +1,11 @@
+# Benchmarks (not tests): each bench/*.cpp is one executable bench_<name>, linked to dem/ only
+# (plus Boost.program_options for its command line).
+if(NOT TARGET Boost::program_options)
+  find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
+endif()
 file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 foreach(src ${BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(bench_${name} ${src})
-  target_link_libraries(bench_${name} PRIVATE dem)
+  target_link_libraries(bench_${name} PRIVATE dem Boost::program_options)
 endforeach()

@@ -1,100 +1,279 @@
 // bench/chute: a periodic inclined chute (x and y periodic, frictional base plane), monodisperse
-// glass beads, linear spring-dashpot kn = 25 000 N/m, e_n = 0.5, kt = 5 250 N/m, mu = tan 30 deg,
-// dt = 5e-6 s. Prints particle-steps per second of the timed steps, and the flow's mean velocity
-// and packing fraction, as one JSON line.
-//   bench_chute [n_particles=30000] [steps=2000] [warmup_steps=500] [angle_deg=26] [law=hooke|walton]
+// glass beads R = 2.466 mm, rho = 2500, linear spring-dashpot kn = 25 000 N/m, e_n = 0.5,
+// kt = 5 250 N/m, mu = tan 30 deg, dt = 5e-6 s, flow about 20 diameters deep.
+//
+// Either starts from a jittered lattice (--particles) or reads a state written earlier
+// (--read-state, a LAMMPS atom_style sphere data file, so that LAMMPS and LIGGGHTS read the same
+// file), optionally tiled --tile k times along x and y (a periodic steady state tiled is a steady
+// state of the larger box). Prints one JSON line: particle-steps per second of the timed steps,
+// list builds, and the flow's mean velocity and bulk packing fraction (averaged over samples taken
+// every --sample-every steps of the timed run, with their standard deviation).
 #include <omp.h>
 
+#include <boost/program_options.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <iostream>
 #include <random>
+#include <sstream>
 #include <string>
 
 #include "dem/simulation.h"
 
 using namespace dem;
+namespace po = boost::program_options;
 
-int main(int argc, char** argv) {
-  const long n = argc > 1 ? std::atol(argv[1]) : 30000;
-  const long steps = argc > 2 ? std::atol(argv[2]) : 2000;
-  const long warm = argc > 3 ? std::atol(argv[3]) : 500;
-  const double angle = (argc > 4 ? std::atof(argv[4]) : 26.0) * M_PI / 180;
-  const std::string law = argc > 5 ? argv[5] : "hooke";
-  const double R = 2.466e-3, d = 2 * R, rho = 2500, g = 9.81;
-  const double depth_d = 20;  // flow depth in diameters
-  // lattice spacing 1.1 d: n = nx * ny * nz with nz ~ depth_d / 1.1 * (packing ratio)
-  const int nz = int(std::lround(depth_d * 0.6 / (M_PI / 6) / 1.1 / 1.1));  // ~ 20 d settled
+namespace {
+constexpr double kR = 2.466e-3, kD = 2 * kR, kRho = 2500, kG = 9.81;
+
+struct State {
+  double L = 0, zlo = -0.01, zhi = 0;
+  std::vector<Vec3> x, v, w;
+};
+
+State lattice(long n, double spacing_d, double depth_d, unsigned seed) {
+  // depth_d diameters of grains at packing ~0.58 over an area h^2 per column of the lattice
+  const double h = spacing_d * kD;
+  const int nz = int(std::lround(depth_d * 0.58 * h * h / (M_PI / 6 * kD * kD)));
   const int nxy = int(std::ceil(std::sqrt(double(n) / nz)));
-  const double h = (argc > 6 ? std::atof(argv[6]) : 1.1) * d, L = nxy * h;  // lattice spacing
-  SimulationParams prm;
-  prm.dt = 5e-6;
-  prm.gravity = Vec3(g * std::sin(angle), 0, -g * std::cos(angle));
-  prm.domain_lo = Vec3(0, 0, -0.01);
-  prm.domain_hi = Vec3(L, L, nz * h * 3 + 0.05);
-  prm.periodic = {true, true, false};
-  prm.normal_law = law == "walton" ? NormalLawKind::WaltonBraun : NormalLawKind::LinearSpringDashpot;
-  prm.skin = 0.2 * d;
-  // optional features, to measure what each costs (environment variables, all off by default):
-  // BENCH_ENERGY=1 energy ledger, BENCH_RECORD=1 per-contact records of the base,
-  // BENCH_FAR_WALLS=n n extra walls far above the flow, BENCH_FRICTIONLESS=1 mu = 0 (no rotation)
-  auto flag = [](const char* name) { const char* v = std::getenv(name); return v ? std::atoi(v) : 0; };
-  prm.track_energy = flag("BENCH_ENERGY") != 0;
-  const bool frictionless = flag("BENCH_FRICTIONLESS") != 0;
-  PairTable t(1);
-  t.set(0, 0, make_pair_params(25000, 0.5, frictionless ? 0 : 5250, frictionless ? 0 : 30));
-  Simulation sim(prm, t, {{"glass", rho, 1e7, 0.21}});
-  const int base = sim.walls().add(Plane{Vec3::Zero(), Vec3::UnitZ()}, 0, "base");
-  sim.walls().walls[base].record_contacts = flag("BENCH_RECORD") != 0;
-  for (int k = 0; k < flag("BENCH_FAR_WALLS"); ++k) {
-    Rectangle r;
-    r.centre = Vec3(L / 2, L / 2, prm.domain_hi[2] - 0.01 - 0.001 * k);
-    r.u = Vec3::UnitX();
-    r.v = -Vec3::UnitY();
-    r.half_u = r.half_v = L / 2;
-    sim.walls().add(r, 0, "far" + std::to_string(k));
-  }
-  std::mt19937 rng(42);
+  State s;
+  s.L = nxy * h;
+  s.zhi = nz * h * 2 + 0.05;
+  std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1, 1);
   long placed = 0;
-  for (int k = 0; k < nz * 2 && placed < n; ++k)
+  for (int k = 0; placed < n; ++k)
     for (int j = 0; j < nxy && placed < n; ++j)
-      for (int i = 0; i < nxy && placed < n; ++i, ++placed)
-        sim.add_particle(Vec3((i + 0.5) * h, (j + 0.5) * h, R + 0.001 + k * h) + 0.05 * R * Vec3(u(rng), u(rng), 0),
-                         Vec3(0.1 * u(rng), 0.1 * u(rng), 0), R, 0);
-  if (const char* path = std::getenv("BENCH_WRITE_LAMMPS_DATA")) {
-    // the same initial state for the peers: LAMMPS/LIGGGHTS atom_style sphere data file
-    FILE* fd = std::fopen(path, "w");
-    const auto& p0 = sim.particles();
-    std::fprintf(fd, "chute benchmark initial state\n\n%zu atoms\n1 atom types\n\n", p0.size());
-    std::fprintf(fd, "0 %.10g xlo xhi\n0 %.10g ylo yhi\n%.10g %.10g zlo zhi\n\nAtoms # sphere\n\n", L, L,
-                 prm.domain_lo[2], prm.domain_hi[2]);
-    for (std::size_t i = 0; i < p0.size(); ++i)
-      std::fprintf(fd, "%zu 1 %.10g %.10g %.12g %.12g %.12g\n", i + 1, 2 * p0.r[i], rho, p0.x[i][0],
-                   p0.x[i][1], p0.x[i][2]);
-    std::fprintf(fd, "\nVelocities\n\n");
-    for (std::size_t i = 0; i < p0.size(); ++i)
-      std::fprintf(fd, "%zu %.12g %.12g %.12g 0 0 0\n", i + 1, p0.v[i][0], p0.v[i][1], p0.v[i][2]);
-    std::fclose(fd);
+      for (int i = 0; i < nxy && placed < n; ++i, ++placed) {
+        s.x.push_back(Vec3((i + 0.5) * h, (j + 0.5) * h, kR + 0.001 + k * h) +
+                      0.05 * kR * Vec3(u(rng), u(rng), 0));
+        s.v.push_back(Vec3(0.1 * u(rng), 0.1 * u(rng), 0));
+        s.w.push_back(Vec3::Zero());
+      }
+  return s;
+}
+
+[[noreturn]] void die(const std::string& m) {
+  std::cerr << "bench_chute: " << m << "\n";
+  std::exit(2);
+}
+
+/// Reads the data file written by write_state (LAMMPS atom_style sphere: Atoms "id type diameter
+/// density x y z", Velocities "id vx vy vz wx wy wz").
+State read_state(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) die("--read-state: cannot open '" + path + "'");
+  State s;
+  std::string line;
+  long n = -1;
+  double a, b;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    if (line.find("atoms") != std::string::npos) ls >> n;
+    if (line.find("xlo xhi") != std::string::npos) { ls >> a >> b; s.L = b - a; }
+    if (line.find("zlo zhi") != std::string::npos) ls >> s.zlo >> s.zhi;
+    if (line.rfind("Atoms", 0) == 0 || line.rfind("Velocities", 0) == 0) {
+      const bool atoms = line[0] == 'A';
+      if (n <= 0) die("--read-state: '" + path + "' has no atom count before its sections");
+      if (atoms) s.x.assign(n, Vec3::Zero()); else { s.v.assign(n, Vec3::Zero()); s.w.assign(n, Vec3::Zero()); }
+      std::getline(in, line);  // blank
+      for (long k = 0; k < n; ++k) {
+        long id, type;
+        double dia, rho;
+        if (!std::getline(in, line)) die("--read-state: '" + path + "' ends inside a section");
+        std::istringstream r(line);
+        r >> id;
+        if (id < 1 || id > n) die("--read-state: bad atom id in '" + path + "'");
+        if (atoms) r >> type >> dia >> rho >> s.x[id - 1][0] >> s.x[id - 1][1] >> s.x[id - 1][2];
+        else r >> s.v[id - 1][0] >> s.v[id - 1][1] >> s.v[id - 1][2] >> s.w[id - 1][0] >> s.w[id - 1][1] >> s.w[id - 1][2];
+        if (!r) die("--read-state: cannot parse '" + line + "' in '" + path + "'");
+      }
+    }
   }
-  sim.setup();
-  sim.run(warm);
-  const long builds0 = sim.list_builds();
-  const auto t0 = std::chrono::steady_clock::now();
-  sim.run(steps);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  double vx = 0, zmax = 0, vol = 0;
-  const auto& p = sim.particles();
+  if (s.x.empty() || s.v.size() != s.x.size() || !(s.L > 0))
+    die("--read-state: '" + path + "' lacks Atoms, Velocities or the box");
+  return s;
+}
+
+State tile(const State& s, int k) {
+  State t;
+  t.L = s.L * k;
+  t.zlo = s.zlo;
+  t.zhi = s.zhi;
+  for (int a = 0; a < k; ++a)
+    for (int b = 0; b < k; ++b)
+      for (std::size_t i = 0; i < s.x.size(); ++i) {
+        t.x.push_back(s.x[i] + Vec3(a * s.L, b * s.L, 0));
+        t.v.push_back(s.v[i]);
+        t.w.push_back(s.w[i]);
+      }
+  return t;
+}
+
+void write_state(const std::string& path, const ParticleStore& p, double L, double zlo, double zhi) {
+  std::FILE* fd = std::fopen(path.c_str(), "w");
+  if (!fd) die("cannot write '" + path + "'");
+  std::fprintf(fd, "chute benchmark state\n\n%zu atoms\n2 atom types\n\n", p.size());
+  std::fprintf(fd, "0 %.17g xlo xhi\n0 %.17g ylo yhi\n%.17g %.17g zlo zhi\n\nAtoms # sphere\n\n", L, L, zlo, zhi);
+  auto wrap = [L](double a) { return a - L * std::floor(a / L); };  // periodic x and y into [0, L)
+  for (std::size_t i = 0; i < p.size(); ++i)
+    std::fprintf(fd, "%zu 1 %.17g %.17g %.17g %.17g %.17g\n", i + 1, 2 * p.r[i], kRho, wrap(p.x[i][0]),
+                 wrap(p.x[i][1]), p.x[i][2]);
+  std::fprintf(fd, "\nVelocities\n\n");
+  for (std::size_t i = 0; i < p.size(); ++i)
+    std::fprintf(fd, "%zu %.17g %.17g %.17g %.17g %.17g %.17g\n", i + 1, p.v[i][0], p.v[i][1], p.v[i][2],
+                 p.w[i][0], p.w[i][1], p.w[i][2]);
+  std::fclose(fd);
+}
+
+/// Mean x velocity of all grains, and the packing fraction of the slab zlo < z < zhi of the box
+/// (volume of the grains whose centre lies in it over the slab's volume).
+struct Sample { double vx, packing; };
+Sample sample(const ParticleStore& p, double L, double zlo, double zhi) {
+  double vx = 0, vol = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {
     vx += p.v[i][0];
-    zmax = std::max(zmax, p.x[i][2] + p.r[i]);
-    vol += 4.0 / 3.0 * M_PI * std::pow(p.r[i], 3);
+    if (p.x[i][2] > zlo && p.x[i][2] < zhi) vol += 4.0 / 3.0 * M_PI * std::pow(p.r[i], 3);
   }
+  return {vx / double(p.size()), vol / (L * L * (zhi - zlo))};
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  po::options_description od("bench_chute options");
+  od.add_options()("help", "this text")
+      ("particles", po::value<long>()->default_value(30000), "lattice start: number of beads")
+      ("spacing", po::value<double>()->default_value(1.1), "lattice start: spacing in diameters")
+      ("depth", po::value<double>()->default_value(20), "lattice start: settled depth in diameters")
+      ("seed", po::value<unsigned>()->default_value(42), "lattice start: jitter seed")
+      ("read-state", po::value<std::string>(), "start from this data file instead of a lattice")
+      ("tile", po::value<int>()->default_value(1), "tile the start state k x k times in x and y")
+      ("perturb", po::value<double>()->default_value(0), "random x-y displacement of every bead up to this (m), seeded by --seed")
+      ("write-initial", po::value<std::string>(), "write the start state (for the peers) and go on")
+      ("write-state", po::value<std::string>(), "write the state at the end")
+      ("warmup", po::value<long>()->default_value(500), "steps before the timed ones")
+      ("steps", po::value<long>()->default_value(2000), "timed steps")
+      ("angle", po::value<double>()->default_value(26), "incline (deg)")
+      ("law", po::value<std::string>()->default_value("hooke"), "hooke | walton")
+      ("dt", po::value<double>()->default_value(5e-6), "time step (s)")
+      ("skin", po::value<double>()->default_value(0.2), "Verlet skin in diameters")
+      ("sample-every", po::value<long>()->default_value(0), "sample vx and packing every k timed steps (0: at the end)")
+      ("slab", po::value<std::string>()->default_value("5,12"), "packing slab zlo,zhi in diameters")
+      ("series", "print every sample as a JSON line {\"sample\": ...} before the summary")
+      ("progress", po::value<long>()->default_value(0), "print a progress line every k steps (stderr)")
+      ("energy", "energy ledger on")
+      ("record", "per-contact records of the base on")
+      ("far-walls", po::value<int>()->default_value(0), "extra walls far above the flow")
+      ("frictionless", "mu = 0 (no tangential law, no rotation)");
+  po::variables_map vm;
+  try {
+    po::store(po::parse_command_line(argc, argv, od), vm);
+    po::notify(vm);
+  } catch (const std::exception& e) {
+    die(std::string(e.what()) + " (see --help)");
+  }
+  if (vm.count("help")) { std::cout << od << "\n"; return 0; }
+  const std::string law = vm["law"].as<std::string>();
+  if (law != "hooke" && law != "walton") die("--law = '" + law + "'; allowed: hooke, walton");
+  const int k_tile = vm["tile"].as<int>();
+  if (k_tile < 1) die("--tile = " + std::to_string(k_tile) + "; allowed: >= 1");
+  double zs_lo = 5, zs_hi = 12;
+  if (std::sscanf(vm["slab"].as<std::string>().c_str(), "%lf,%lf", &zs_lo, &zs_hi) != 2 || !(zs_hi > zs_lo))
+    die("--slab = '" + vm["slab"].as<std::string>() + "'; allowed: zlo,zhi in diameters with zhi > zlo");
+
+  State s0 = vm.count("read-state") ? read_state(vm["read-state"].as<std::string>())
+                                    : lattice(vm["particles"].as<long>(), vm["spacing"].as<double>(),
+                                              vm["depth"].as<double>(), vm["seed"].as<unsigned>());
+  State s = k_tile > 1 ? tile(s0, k_tile) : std::move(s0);
+  if (const double eps = vm["perturb"].as<double>(); eps > 0) {
+    // an ensemble of runs from one state: displacements far below any contact scale
+    std::mt19937 rng(vm["seed"].as<unsigned>());
+    std::uniform_real_distribution<double> u(-eps, eps);
+    for (auto& x : s.x) {
+      x[0] += u(rng);
+      x[1] += u(rng);
+      for (int k = 0; k < 2; ++k) x[k] -= s.L * std::floor(x[k] / s.L);
+    }
+  }
+  const double angle = vm["angle"].as<double>() * M_PI / 180;
+  SimulationParams prm;
+  prm.dt = vm["dt"].as<double>();
+  prm.gravity = Vec3(kG * std::sin(angle), 0, -kG * std::cos(angle));
+  prm.domain_lo = Vec3(0, 0, s.zlo);
+  prm.domain_hi = Vec3(s.L, s.L, s.zhi);
+  prm.periodic = {true, true, false};
+  prm.normal_law = law == "walton" ? NormalLawKind::WaltonBraun : NormalLawKind::LinearSpringDashpot;
+  prm.skin = vm["skin"].as<double>() * kD;
+  prm.track_energy = vm.count("energy") > 0;
+  const bool frictionless = vm.count("frictionless") > 0;
+  PairTable t(1);
+  t.set(0, 0, make_pair_params(25000, 0.5, frictionless ? 0 : 5250, frictionless ? 0 : 30));
+  Simulation sim(prm, t, {{"glass", kRho, 1e7, 0.21}});
+  const int base = sim.walls().add(Plane{Vec3::Zero(), Vec3::UnitZ()}, 0, "base");
+  sim.walls().walls[base].record_contacts = vm.count("record") > 0;
+  for (int k = 0; k < vm["far-walls"].as<int>(); ++k) {
+    Rectangle r;
+    r.centre = Vec3(s.L / 2, s.L / 2, prm.domain_hi[2] - 0.01 - 0.001 * k);
+    r.u = Vec3::UnitX();
+    r.v = -Vec3::UnitY();
+    r.half_u = r.half_v = s.L / 2;
+    sim.walls().add(r, 0, "far" + std::to_string(k));
+  }
+  for (std::size_t i = 0; i < s.x.size(); ++i) sim.add_particle(s.x[i], s.v[i], kR, 0);
+  for (std::size_t i = 0; i < s.x.size(); ++i) sim.particles_mutable().w[i] = s.w[i];
+  if (vm.count("write-initial"))
+    write_state(vm["write-initial"].as<std::string>(), sim.particles(), s.L, s.zlo, s.zhi);
+
+  const long warm = vm["warmup"].as<long>(), steps = vm["steps"].as<long>();
+  const long progress = vm["progress"].as<long>(), every = vm["sample-every"].as<long>();
+  const double zlo = zs_lo * kD, zhi = zs_hi * kD;
+  const bool series = vm.count("series") > 0;
+  sim.setup();
+  const auto tstart = std::chrono::steady_clock::now();
+  auto report = [&](long done, long total) {
+    if (progress <= 0 || done % progress != 0) return;
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - tstart).count();
+    const Sample q = sample(sim.particles(), s.L, zlo, zhi);
+    std::fprintf(stderr, "t = %.4f s  step %ld/%ld  %.0f steps/s  ETA %.0f s  mean vx %.4f m/s  packing %.4f\n",
+                 sim.time(), done, total, done / el, (total - done) * el / std::max(done, 1L), q.vx, q.packing);
+  };
+  for (long k = 1; k <= warm; ++k) {
+    sim.step();
+    report(k, warm + steps);
+  }
+  const long builds0 = sim.list_builds();
+  double sv = 0, sv2 = 0, sp = 0, sp2 = 0;
+  long ns = 0;
+  double timed = 0;
+  auto t0 = std::chrono::steady_clock::now();
+  for (long k = 1; k <= steps; ++k) {
+    sim.step();
+    if ((every > 0 && k % every == 0) || (every <= 0 && k == steps) || (progress > 0 && (warm + k) % progress == 0)) {
+      timed += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if ((every > 0 && k % every == 0) || (every <= 0 && k == steps)) {
+        const Sample q = sample(sim.particles(), s.L, zlo, zhi);
+        sv += q.vx; sv2 += q.vx * q.vx; sp += q.packing; sp2 += q.packing * q.packing;
+        ++ns;
+        if (series)
+          std::printf("{\"sample\": %ld, \"t\": %.6f, \"vx\": %.8g, \"packing\": %.8g}\n", ns, sim.time(), q.vx,
+                      q.packing);
+      }
+      report(warm + k, warm + steps);
+      t0 = std::chrono::steady_clock::now();
+    }
+  }
+  timed += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (vm.count("write-state")) write_state(vm["write-state"].as<std::string>(), sim.particles(), s.L, s.zlo, s.zhi);
+  const double mv = sv / ns, mp = sp / ns;
+  const double sdv = std::sqrt(std::max(0.0, sv2 / ns - mv * mv)), sdp = std::sqrt(std::max(0.0, sp2 / ns - mp * mp));
   std::printf("{\"code\": \"ours\", \"law\": \"%s\", \"threads\": %d, \"particles\": %zu, \"steps\": %ld, "
-              "\"wall_s\": %.4f, \"particle_steps_per_s\": %.4e, \"list_builds\": %ld, "
-              "\"mean_vx_m_s\": %.5f, \"bulk_packing\": %.4f, \"box_L_m\": %.5f}\n",
-              law.c_str(), omp_get_max_threads(), p.size(), steps, wall,
-              double(p.size()) * steps / wall, sim.list_builds() - builds0, vx / p.size(),
-              vol / (L * L * zmax), L);
+              "\"wall_s\": %.4f, \"particle_steps_per_s\": %.4e, \"list_builds\": %ld, \"samples\": %ld, "
+              "\"mean_vx_m_s\": %.6f, \"sd_vx_m_s\": %.6f, \"packing\": %.5f, \"sd_packing\": %.5f, "
+              "\"slab_d\": [%g, %g], \"box_L_m\": %.6f}\n",
+              law.c_str(), omp_get_max_threads(), sim.particles().size(), steps, timed,
+              double(sim.particles().size()) * steps / timed, sim.list_builds() - builds0, ns, mv, sdv, mp,
+              sdp, zs_lo, zs_hi, s.L);
 }

@@ -35,25 +35,27 @@ struct WallAccum {
   double work = 0;
 };
 
+/// A load on a particle of another thread's rows (pair loop with several threads).
+struct CrossLoad {
+  std::uint32_t o;  ///< storage index of the particle
+  Vec3 f, t;        ///< force and torque to add
+};
+
 struct Buffers {
-  std::vector<std::vector<Vec3>> f, t;
+  /// cross[t * nt + d]: loads that thread t found for particles in thread d's rows
+  std::vector<std::vector<CrossLoad>> cross;
   std::vector<ContactEnergy> energy;
   std::vector<std::vector<WallAccum>> wall;
   std::vector<std::vector<WallContactRecord>> records;
   std::vector<Violation> violation;
-  void resize(int threads, std::size_t n, std::size_t walls) {
-    f.resize(threads);
-    t.resize(threads);
+  void resize(int threads, std::size_t walls) {
+    cross.resize(std::size_t(threads) * threads);
     energy.assign(threads, ContactEnergy{});
     wall.resize(threads);
     records.resize(threads);
     violation.assign(threads, Violation{});
     for (int k = 0; k < threads; ++k) {
       records[k].clear();  // a loop may run on fewer threads than the buffers hold
-      if (threads > 1) {
-        f[k].resize(n);
-        t[k].resize(n);
-      }
       wall[k].assign(walls, WallAccum{});
     }
   }
@@ -73,6 +75,11 @@ struct Context {
   Buffers& buf;
 };
 
+/// Pair forces. Thread t owns the rows [n t / nt, n (t+1) / nt) (particles are stored in cell
+/// order, so a row's partners are mostly in the same range): it zeroes and writes the loads of its
+/// own particles directly, and queues the loads on other threads' particles, which their owners add
+/// after one barrier in thread order. No per-thread copy of the force arrays is filled or reduced,
+/// and the sums are bitwise reproducible at a fixed thread count.
 template <class Model, bool Energy>
 void pair_forces(Context& c) {
   ParticleStore& p = c.p;
@@ -83,10 +90,19 @@ void pair_forces(Context& c) {
   {
     const int tid = omp_get_thread_num();
     const int nt = omp_get_num_threads();
-    Vec3* F = nt == 1 ? p.f.data() : c.buf.f[tid].data();
-    Vec3* T = nt == 1 ? p.t.data() : c.buf.t[tid].data();
-    std::fill(F, F + n, Vec3::Zero());
-    if constexpr (Model::friction) std::fill(T, T + n, Vec3::Zero());
+    const std::size_t lo = n * tid / nt, hi = n * (tid + 1) / nt;
+    auto owner_thread = [&](std::size_t o) {
+      int d = int(o * nt / n);
+      while (d + 1 < nt && n * (d + 1) / nt <= o) ++d;
+      while (d > 0 && n * d / nt > o) --d;
+      return d;
+    };
+    Vec3* F = p.f.data();
+    Vec3* T = p.t.data();
+    std::fill(F + lo, F + hi, Vec3::Zero());
+    std::fill(T + lo, T + hi, Vec3::Zero());
+    std::vector<CrossLoad>* cross = c.buf.cross.data() + std::size_t(tid) * nt;
+    for (int d = 0; d < nt; ++d) cross[d].clear();
     ContactEnergy e;
     Violation& viol = c.buf.violation[tid];
     const Vec3* x = p.x.data();
@@ -97,8 +113,7 @@ void pair_forces(Context& c) {
     const int* mat = p.material.data();
     const std::uint32_t* js = c.pl.j.data();
     ContactState* st = c.pl.state.data();
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = lo; i < hi; ++i) {
       const Vec3 xi = x[i];
       const double ri = r[i], mi = m[i];
       const PairParams* row = c.table + mat[i] * c.nmat;
@@ -133,11 +148,16 @@ void pair_forces(Context& c) {
         double fn;
         const Vec3 fc = Model::template force<Energy>(row[mat[o]], geo, s, c.dt, e, fn);
         fi += fc;
-        F[o] -= fc;
+        Vec3 tq = Vec3::Zero();
         if constexpr (Model::friction) {
-          const Vec3 tq = -geo.n.cross(fc);  // n x (F_n n) = 0: only the tangential part turns
+          tq = -geo.n.cross(fc);  // n x (F_n n) = 0: only the tangential part turns
           ti += ri * tq;
-          T[o] += r[o] * tq;
+        }
+        if (o >= lo && o < hi) {
+          F[o] -= fc;
+          if constexpr (Model::friction) T[o] += r[o] * tq;
+        } else {
+          cross[owner_thread(o)].push_back({std::uint32_t(o), -fc, r[o] * tq});
         }
       }
       F[i] += fi;
@@ -146,19 +166,11 @@ void pair_forces(Context& c) {
     c.buf.energy[tid] = e;
     if (nt > 1) {
 #pragma omp barrier
-#pragma omp for schedule(static)
-      for (std::size_t i = 0; i < n; ++i) {
-        Vec3 fs = Vec3::Zero(), ts = Vec3::Zero();
-        for (int k = 0; k < nt; ++k) {
-          fs += c.buf.f[k][i];
-          if constexpr (Model::friction) ts += c.buf.t[k][i];
+      for (int src = 0; src < nt; ++src)
+        for (const CrossLoad& cl : c.buf.cross[std::size_t(src) * nt + tid]) {
+          F[cl.o] += cl.f;
+          if constexpr (Model::friction) T[cl.o] += cl.t;
         }
-        p.f[i] = fs;
-        if constexpr (Model::friction) p.t[i] = ts;
-        else p.t[i] = Vec3::Zero();
-      }
-    } else if constexpr (!Model::friction) {
-      std::fill(p.t.begin(), p.t.end(), Vec3::Zero());
     }
   }
 }

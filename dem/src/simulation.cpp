@@ -434,10 +434,9 @@ void Simulation::rebuild() {
 }
 
 void Simulation::compute_forces() {
-  const std::size_t n = p_.size();
   for (std::size_t q = 0; q < ghosts_.size(); ++q)
     ghosts_.x[q] = p_.x[ghosts_.owner[q]] + ghosts_.shift[q];
-  buf_->resize(omp_get_max_threads(), n, walls_.size());  // sized for the most threads
+  buf_->resize(omp_get_max_threads(), walls_.size());  // sized for the most threads
   Context c{p_, ghosts_, pairs_list_, wall_list_, walls_, pairs_.data(), pairs_.size(),
             prm_.dt, prm_.max_overlap_fraction, prm_.max_wall_overlap_fraction, *buf_};
   kernels_->pairs(c);

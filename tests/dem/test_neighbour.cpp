@@ -161,9 +161,14 @@ TEST(NeighbourList, ThreadCountIndependent) {
     omp_set_num_threads(saved);
     return x;
   };
-  const auto a = run(1), b = run(2);
+  // 3 threads: row ranges that do not split the cell order evenly, loads queued across them
+  const auto a = run(1), b = run(2), c = run(3), b2 = run(2);
   ASSERT_EQ(a.size(), b.size());
+  ASSERT_EQ(a.size(), c.size());
   double worst = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) worst = std::max(worst, (a[i] - b[i]).norm());
+  for (std::size_t i = 0; i < a.size(); ++i)
+    worst = std::max({worst, (a[i] - b[i]).norm(), (a[i] - c[i]).norm()});
   EXPECT_LT(worst, 1e-12);
+  // at a fixed thread count the sums run in a fixed order: bitwise the same
+  for (std::size_t i = 0; i < b.size(); ++i) ASSERT_EQ(b[i], b2[i]) << "bead " << i;
 }
