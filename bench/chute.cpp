@@ -129,6 +129,15 @@ void write_state(const std::string& path, const ParticleStore& p, double L, doub
   std::fclose(fd);
 }
 
+/// Resident memory of this process now (kB), from /proc/self/status (0 where unavailable).
+long rss_kb() {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("VmRSS:", 0) == 0) return std::atol(line.c_str() + 6);
+  return 0;
+}
+
 /// Mean x velocity of all grains, and the packing fraction of the slab zlo < z < zhi of the box
 /// (volume of the grains whose centre lies in it over the slab's volume).
 struct Sample { double vx, packing; };
@@ -167,7 +176,10 @@ int main(int argc, char** argv) {
       ("energy", "energy ledger on")
       ("record", "per-contact records of the base on")
       ("far-walls", po::value<int>()->default_value(0), "extra walls far above the flow")
-      ("frictionless", "mu = 0 (no tangential law, no rotation)");
+      ("frictionless", "mu = 0 (no tangential law, no rotation)")
+      ("at-rest", "start with every bead at rest (v = w = 0)")
+      ("sleep-speed", po::value<double>()->default_value(0), "sleeping grains: speed (m/s; 0: off)")
+      ("sleep-steps", po::value<int>()->default_value(1000), "sleeping grains: steps below the speed");
   po::variables_map vm;
   try {
     po::store(po::parse_command_line(argc, argv, od), vm);
@@ -188,6 +200,8 @@ int main(int argc, char** argv) {
                                     : lattice(vm["particles"].as<long>(), vm["spacing"].as<double>(),
                                               vm["depth"].as<double>(), vm["seed"].as<unsigned>());
   State s = k_tile > 1 ? tile(s0, k_tile) : std::move(s0);
+  if (vm.count("at-rest"))
+    for (std::size_t i = 0; i < s.x.size(); ++i) s.v[i] = s.w[i] = Vec3::Zero();
   if (const double eps = vm["perturb"].as<double>(); eps > 0) {
     // an ensemble of runs from one state: displacements far below any contact scale
     std::mt19937 rng(vm["seed"].as<unsigned>());
@@ -208,6 +222,8 @@ int main(int argc, char** argv) {
   prm.normal_law = law == "walton" ? NormalLawKind::WaltonBraun : NormalLawKind::LinearSpringDashpot;
   prm.skin = vm["skin"].as<double>() * kD;
   prm.track_energy = vm.count("energy") > 0;
+  prm.sleep_speed = vm["sleep-speed"].as<double>();
+  prm.sleep_steps = vm["sleep-steps"].as<int>();
   const bool frictionless = vm.count("frictionless") > 0;
   PairTable t(1);
   t.set(0, 0, make_pair_params(25000, 0.5, frictionless ? 0 : 5250, frictionless ? 0 : 30));
@@ -224,6 +240,7 @@ int main(int argc, char** argv) {
   }
   for (std::size_t i = 0; i < s.x.size(); ++i) sim.add_particle(s.x[i], s.v[i], kR, 0);
   for (std::size_t i = 0; i < s.x.size(); ++i) sim.particles_mutable().w[i] = s.w[i];
+  s.x = s.v = s.w = {};  // the engine holds the state now (and the peak memory is the engine's)
   if (vm.count("write-initial"))
     write_state(vm["write-initial"].as<std::string>(), sim.particles(), s.L, s.zlo, s.zhi);
 
@@ -237,8 +254,9 @@ int main(int argc, char** argv) {
     if (progress <= 0 || done % progress != 0) return;
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - tstart).count();
     const Sample q = sample(sim.particles(), s.L, zlo, zhi);
-    std::fprintf(stderr, "t = %.4f s  step %ld/%ld  %.0f steps/s  ETA %.0f s  mean vx %.4f m/s  packing %.4f\n",
-                 sim.time(), done, total, done / el, (total - done) * el / std::max(done, 1L), q.vx, q.packing);
+    std::fprintf(stderr, "t = %.4f s  step %ld/%ld  %.0f steps/s  ETA %.0f s  mean vx %.4f m/s  packing %.4f  asleep %zu\n",
+                 sim.time(), done, total, done / el, (total - done) * el / std::max(done, 1L), q.vx, q.packing,
+                 sim.sleeping_count());
   };
   for (long k = 1; k <= warm; ++k) {
     sim.step();
@@ -272,8 +290,8 @@ int main(int argc, char** argv) {
   std::printf("{\"code\": \"ours\", \"law\": \"%s\", \"threads\": %d, \"particles\": %zu, \"steps\": %ld, "
               "\"wall_s\": %.4f, \"particle_steps_per_s\": %.4e, \"list_builds\": %ld, \"samples\": %ld, "
               "\"mean_vx_m_s\": %.6f, \"sd_vx_m_s\": %.6f, \"packing\": %.5f, \"sd_packing\": %.5f, "
-              "\"slab_d\": [%g, %g], \"box_L_m\": %.6f}\n",
+              "\"slab_d\": [%g, %g], \"box_L_m\": %.6f, \"rss_end_kB\": %ld, \"asleep_end\": %zu}\n",
               law.c_str(), omp_get_max_threads(), sim.particles().size(), steps, timed,
               double(sim.particles().size()) * steps / timed, sim.list_builds() - builds0, ns, mv, sdv, mp,
-              sdp, zs_lo, zs_hi, s.L);
+              sdp, zs_lo, zs_hi, s.L, rss_kb(), sim.sleeping_count());
 }

@@ -1,16 +1,23 @@
 #!/usr/bin/python3
 """Runs bench/chute with this engine, LAMMPS and LIGGGHTS side by side on this machine.
 
-Same initial state (written by bench_chute), same physics (linear spring-dashpot, see
-peers/in.lammps), 1 and 2 threads (ours: OpenMP; peers: MPI ranks, the Debian packages have no
-OpenMP styles), several repeats each; writes docs/results/bench/chute.json with the median and
-spread of particle-steps per second and the ratios.
+1. The developed state: 8 748 beads (18 x 18 lattice columns, 20 d deep, a box of 19.8 d) run
+   from a jittered lattice for 2 x 0.5 s (two legs of 100 000 steps; the springs restart at the
+   second leg) to a dense flow (packing 0.60, mean v_x 2 m/s); written once to --state-dir.
+2. Speed: the state tiled k x k along x and y (a periodic state tiled is a state of the larger
+   box): k = 2 (34 992 beads) and 4 (139 968), each code on the same file with the same physics
+   (peers/in.lammps, peers/in.liggghts), 1 and 2 threads (ours: OpenMP) or MPI ranks (the Debian
+   packages have no OpenMP styles), --repeats times each, interleaved; the median and spread of
+   particle-steps per second, and the ratios, go to docs/results/bench/chute.json.
+3. Scaling (--scaling): ours alone, 1 thread, k = 1, 2, 4, 11 (8 748 to 1 058 508 beads): cost per
+   particle-step and peak memory per bead, to docs/results/bench/chute_scaling.json.
 
-usage: bench/run_chute.py [--sizes 30000,135000] [--repeats 3] [--steps 1000] [--warm 2000]
+usage: bench/run_chute.py [--repeats 3] [--steps 1000] [--warm 200] [--scaling]
 """
-import argparse, json, math, os, re, statistics, subprocess, sys, tempfile, time
+import argparse, json, math, os, re, resource, statistics, subprocess, sys, tempfile, time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+PATCH = 8748
 
 
 def run(cmd, env=None):
@@ -20,73 +27,137 @@ def run(cmd, env=None):
     return out.stdout
 
 
-def ours(n, threads, a):
+def make_state(a):
+    """The developed patch: two legs of 100 000 steps from the lattice (1 thread: bitwise
+    reproducible on one machine)."""
+    os.makedirs(a.state_dir, exist_ok=True)
+    leg1, leg2 = os.path.join(a.state_dir, "chute_leg1.data"), os.path.join(a.state_dir, "chute_developed.data")
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    if not os.path.exists(leg1):
+        print("making the developed state, leg 1 of 2 (about 2 minutes)", flush=True)
+        run([BENCH, "--particles", str(PATCH), "--warmup", "0", "--steps", "100000", "--write-state", leg1 + ".tmp"], env)
+        os.replace(leg1 + ".tmp", leg1)
+    if not os.path.exists(leg2):
+        print("making the developed state, leg 2 of 2", flush=True)
+        run([BENCH, "--read-state", leg1, "--warmup", "0", "--steps", "100000", "--write-state", leg2 + ".tmp"], env)
+        os.replace(leg2 + ".tmp", leg2)
+    return leg2
+
+
+def ours(state, tile, threads, a, extra=()):
     env = dict(os.environ, OMP_NUM_THREADS=str(threads), OMP_PROC_BIND="true")
-    line = run([BENCH, str(n), str(a.steps), str(a.warm), str(a.angle), "hooke", "1.0"], env)
-    rec = json.loads(line.strip().splitlines()[-1])
+    cmd = ["/usr/bin/time", "-f", "MAXRSS %M", BENCH, "--read-state", state, "--tile", str(tile), "--steps",
+           str(a.steps), "--warmup", str(a.warm), "--angle", str(a.angle)] + list(extra)
+    out = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=WORK)
+    if out.returncode != 0:
+        sys.exit(f"failed: {' '.join(cmd)}\n{out.stderr[-2000:]}")
+    rec = json.loads(out.stdout.strip().splitlines()[-1])
+    rec["max_rss_kb"] = int(re.findall(r"MAXRSS (\d+)", out.stderr)[-1])
     return rec["particle_steps_per_s"], rec
 
 
-def peer(exe, script, n, ranks, data, a):
-    th = math.radians(a.angle)
-    m_eff = 2500 * 4 / 3 * math.pi * 2.466e-3 ** 3 / 2
+def gammas():
+    m_pair = 2500 * 4 / 3 * math.pi * 2.466e-3 ** 3 / 2
     zeta = -math.log(0.5) / math.sqrt(math.pi ** 2 + math.log(0.5) ** 2)
-    gamma = 2 * zeta * math.sqrt(25000 / m_eff)  # 1/s, times m* inside the peers
+    g = 2 * zeta * math.sqrt(25000 / m_pair)  # 1/s, times m* inside the peers
+    return g, g / math.sqrt(2)
+
+
+def peer(exe, script, ranks, data, a):
+    th = math.radians(a.angle)
+    g, gw = gammas()
     cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(ranks), exe] if ranks > 1 else [exe]
-    cmd += ["-in", script, "-log", "none", "-var", "DATA", data, "-var", "ANGLE_SIN", f"{math.sin(th):.10f}",
-            "-var", "ANGLE_COS", f"{math.cos(th):.10f}", "-var", "WARM", str(a.warm), "-var", "STEPS",
-            str(a.steps), "-var", "GAMMA", f"{gamma:.6f}"]
+    cmd += ["-in", script, "-log", "none", "-var", "DATA", data, "-var", "ANGLE_SIN", f"{math.sin(th):.12f}",
+            "-var", "ANGLE_COS", f"{math.cos(th):.12f}", "-var", "WARM", str(a.warm), "-var", "STEPS",
+            str(a.steps), "-var", "GAMMA", f"{g:.10f}", "-var", "GAMMA_WALL", f"{gw:.10f}",
+            "-var", "SAMPLE", "100000", "-var", "ZLO", "0.02466", "-var", "ZHI", "0.059184",
+            "-var", "SEED", "1", "-var", "PERTURB", "0"]
     txt = run(cmd)
     loops = re.findall(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms", txt)
     t, _, steps, atoms = loops[-1]
     return int(atoms) * int(steps) / float(t)
 
 
+def stats(v):
+    return {"median": statistics.median(v), "min": min(v), "max": max(v), "runs": v}
+
+
 def main():
     global WORK, BENCH
     ap = argparse.ArgumentParser()
-    ap.add_argument("--sizes", default="30000,135000")
+    ap.add_argument("--tiles", default="2,4")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--steps", type=int, default=1000)
-    ap.add_argument("--warm", type=int, default=2000)
+    ap.add_argument("--warm", type=int, default=200)
     ap.add_argument("--angle", type=float, default=26.0)
+    ap.add_argument("--scaling", action="store_true", help="also the scaling study (ours, 1 thread)")
+    ap.add_argument("--no-peers", action="store_true", help="skip the side-by-side part")
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
-    ap.add_argument("--out", default=os.path.join(ROOT, "docs", "results", "bench", "chute.json"))
+    ap.add_argument("--state-dir", default=None, help="where the developed state is kept (default: BUILD/bench)")
+    ap.add_argument("--out", default=os.path.join(ROOT, "docs", "results", "bench"))
     a = ap.parse_args()
     BENCH = os.path.join(a.build, "bench", "bench_chute")
+    a.state_dir = a.state_dir or os.path.join(a.build, "bench")
     WORK = tempfile.mkdtemp(prefix="chute_bench_")
-    result = {"scene": "periodic chute, monodisperse R = 2.466 mm, rho 2500, hooke kn 25000 N/m e_n 0.5 "
-                       "kt 5250 N/m mu tan30, dt 5e-6 s, incline %.1f deg, flow ~20 d deep" % a.angle,
-              "machine": os.uname().nodename, "cores": os.cpu_count(), "started": time.ctime(),
-              "steps_timed": a.steps, "warmup_steps": a.warm, "repeats": a.repeats,
-              "compilers": {"ours": "g++ 12 -O3 -march=native (CMake Release)",
-                            "lammps": "Debian lammps 20220106 package (generic x86-64 build)",
-                            "liggghts": "Debian liggghts 3.8.0 package"},
-              "sizes": {}}
-    for n in [int(s) for s in a.sizes.split(",")]:
-        data = os.path.join(WORK, f"chute_{n}.data")
-        env = dict(os.environ, OMP_NUM_THREADS="1", BENCH_WRITE_LAMMPS_DATA=data)
-        run([BENCH, str(n), "1", "0", str(a.angle), "hooke", "1.0"], env)
-        res = {}
-        for threads in (1, 2):
-            runs = {"ours": [], "lammps": [], "liggghts": []}
-            for r in range(a.repeats):
-                runs["ours"].append(ours(n, threads, a)[0])
-                runs["lammps"].append(peer("lmp", os.path.join(ROOT, "bench", "peers", "in.lammps"), n, threads, data, a))
-                runs["liggghts"].append(peer("liggghts", os.path.join(ROOT, "bench", "peers", "in.liggghts"), n, threads, data, a))
-                print(n, threads, r, {k: "%.3e" % v[-1] for k, v in runs.items()}, flush=True)
-            res[f"{threads}_thread"] = {k: {"median": statistics.median(v), "min": min(v), "max": max(v), "runs": v}
-                                        for k, v in runs.items()}
-        o1, l1 = res["1_thread"]["ours"]["median"], res["1_thread"]["lammps"]["median"]
-        res["ratio_vs_lammps_1thread"] = o1 / l1
-        res["ratio_vs_liggghts_1thread"] = o1 / res["1_thread"]["liggghts"]["median"]
-        res["speedup_2threads"] = res["2_thread"]["ours"]["median"] / o1
-        res["lammps_speedup_2ranks"] = res["2_thread"]["lammps"]["median"] / l1
-        result["sizes"][str(n)] = res
-    os.makedirs(os.path.dirname(a.out), exist_ok=True)
-    with open(a.out, "w") as f:
-        json.dump(result, f, indent=1)
-    print("wrote", a.out)
+    state = make_state(a)
+    os.makedirs(a.out, exist_ok=True)
+    meta = {"scene": "periodic chute, monodisperse R = 2.466 mm, rho 2500, hooke kn 25000 N/m e_n 0.5 "
+                     "kt 5250 N/m mu tan30, dt 5e-6 s, incline %.1f deg, 20 d deep, from the developed state "
+                     "(2 x 0.5 s from a lattice: packing 0.60, mean v_x 2 m/s) tiled k x k" % a.angle,
+            "machine": os.uname().nodename, "cores": os.cpu_count(), "started": time.ctime(),
+            "steps_timed": a.steps, "warmup_steps": a.warm, "repeats": a.repeats,
+            "compilers": {"ours": "g++ 12 -O3 -march=native (CMake Release)",
+                          "lammps": "Debian lammps 20220106 package (generic x86-64 build)",
+                          "liggghts": "Debian liggghts 3.8.0 package"}}
+    if not a.no_peers:
+        result = dict(meta, sizes={})
+        for k in [int(s) for s in a.tiles.split(",")]:
+            data = os.path.join(WORK, f"chute_tile{k}.data")
+            env = dict(os.environ, OMP_NUM_THREADS="1")
+            run([BENCH, "--read-state", state, "--tile", str(k), "--steps", "0", "--warmup", "0",
+                 "--write-initial", data], env)
+            n = PATCH * k * k
+            res = {"tile": k}
+            for threads in (1, 2):
+                runs = {"ours": [], "lammps": [], "liggghts": []}
+                for r in range(a.repeats):
+                    runs["ours"].append(ours(state, k, threads, a)[0])
+                    runs["lammps"].append(peer("lmp", os.path.join(ROOT, "bench", "peers", "in.lammps"), threads, data, a))
+                    runs["liggghts"].append(peer("liggghts", os.path.join(ROOT, "bench", "peers", "in.liggghts"), threads, data, a))
+                    print(n, threads, r, {c: "%.3e" % v[-1] for c, v in runs.items()}, flush=True)
+                res[f"{threads}_thread"] = {c: stats(v) for c, v in runs.items()}
+            o1, l1 = res["1_thread"]["ours"]["median"], res["1_thread"]["lammps"]["median"]
+            res["ratio_vs_lammps_1thread"] = o1 / l1
+            res["ratio_vs_liggghts_1thread"] = o1 / res["1_thread"]["liggghts"]["median"]
+            res["speedup_2threads"] = res["2_thread"]["ours"]["median"] / o1
+            res["lammps_speedup_2ranks"] = res["2_thread"]["lammps"]["median"] / l1
+            result["sizes"][str(n)] = res
+        with open(os.path.join(a.out, "chute.json"), "w") as f:
+            json.dump(result, f, indent=1)
+        print("wrote", os.path.join(a.out, "chute.json"))
+    if a.scaling:
+        sc = dict(meta, threads=1, sizes={})
+        for k in (1, 2, 4, 11):
+            n = PATCH * k * k
+            reps = a.repeats if k < 11 else 1
+            speeds, recs = [], []
+            for r in range(reps):
+                s, rec = ours(state, k, 1, a)
+                speeds.append(s)
+                recs.append(rec)
+                print("scaling", n, r, "%.3e" % s, "rss %.0f MB" % (rec["max_rss_kb"] / 1024), flush=True)
+            sc["sizes"][str(n)] = {"particle_steps_per_s": stats(speeds),
+                                   "ns_per_particle_step": 1e9 / statistics.median(speeds),
+                                   "peak_rss_MB": max(r["max_rss_kb"] for r in recs) / 1024,
+                                   "rss_end_MB": max(r["rss_end_kB"] for r in recs) / 1024,
+                                   "bytes_per_bead": max(r["rss_end_kB"] for r in recs) * 1024 / n}
+        costs = [v["ns_per_particle_step"] for v in sc["sizes"].values()]
+        ref = statistics.median(costs)
+        sc["cost_spread_vs_median"] = {n: v["ns_per_particle_step"] / ref - 1 for n, v in sc["sizes"].items()}
+        sc["within_20_percent"] = all(abs(x) <= 0.2 for x in sc["cost_spread_vs_median"].values())
+        with open(os.path.join(a.out, "chute_scaling.json"), "w") as f:
+            json.dump(sc, f, indent=1)
+        print("wrote", os.path.join(a.out, "chute_scaling.json"))
 
 
 if __name__ == "__main__":

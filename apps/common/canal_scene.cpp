@@ -62,6 +62,9 @@ void validate(const CanalParams& p) {
   require(p.dt_fraction > 0 && p.dt_fraction <= 0.5, "dt_fraction", p.dt_fraction, "(0, 0.5]");
   require(p.max_wall_overlap > 0 && p.max_wall_overlap <= 1, "max_wall_overlap",
           p.max_wall_overlap, "(0, 1]");
+  require(p.sleep_speed >= 0 && std::isfinite(p.sleep_speed), "sleep_speed", p.sleep_speed,
+          ">= 0 (0: off)");
+  require(p.sleep_steps >= 1, "sleep_steps", p.sleep_steps, ">= 1");
   require(p.skin >= 0, "skin", p.skin, ">= 0 m");
   require_pair(p.grain_grain, "grain-grain");
   require_pair(p.grain_wall, "grain-wall");
@@ -151,6 +154,8 @@ CanalScene build_canal(const CanalParams& p) {
   sp.normal_law = p.normal_law;
   sp.skin = p.skin;
   sp.max_wall_overlap_fraction = p.max_wall_overlap;
+  sp.sleep_speed = p.sleep_speed;
+  sp.sleep_steps = p.sleep_steps;
   sc.sim = std::make_unique<dem::Simulation>(sp, make_pairs(p), make_materials(p));
   dem::Simulation& sim = *sc.sim;
 

@@ -80,6 +80,9 @@ struct CanalParams {
   double skin = 0;             ///< Verlet skin (m); 0: the engine's default (0.2 d)
   /// engine guard: stop when a bead sinks deeper than this fraction of its radius into a wall
   double max_wall_overlap = 0.9;
+  /// sleeping grains (dem::SimulationParams::sleep_speed, m/s; 0: off) and their steps
+  double sleep_speed = 0;
+  int sleep_steps = 1000;
 };
 
 /// Derived positions of the scene (m), for the measurements.

@@ -165,6 +165,14 @@ Parameters::Parameters() {
         "Neighbour-list skin in mean diameters; 0: the engine's default (0.2 d). The lists are "
         "rebuilt when a bead moved more than half the skin: a larger skin means fewer rebuilds "
         "in a fast flow but longer lists. Changes only the cost, not the result beyond round-off.");
+  entry("Sleep speed", "0", Patterns::Double(0, 10),
+        "Sleeping grains (m/s; 0: off): a bead slower than this (and its rim speed r|w|) for "
+        "'Sleep steps' steps is frozen and the contacts between frozen beads are skipped, until "
+        "an impact, a removed partner or a wall change wakes it (docs/performance.md). Saves time "
+        "while the tank settles; the gate's removal wakes every bead.");
+  entry("Sleep steps", "1000", Patterns::Integer(1),
+        "Steps a bead must stay below 'Sleep speed' before it sleeps; also the interval of the "
+        "full check of the sleeping region's edge.");
   entry("Maximum wall overlap", "0.9", Patterns::Double(0.01, 1),
         "Guard: the run stops when a bead sinks deeper than this fraction of its radius into a "
         "wall (base, lateral walls, gate, obstacle); at 1 its centre would reach the surface. "
@@ -346,6 +354,8 @@ StudyParams Parameters::get() const {
   c.dt_fraction = P.get_double("Time step fraction");
   c.skin = P.get_double("Verlet skin") * 2 * c.radius;
   c.max_wall_overlap = P.get_double("Maximum wall overlap");
+  c.sleep_speed = P.get_double("Sleep speed");
+  c.sleep_steps = int(P.get_integer("Sleep steps"));
   s.deposition_min_time = P.get_double("Deposition minimum time");
   s.deposition_max_time = P.get_double("Deposition maximum time");
   s.deposition_ke_ratio = P.get_double("Deposition kinetic energy ratio");

@@ -11,12 +11,13 @@
 namespace dem {
 
 namespace {
-constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '1'};
+constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '2'};
 
 template <class IO, class P>
 void particles_io(IO& io, P& p) {
   io.vec(p.x); io.vec(p.v); io.vec(p.w); io.vec(p.f); io.vec(p.t); io.vec(p.r); io.vec(p.m);
   io.vec(p.inv_m); io.vec(p.inv_I); io.vec(p.material); io.vec(p.id); io.vec(p.contacts);
+  io.vec(p.asleep); io.vec(p.slow_steps);
 }
 }  // namespace
 

@@ -73,6 +73,13 @@ struct Context {
   double max_overlap_fraction;       // particle-particle
   double max_wall_overlap_fraction;  // particle-wall
   Buffers& buf;
+  // sleeping grains: null when off
+  const std::uint8_t* asleep = nullptr;
+  bool skip_sleeping_pairs = false;  ///< skip pairs of two sleepers (not on a full-check step)
+  std::uint8_t* wake = nullptr;      ///< set for a sleeper that must wake
+  double sleep_speed2 = 0;           ///< squared relative speed that wakes a sleeper
+  const std::int32_t* slow_steps = nullptr;  ///< consecutive slow steps before this one
+  std::int32_t settled_steps = 0;    ///< an awake grain with this many falls asleep at this check
 };
 
 /// Pair forces. Thread t owns the rows [n t / nt, n (t+1) / nt) (particles are stored in cell
@@ -113,6 +120,7 @@ void pair_forces(Context& c) {
     const int* mat = p.material.data();
     const std::uint32_t* js = c.pl.j.data();
     ContactState* st = c.pl.state.data();
+    const std::uint8_t* sl = c.asleep;
     for (std::size_t i = lo; i < hi; ++i) {
       const Vec3 xi = x[i];
       const double ri = r[i], mi = m[i];
@@ -122,6 +130,7 @@ void pair_forces(Context& c) {
         const std::size_t k = js[q];
         const bool real = k < n;
         const std::size_t o = real ? k : c.g.owner[k - n];
+        if (sl && (sl[i] & sl[o]) && c.skip_sleeping_pairs) continue;  // frozen, as it was
         const Vec3 d = xi - (real ? x[k] : c.g.x[k - n]);
         const double d2 = d.squaredNorm();
         const double rs = ri + r[o];
@@ -145,6 +154,16 @@ void pair_forces(Context& c) {
         if constexpr (Model::friction) vrel -= (ri * w[i] + r[o] * w[o]).cross(geo.n);
         geo.vn = vrel.dot(geo.n);
         geo.vt = vrel - geo.vn * geo.n;
+        // a sleeper touched by a grain moving relative to it wakes; at a full check so does every
+        // sleeper touching an awake grain that is not about to fall asleep itself (the edge of a
+        // sleeping region is examined again)
+        if (sl && (sl[i] != sl[o]) &&
+            (vrel.squaredNorm() > c.sleep_speed2 ||
+             (!c.skip_sleeping_pairs && c.slow_steps[sl[i] ? o : i] < c.settled_steps))) {
+          const std::size_t sleeper = sl[i] ? i : o;
+#pragma omp atomic write
+          c.wake[sleeper] = 1;
+        }
         double fn;
         const Vec3 fc = Model::template force<Energy>(row[mat[o]], geo, s, c.dt, e, fn);
         fi += fc;

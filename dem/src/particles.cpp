@@ -19,6 +19,8 @@ std::size_t ParticleStore::add(ParticleId pid, const Vec3& pos, const Vec3& vel,
   material.push_back(mat);
   id.push_back(pid);
   contacts.push_back(0);
+  asleep.push_back(0);
+  slow_steps.push_back(0);
   return x.size() - 1;
 }
 
@@ -51,6 +53,8 @@ void ParticleStore::compact(const std::vector<char>& keep) {
   compact_vec(material, keep);
   compact_vec(id, keep);
   compact_vec(contacts, keep);
+  compact_vec(asleep, keep);
+  compact_vec(slow_steps, keep);
 }
 
 void ParticleStore::permute(const std::vector<std::size_t>& perm) {
@@ -70,12 +74,16 @@ void ParticleStore::permute(const std::vector<std::size_t>& perm) {
   permute_vec(material, perm, ti);
   permute_vec(id, perm, tid);
   permute_vec(contacts, perm, ti);
+  std::vector<std::uint8_t> tu;
+  std::vector<std::int32_t> ts;
+  permute_vec(asleep, perm, tu);
+  permute_vec(slow_steps, perm, ts);
 }
 
 void ParticleStore::reserve(std::size_t n) {
   x.reserve(n); v.reserve(n); w.reserve(n); f.reserve(n); t.reserve(n); r.reserve(n);
   m.reserve(n); inv_m.reserve(n); inv_I.reserve(n); material.reserve(n); id.reserve(n);
-  contacts.reserve(n);
+  contacts.reserve(n); asleep.reserve(n); slow_steps.reserve(n);
 }
 
 void ParticleStore::clear() { reserve(0); *this = ParticleStore{}; }

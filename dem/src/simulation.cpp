@@ -79,6 +79,23 @@ Simulation::Simulation(const SimulationParams& params, const PairTable& pairs,
   require_fraction("max_overlap_fraction", prm_.max_overlap_fraction, "");
   require_fraction("max_wall_overlap_fraction", prm_.max_wall_overlap_fraction,
                    " (1: the centre reaches the wall's surface)");
+  if (!(prm_.sleep_speed >= 0) || !std::isfinite(prm_.sleep_speed)) {
+    std::ostringstream s;
+    s << "Simulation: parameter 'sleep_speed' = " << prm_.sleep_speed
+      << " m/s must be finite and >= 0 (0: no sleeping)";
+    throw Error(s.str());
+  }
+  if (prm_.sleep_speed > 0) {
+    if (prm_.sleep_steps < 1) {
+      std::ostringstream s;
+      s << "Simulation: parameter 'sleep_steps' = " << prm_.sleep_steps << " must be >= 1";
+      throw Error(s.str());
+    }
+    if (prm_.track_energy)
+      throw Error("Simulation: 'sleep_speed' = " + std::to_string(prm_.sleep_speed) +
+                  " m/s (sleeping on) cannot be combined with 'track_energy' = true: the energy "
+                  "ledger sums every contact each step; set sleep_speed = 0 or track_energy = false");
+  }
 }
 
 Simulation::~Simulation() = default;
@@ -283,6 +300,7 @@ void Simulation::kick(bool second) {
   const Vec3* __restrict t = p_.t.data();
   const double* __restrict inv_m = p_.inv_m.data();
   const double* __restrict inv_I = p_.inv_I.data();
+  const bool sleep = prm_.sleep_speed > 0;
   if (!second) {
     double disp2 = 0;
     long out = -1, bad = -1;
@@ -296,10 +314,12 @@ void Simulation::kick(bool second) {
       }
     const double dt = prm_.dt;
     const Vec3* __restrict x0 = x_at_build_.data();
+    const std::uint8_t* __restrict zz = sleep ? p_.asleep.data() : nullptr;
 #pragma omp parallel for schedule(static) reduction(max : disp2) if (n >= detail::kParallelMin)
     for (std::size_t i = 0; i < n; ++i) {
-      v[i] += hdt * (f[i] * inv_m[i] + g);
-      if (rot) w[i] += hdt * inv_I[i] * t[i];
+      const double h = zz ? hdt * double(1 - zz[i]) : hdt;  // a sleeper stays where it is
+      v[i] += h * (f[i] * inv_m[i] + g);
+      if (rot) w[i] += h * inv_I[i] * t[i];
       x[i] += dt * v[i];
       const double d2 = (x[i] - x0[i]).squaredNorm();
       disp2 = std::max(disp2, d2);
@@ -336,10 +356,12 @@ void Simulation::kick(bool second) {
   long bad = -1;
   const bool energy = prm_.track_energy;
   const double* __restrict m = p_.m.data();
+  const std::uint8_t* __restrict zz = sleep ? p_.asleep.data() : nullptr;
 #pragma omp parallel for schedule(static) reduction(+ : kt, kr, pg) if (n >= detail::kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
-    v[i] += hdt * (f[i] * inv_m[i] + g);
-    if (rot) w[i] += hdt * inv_I[i] * t[i];
+    const double h = zz ? hdt * double(1 - zz[i]) : hdt;
+    v[i] += h * (f[i] * inv_m[i] + g);
+    if (rot) w[i] += h * inv_I[i] * t[i];
     const double v2 = v[i].squaredNorm();
     if (!(v2 < std::numeric_limits<double>::infinity())) {
 #pragma omp atomic write
@@ -385,6 +407,16 @@ void Simulation::rebuild() {
   // removal (outflow or requested)
   bool any = false;
   for (char c : remove_mark_) any = any || c;
+  if (any && prm_.sleep_speed > 0) {
+    // a removed grain may have carried sleepers: its partners wake
+    const std::size_t n = p_.size();
+    for (std::size_t i = 0; i < pairs_list_.rows() && i < n; ++i)
+      for (std::size_t q = pairs_list_.start[i]; q < pairs_list_.start[i + 1]; ++q) {
+        const std::size_t k = pairs_list_.j[q];
+        const std::size_t o = k < n ? k : ghosts_.owner[k - n];
+        if (remove_mark_[i] || remove_mark_[o]) p_.asleep[i] = p_.asleep[o] = 0;
+      }
+  }
   if (any) {
     std::vector<char> keep(p_.size());
     for (std::size_t i = 0; i < p_.size(); ++i) {
@@ -439,6 +471,15 @@ void Simulation::compute_forces() {
   buf_->resize(omp_get_max_threads(), walls_.size());  // sized for the most threads
   Context c{p_, ghosts_, pairs_list_, wall_list_, walls_, pairs_.data(), pairs_.size(),
             prm_.dt, prm_.max_overlap_fraction, prm_.max_wall_overlap_fraction, *buf_};
+  if (prm_.sleep_speed > 0) {
+    wake_.assign(p_.size(), 0);
+    c.asleep = p_.asleep.data();
+    c.skip_sleeping_pairs = step_ % prm_.sleep_steps != 0;  // every sleep_steps: all contacts
+    c.wake = wake_.data();
+    c.sleep_speed2 = prm_.sleep_speed * prm_.sleep_speed;
+    c.slow_steps = p_.slow_steps.data();
+    c.settled_steps = prm_.sleep_steps - 1;
+  }
   kernels_->pairs(c);
   kernels_->walls(c);
   for (auto& w : walls_.walls) {
@@ -485,13 +526,53 @@ void Simulation::compute_forces() {
 void Simulation::step() {
   if (!setup_done_) setup();
   kick(false);
-  wall_disp_since_build_ += walls_.advance(prm_.dt);
+  const double wall_disp = walls_.advance(prm_.dt);
+  wall_disp_since_build_ += wall_disp;
   time_ += prm_.dt;
   ++step_;
-  if (walls_.update_active(time_)) need_rebuild_ = true;
+  const bool walls_changed = walls_.update_active(time_);
+  if (walls_changed) need_rebuild_ = true;
+  if (prm_.sleep_speed > 0 && (walls_changed || wall_disp > 0)) wake_all();
   if (need_rebuild_) rebuild();
   compute_forces();
   kick(true);
+  if (prm_.sleep_speed > 0) update_sleep(step_ % prm_.sleep_steps == 0);
+}
+
+void Simulation::update_sleep(bool full) {
+  // A grain woken here between full checks starts its next step with the forces of this one,
+  // which lack its contacts with sleepers (skipped): one half kick of error dt/2 |F_missing| / m,
+  // F_missing about its weight, far below the speed that woke it.
+  const std::size_t n = p_.size();
+  const double vs2 = prm_.sleep_speed * prm_.sleep_speed;
+  auto& zz = p_.asleep;
+  auto& slow = p_.slow_steps;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (zz[i]) {
+      if (wake_[i]) {
+        zz[i] = 0;
+        slow[i] = 0;
+      }
+      continue;
+    }
+    const bool slow_now = p_.v[i].squaredNorm() < vs2 && p_.r[i] * p_.r[i] * p_.w[i].squaredNorm() < vs2;
+    slow[i] = slow_now ? slow[i] + 1 : 0;
+    if (full && slow[i] >= prm_.sleep_steps) {
+      zz[i] = 1;
+      p_.v[i] = p_.w[i] = Vec3::Zero();
+    }
+  }
+}
+
+std::size_t Simulation::sleeping_count() const {
+  std::size_t k = 0;
+  for (auto a : p_.asleep) k += a;
+  return k;
+}
+
+void Simulation::wake_all() {
+  std::fill(p_.asleep.begin(), p_.asleep.end(), 0);
+  std::fill(p_.slow_steps.begin(), p_.slow_steps.end(), 0);
 }
 
 void Simulation::run(long steps) {

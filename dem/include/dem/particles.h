@@ -3,6 +3,7 @@
 // Each field is a contiguous array indexed by the storage index i in [0, size()). Storage order
 // changes (spatial sorting, removal); the global id `id[i]` never does. Ghost copies for periodic
 // boundaries live past size() (see NeighbourGrid) and are not part of this store's real particles.
+#include <cstdint>
 #include <vector>
 
 #include "dem/types.h"
@@ -25,6 +26,9 @@ struct ParticleStore {
   std::vector<int> material;    ///< index into the MaterialTable
   std::vector<ParticleId> id;   ///< global stable id
   std::vector<int> contacts;    ///< particle-particle contacts, filled by Simulation::update_contact_counts()
+  // sleeping (SimulationParams::sleep_speed > 0; untouched otherwise)
+  std::vector<std::uint8_t> asleep;     ///< 1: frozen (not integrated; pairs of two sleepers skipped)
+  std::vector<std::int32_t> slow_steps; ///< consecutive steps below the sleep speed
 
   std::size_t size() const { return x.size(); }
   bool empty() const { return x.empty(); }

@@ -47,6 +47,18 @@ struct SimulationParams {
   double max_wall_overlap_fraction = 0.5;
   double energy_jump_factor = 10;     ///< stop when KE grows by more than this factor in one step
                                       ///< (above a floor of N m g r_mean)
+  /// Sleeping grains (off at 0). A grain whose speed |v| and rim speed r|w| stayed below
+  /// sleep_speed (m/s) for sleep_steps steps is frozen: v = w = 0, not integrated, and the
+  /// contacts between two sleepers are not evaluated (their histories and forces stay as they
+  /// were). Staying that slow for sleep_steps steps bounds the mean net force on the grain by
+  /// m sleep_speed / (sleep_steps dt): it was resting, not falling. A sleeper wakes at once when a
+  /// grain in contact moves relative to it faster than sleep_speed, when a partner is removed, or
+  /// when a wall moves, appears or vanishes; and every sleep_steps steps all contacts are
+  /// evaluated and every sleeper touching an awake grain wakes (the edge of a sleeping region is
+  /// examined again, so support that an awake neighbour takes away slowly is noticed).
+  /// Not with track_energy (the ledger sums every contact each step).
+  double sleep_speed = 0;
+  int sleep_steps = 1000;
 };
 
 /// Why the critical step is what it is.
@@ -89,6 +101,10 @@ class Simulation {
   const EnergyLedger& energy() const { return ledger_; }
   TimeStepLimit time_step_limit() const;
   long list_builds() const { return builds_; }
+  /// Number of sleeping grains (0 unless SimulationParams::sleep_speed > 0).
+  std::size_t sleeping_count() const;
+  /// Wakes every grain (call after changing x or v of grains by hand while sleeping is on).
+  void wake_all();
   std::size_t removed_count() const { return removed_total_; }
   /// Removals by reason: particles that left the domain (outflow) and removals the scene asked for.
   std::size_t removed_outflow() const { return removed_outflow_; }
@@ -116,6 +132,7 @@ class Simulation {
   void rebuild();
   void compute_forces();
   void kick(bool second);
+  void update_sleep(bool full);
   void check_time_step() const;
   [[noreturn]] void fail(const std::string& what, std::size_t i) const;
 
@@ -145,6 +162,7 @@ class Simulation {
   double elastic_bound_ = 0, last_elastic_bound_ = 0;
   double energy_floor_ = 0;  ///< N m g r: scale below which KE jumps are not checked
   double skin_ = 0;
+  std::vector<std::uint8_t> wake_;  ///< set by the pair loop: a sleeper touched by a moving grain
 
   struct Kernels;  // the instantiated pair and wall loops, chosen at setup
   std::unique_ptr<Kernels> kernels_;

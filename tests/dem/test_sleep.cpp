@@ -1,0 +1,157 @@
+// Sleeping grains (SimulationParams::sleep_speed > 0): a settled pile freezes, the contacts
+// between sleepers are skipped, and the pile wakes where the physics says it must (an impact, a
+// wall that vanishes, a net force, a removed partner). Fast and deterministic.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <random>
+
+#include "test_util.h"
+
+using namespace dem;
+using namespace dem::testing;
+
+namespace {
+constexpr double kBox = 0.03;  // half width of the bin (m)
+
+/// 384 beads poured into a square bin (floor, four sides; the side at +x is a gate that can be
+/// removed at gate_time) under gravity.
+Simulation pile(double sleep_speed, double gate_time = -1) {
+  auto prm = basic_params(1e-9, Vec3(0, 0, -9.81), 0.2);
+  prm.sleep_speed = sleep_speed;
+  prm.sleep_steps = 500;
+  Simulation sim(prm, paper_pairs(true), paper_materials());
+  sim.walls().add(Plane{Vec3::Zero(), Vec3::UnitZ()}, 1, "floor");
+  for (int k = 0; k < 2; ++k)
+    for (int s : {-1, 1}) {
+      Plane pl;
+      pl.point = Vec3::Zero();
+      pl.point[k] = s * kBox;
+      pl.normal = Vec3::Zero();
+      pl.normal[k] = -s;
+      const int w = sim.walls().add(pl, 1, "side" + std::to_string(2 * k + (s > 0)));
+      if (k == 0 && s > 0 && gate_time > 0) sim.walls().walls[w].remove_at = gate_time;
+    }
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const double h = 2.3 * kRadius;
+  for (int k = 0; k < 6; ++k)
+    for (int j = 0; j < 8; ++j)
+      for (int i = 0; i < 8; ++i)
+        sim.add_particle(Vec3(-kBox + (i + 0.6) * h * 1.2, -kBox + (j + 0.6) * h * 1.2, kRadius * 1.1 + k * h) +
+                             0.1 * kRadius * Vec3(u(rng), u(rng), 0),
+                         Vec3::Zero(), kRadius * (1 + 0.03 * u(rng)), 0);
+  sim.set_dt(0.2 * sim.time_step_limit().dt_critical);
+  return sim;
+}
+
+double mean_height(const Simulation& sim) {
+  double z = 0;
+  for (std::size_t i = 0; i < sim.particles().size(); ++i) z += sim.particles().x[i][2];
+  return z / double(sim.particles().size());
+}
+}  // namespace
+
+// A settled pile goes to sleep (almost every bead), and the frozen pile is the pile that the run
+// without sleeping reaches: the mean height agrees within 2 % of a radius.
+TEST(Sleep, SettledPileSleepsWhereItWouldRest) {
+  Simulation a = pile(0.0), b = pile(2e-3);
+  const double t_end = 0.5;
+  while (a.time() < t_end) a.step();
+  while (b.time() < t_end) b.step();
+  EXPECT_EQ(a.sleeping_count(), 0u);
+  EXPECT_GT(b.sleeping_count(), 0.9 * b.particles().size());
+  EXPECT_NEAR(mean_height(b), mean_height(a), 0.02 * kRadius);
+  // sleepers do not move at all
+  const auto x0 = b.particles().x;
+  std::vector<std::uint8_t> z0 = b.particles().asleep;
+  b.run(200);
+  for (std::size_t i = 0; i < x0.size(); ++i)
+    if (z0[i] && b.particles().asleep[i]) {
+      ASSERT_EQ(b.particles().x[i], x0[i]) << i;
+    }
+}
+
+// A bead dropped on the sleeping pile wakes the beads it hits (they move), comes to rest on the
+// pile (it never passes into it), and the pile falls asleep again.
+TEST(Sleep, ImpactWakesThePile) {
+  Simulation sim = pile(2e-3);
+  while (sim.time() < 0.5) sim.step();
+  const std::size_t asleep0 = sim.sleeping_count();
+  double top = 0;
+  for (std::size_t i = 0; i < sim.particles().size(); ++i) top = std::max(top, sim.particles().x[i][2]);
+  sim.add_particle(Vec3(0.001, 0.0005, top + 4 * kRadius), Vec3(0, 0, -1.0), kRadius, 0);
+  const ParticleId dropped = ParticleId(sim.particles().size() - 1);
+  std::size_t fewest = asleep0;
+  while (sim.time() < 0.55) {
+    sim.step();
+    fewest = std::min(fewest, sim.sleeping_count());
+  }
+  EXPECT_LT(fewest, asleep0);  // the impact woke beads
+  while (sim.time() < 1.0) sim.step();
+  const auto& p = sim.particles();
+  std::size_t k = 0;
+  while (p.id[k] != dropped) ++k;
+  EXPECT_GT(p.x[k][2], top - kRadius);     // it rests on the pile
+  EXPECT_LT(p.v[k].norm(), 0.01);
+  EXPECT_GT(sim.sleeping_count(), 0.9 * p.size());  // and the pile sleeps again
+}
+
+// Removing the gate of a sleeping bin wakes every bead at once and the pile collapses, as it does
+// without sleeping.
+TEST(Sleep, VanishingWallWakesAll) {
+  const double gate = 0.5;
+  Simulation a = pile(0.0, gate), b = pile(2e-3, gate);
+  auto mean_x = [](const Simulation& s) {
+    double x = 0;
+    for (std::size_t i = 0; i < s.particles().size(); ++i) x += s.particles().x[i][0];
+    return x / double(s.particles().size());
+  };
+  while (a.time() < gate - 1e-3) a.step();
+  while (b.time() < gate - 1e-3) b.step();
+  EXPECT_GT(b.sleeping_count(), 0.9 * b.particles().size());
+  const double xa0 = mean_x(a), xb0 = mean_x(b);
+  while (b.time() < gate + 2 * b.params().dt) b.step();
+  EXPECT_EQ(b.sleeping_count(), 0u);
+  while (a.time() < gate + 0.2) a.step();
+  while (b.time() < gate + 0.2) b.step();
+  const double da = mean_x(a) - xa0, db = mean_x(b) - xb0;
+  EXPECT_GT(da, 0.3 * kRadius);  // the pile slumps through the open side
+  EXPECT_NEAR(db, da, 0.1 * da) << "with sleeping " << db << " m, without " << da << " m";
+}
+
+// A checkpoint keeps the sleep state: the resumed run repeats the uninterrupted one bitwise.
+TEST(Sleep, CheckpointKeepsTheSleepState) {
+  Simulation a = pile(2e-3);
+  while (a.time() < 0.3) a.step();
+  const std::string path = ::testing::TempDir() + "sleep.ckpt";
+  a.save_checkpoint(path);
+  Simulation b = pile(2e-3);
+  b.load_checkpoint(path);
+  a.run(1500);
+  b.run(1500);
+  ASSERT_EQ(a.particles().size(), b.particles().size());
+  EXPECT_EQ(a.sleeping_count(), b.sleeping_count());
+  for (std::size_t i = 0; i < a.particles().size(); ++i) ASSERT_EQ(a.particles().x[i], b.particles().x[i]);
+  std::remove(path.c_str());
+}
+
+TEST(Sleep, BadParametersAreNamed) {
+  auto expect_error = [](SimulationParams prm, const std::string& word) {
+    try {
+      Simulation sim(prm, paper_pairs(true), paper_materials());
+      FAIL() << "no error for " << word;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(word), std::string::npos) << e.what();
+    }
+  };
+  auto prm = basic_params(1e-6);
+  prm.sleep_speed = -1;
+  expect_error(prm, "sleep_speed");
+  prm.sleep_speed = 1e-3;
+  prm.sleep_steps = 0;
+  expect_error(prm, "sleep_steps");
+  prm.sleep_steps = 10;
+  prm.track_energy = true;
+  expect_error(prm, "track_energy");
+}
