@@ -63,8 +63,15 @@ def main():
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--out", default=None)
     ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument("--plot-only", action="store_true", help="redraw the PNG from the JSON")
     a = ap.parse_args()
     a.out = a.out or os.path.join(ROOT, "docs", "results", "bench", f"pareto_{a.scene}.json")
+    if a.plot_only:
+        res = json.load(open(a.out))
+        q = DRAG_QUANTITIES if a.scene == "drag" else CHUTE_QUANTITIES
+        analyse(res, q)
+        save(res, a.out)
+        return plot(res, q, os.path.splitext(a.out)[0] + ".png")
     if a.scene == "drag":
         # the quick preset's defaults: dt fraction 0.2, skin 0 (= 0.2 d); reference 0.05
         default = {"dt_fraction": 0.2, "skin": 0, "seed": 1}
@@ -96,17 +103,25 @@ def main():
         res["runs"].append({"knobs": knobs, **rec})
         print(knobs, {k: (round(v, 5) if isinstance(v, float) else v) for k, v in rec.items()}, flush=True)
         save(res, a.out)
-    ref = next(r for r in res["runs"] if r["knobs"] == reference)
-    dflt = [r for r in res["runs"] if r["knobs"]["dt_fraction"] == default["dt_fraction"]
-            and r["knobs"]["skin"] == default["skin"]]
-    res["seed_spread_relative"] = {q: statistics.stdev([r[q] for r in dflt]) / abs(statistics.mean([r[q] for r in dflt]))
-                                   for q in quantities} if len(dflt) > 1 else {}
-    for r in res["runs"]:
-        r["error_relative"] = {q: (r[q] - ref[q]) / abs(ref[q]) for q in quantities}
-        r["within_seed_spread"] = {q: abs(r["error_relative"][q]) <= 2 * res["seed_spread_relative"].get(q, 0)
-                                   for q in quantities}
+    analyse(res, quantities)
     save(res, a.out)
     plot(res, quantities, os.path.splitext(a.out)[0] + ".png")
+
+
+def analyse(res, quantities):
+    """Errors against the reference run, and the seed spread sigma at the default settings. A
+    run's error is the difference of two single runs, each with spread sigma: it is called noise
+    when it is within 2 sqrt(2) sigma."""
+    ref = next(r for r in res["runs"] if r["knobs"] == res["reference"])
+    d = res["default"]
+    dflt = [r for r in res["runs"] if r["knobs"]["dt_fraction"] == d["dt_fraction"] and r["knobs"]["skin"] == d["skin"]]
+    res["seed_spread_relative"] = {q: statistics.stdev([r[q] for r in dflt]) / abs(statistics.mean([r[q] for r in dflt]))
+                                   for q in quantities} if len(dflt) > 1 else {}
+    res["noise_band_relative"] = {q: 2 * math.sqrt(2) * v for q, v in res["seed_spread_relative"].items()}
+    for r in res["runs"]:
+        r["error_relative"] = {q: (r[q] - ref[q]) / abs(ref[q]) for q in quantities}
+        r["within_noise"] = {q: abs(r["error_relative"][q]) <= res["noise_band_relative"].get(q, 0) for q in quantities}
+        r.pop("within_seed_spread", None)
 
 
 def save(res, path):
@@ -121,11 +136,15 @@ def plot(res, quantities, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(1, len(quantities), figsize=(4.2 * len(quantities), 4), squeeze=False)
+    ncol = min(3, len(quantities))
+    nrow = (len(quantities) + ncol - 1) // ncol
+    fig, axes = plt.subplots(nrow, ncol, figsize=(4.6 * ncol, 3.8 * nrow), squeeze=False)
+    for ax in axes.flat[len(quantities):]:
+        ax.axis("off")
     d = res["default"]
-    for ax, q in zip(axes[0], quantities):
-        band = 2 * res["seed_spread_relative"].get(q, 0) * 100
-        ax.axhspan(0, band, color="0.85", label="2 x seed spread")
+    for ax, q in zip(axes.flat, quantities):
+        band = res["noise_band_relative"].get(q, 0) * 100
+        ax.axhspan(0, band, color="0.85", label="noise: 2 sqrt2 x seed spread")
         for r in res["runs"]:
             k = r["knobs"]
             is_ref = k == res["reference"]
@@ -140,15 +159,15 @@ def plot(res, quantities, path):
             if is_ref:
                 lab += " (reference)"
             err = abs(r["error_relative"][q]) * 100
-            ax.scatter(r["wall_s"], max(err, 1e-4), **style)
-            ax.annotate(lab, (r["wall_s"], max(err, 1e-4)), fontsize=6, xytext=(3, 2), textcoords="offset points")
+            ax.scatter(r["wall_s"], err, **style)
+            ax.annotate(lab, (r["wall_s"], err), fontsize=6, xytext=(3, 2), textcoords="offset points")
         ax.set_xscale("log")
-        ax.set_yscale("symlog", linthresh=0.1)
+        ax.set_ylim(bottom=0)
         ax.set_xlabel("wall time (s, %d thread%s)" % (res["threads"], "s" if res["threads"] > 1 else ""))
         ax.set_ylabel("|error| vs reference (%)")
         ax.set_title(q, fontsize=9)
         ax.grid(alpha=0.3)
-    axes[0][0].legend(fontsize=7, loc="upper right")
+    axes[0][0].legend(fontsize=7, loc="upper left")
     fig.suptitle("%s: run time against error (circles: time step, squares: skin, crosses: seeds)" % res["scene"])
     fig.tight_layout()
     fig.savefig(path, dpi=120)
