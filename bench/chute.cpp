@@ -285,13 +285,18 @@ int main(int argc, char** argv) {
   }
   timed += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (vm.count("write-state")) write_state(vm["write-state"].as<std::string>(), sim.particles(), s.L, s.zlo, s.zhi);
+  sim.update_contact_counts();
+  double contacts = 0;
+  for (int c : sim.particles().contacts) contacts += c;
+  const double per_bead = 1.0 / double(sim.particles().size());
   const double mv = sv / ns, mp = sp / ns;
   const double sdv = std::sqrt(std::max(0.0, sv2 / ns - mv * mv)), sdp = std::sqrt(std::max(0.0, sp2 / ns - mp * mp));
   std::printf("{\"code\": \"ours\", \"law\": \"%s\", \"threads\": %d, \"particles\": %zu, \"steps\": %ld, "
               "\"wall_s\": %.4f, \"particle_steps_per_s\": %.4e, \"list_builds\": %ld, \"samples\": %ld, "
               "\"mean_vx_m_s\": %.6f, \"sd_vx_m_s\": %.6f, \"packing\": %.5f, \"sd_packing\": %.5f, "
-              "\"slab_d\": [%g, %g], \"box_L_m\": %.6f, \"rss_end_kB\": %ld, \"asleep_end\": %zu}\n",
+              "\"slab_d\": [%g, %g], \"box_L_m\": %.6f, \"rss_end_kB\": %ld, \"asleep_end\": %zu, \"list_entries_per_bead\": %.3f, \"contacts_per_bead\": %.3f}\n",
               law.c_str(), omp_get_max_threads(), sim.particles().size(), steps, timed,
               double(sim.particles().size()) * steps / timed, sim.list_builds() - builds0, ns, mv, sdv, mp,
-              sdp, zs_lo, zs_hi, s.L, rss_kb(), sim.sleeping_count());
+              sdp, zs_lo, zs_hi, s.L, rss_kb(), sim.sleeping_count(), double(sim.pair_list().j.size()) * per_bead,
+              0.5 * contacts * per_bead);
 }
