@@ -32,9 +32,10 @@ constexpr double kR = 2.466e-3, kD = 2 * kR, kRho = 2500, kG = 9.81;
 struct State {
   double L = 0, zlo = -0.01, zhi = 0;
   std::vector<Vec3> x, v, w;
+  std::vector<int> type;  ///< 1 flowing bead, 2 fixed bead of the rough base
 };
 
-State lattice(long n, double spacing_d, double depth_d, unsigned seed) {
+State lattice(long n, double spacing_d, double depth_d, unsigned seed, bool rough) {
   // depth_d diameters of grains at packing ~0.58 over an area h^2 per column of the lattice
   const double h = spacing_d * kD;
   const int nz = int(std::lround(depth_d * 0.58 * h * h / (M_PI / 6 * kD * kD)));
@@ -44,14 +45,29 @@ State lattice(long n, double spacing_d, double depth_d, unsigned seed) {
   s.zhi = nz * h * 2 + 0.05;
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1, 1);
+  double z0 = kR + 0.001;
+  if (rough) {
+    // a rough base: one layer of fixed beads on a jittered square lattice of spacing ~1.2 d
+    // (the holes, about 0.65 d across, let no bead through), resting just above the base plane
+    const int nb = int(std::lround(s.L / (1.2 * kD)));
+    const double hb = s.L / nb;
+    for (int j = 0; j < nb; ++j)
+      for (int i = 0; i < nb; ++i) {
+        s.x.push_back(Vec3((i + 0.5) * hb, (j + 0.5) * hb, kR + 1e-5) + 0.1 * kD * Vec3(u(rng), u(rng), 0));
+        s.v.push_back(Vec3::Zero());
+        s.w.push_back(Vec3::Zero());
+        s.type.push_back(2);
+      }
+    z0 += kD;
+  }
   long placed = 0;
   for (int k = 0; placed < n; ++k)
     for (int j = 0; j < nxy && placed < n; ++j)
       for (int i = 0; i < nxy && placed < n; ++i, ++placed) {
-        s.x.push_back(Vec3((i + 0.5) * h, (j + 0.5) * h, kR + 0.001 + k * h) +
-                      0.05 * kR * Vec3(u(rng), u(rng), 0));
+        s.x.push_back(Vec3((i + 0.5) * h, (j + 0.5) * h, z0 + k * h) + 0.05 * kR * Vec3(u(rng), u(rng), 0));
         s.v.push_back(Vec3(0.1 * u(rng), 0.1 * u(rng), 0));
         s.w.push_back(Vec3::Zero());
+        s.type.push_back(1);
       }
   return s;
 }
@@ -78,7 +94,8 @@ State read_state(const std::string& path) {
     if (line.rfind("Atoms", 0) == 0 || line.rfind("Velocities", 0) == 0) {
       const bool atoms = line[0] == 'A';
       if (n <= 0) die("--read-state: '" + path + "' has no atom count before its sections");
-      if (atoms) s.x.assign(n, Vec3::Zero()); else { s.v.assign(n, Vec3::Zero()); s.w.assign(n, Vec3::Zero()); }
+      if (atoms) { s.x.assign(n, Vec3::Zero()); s.type.assign(n, 1); }
+      else { s.v.assign(n, Vec3::Zero()); s.w.assign(n, Vec3::Zero()); }
       std::getline(in, line);  // blank
       for (long k = 0; k < n; ++k) {
         long id, type;
@@ -88,6 +105,7 @@ State read_state(const std::string& path) {
         r >> id;
         if (id < 1 || id > n) die("--read-state: bad atom id in '" + path + "'");
         if (atoms) r >> type >> dia >> rho >> s.x[id - 1][0] >> s.x[id - 1][1] >> s.x[id - 1][2];
+        if (atoms) s.type[id - 1] = int(type);
         else r >> s.v[id - 1][0] >> s.v[id - 1][1] >> s.v[id - 1][2] >> s.w[id - 1][0] >> s.w[id - 1][1] >> s.w[id - 1][2];
         if (!r) die("--read-state: cannot parse '" + line + "' in '" + path + "'");
       }
@@ -109,10 +127,12 @@ State tile(const State& s, int k) {
         t.x.push_back(s.x[i] + Vec3(a * s.L, b * s.L, 0));
         t.v.push_back(s.v[i]);
         t.w.push_back(s.w[i]);
+        t.type.push_back(s.type[i]);
       }
   return t;
 }
 
+/// Writes the state as a LAMMPS data file; beads of the rough base (fixed) get atom type 2.
 void write_state(const std::string& path, const ParticleStore& p, double L, double zlo, double zhi) {
   std::FILE* fd = std::fopen(path.c_str(), "w");
   if (!fd) die("cannot write '" + path + "'");
@@ -120,8 +140,8 @@ void write_state(const std::string& path, const ParticleStore& p, double L, doub
   std::fprintf(fd, "0 %.17g xlo xhi\n0 %.17g ylo yhi\n%.17g %.17g zlo zhi\n\nAtoms # sphere\n\n", L, L, zlo, zhi);
   auto wrap = [L](double a) { return a - L * std::floor(a / L); };  // periodic x and y into [0, L)
   for (std::size_t i = 0; i < p.size(); ++i)
-    std::fprintf(fd, "%zu 1 %.17g %.17g %.17g %.17g %.17g\n", i + 1, 2 * p.r[i], kRho, wrap(p.x[i][0]),
-                 wrap(p.x[i][1]), p.x[i][2]);
+    std::fprintf(fd, "%zu %d %.17g %.17g %.17g %.17g %.17g\n", i + 1, p.asleep[i] == 2 ? 2 : 1, 2 * p.r[i], kRho,
+                 wrap(p.x[i][0]), wrap(p.x[i][1]), p.x[i][2]);
   std::fprintf(fd, "\nVelocities\n\n");
   for (std::size_t i = 0; i < p.size(); ++i)
     std::fprintf(fd, "%zu %.17g %.17g %.17g %.17g %.17g %.17g\n", i + 1, p.v[i][0], p.v[i][1], p.v[i][2],
@@ -138,16 +158,20 @@ long rss_kb() {
   return 0;
 }
 
-/// Mean x velocity of all grains, and the packing fraction of the slab zlo < z < zhi of the box
+/// Mean x velocity of the flowing beads (the fixed base excluded), and the packing fraction of the slab zlo < z < zhi of the box
 /// (volume of the grains whose centre lies in it over the slab's volume).
 struct Sample { double vx, packing; };
 Sample sample(const ParticleStore& p, double L, double zlo, double zhi) {
   double vx = 0, vol = 0;
+  std::size_t moving = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    vx += p.v[i][0];
+    if (p.asleep[i] != 2) {
+      vx += p.v[i][0];
+      ++moving;
+    }
     if (p.x[i][2] > zlo && p.x[i][2] < zhi) vol += 4.0 / 3.0 * M_PI * std::pow(p.r[i], 3);
   }
-  return {vx / double(p.size()), vol / (L * L * (zhi - zlo))};
+  return {vx / double(std::max<std::size_t>(moving, 1)), vol / (L * L * (zhi - zlo))};
 }
 }  // namespace
 
@@ -158,6 +182,7 @@ int main(int argc, char** argv) {
       ("spacing", po::value<double>()->default_value(1.1), "lattice start: spacing in diameters")
       ("depth", po::value<double>()->default_value(20), "lattice start: settled depth in diameters")
       ("seed", po::value<unsigned>()->default_value(42), "lattice start: jitter seed")
+      ("rough-base", "lattice start: a layer of fixed beads on the base plane (a steady flow needs it)")
       ("read-state", po::value<std::string>(), "start from this data file instead of a lattice")
       ("tile", po::value<int>()->default_value(1), "tile the start state k x k times in x and y")
       ("perturb", po::value<double>()->default_value(0), "random x-y displacement of every bead up to this (m), seeded by --seed")
@@ -198,7 +223,8 @@ int main(int argc, char** argv) {
 
   State s0 = vm.count("read-state") ? read_state(vm["read-state"].as<std::string>())
                                     : lattice(vm["particles"].as<long>(), vm["spacing"].as<double>(),
-                                              vm["depth"].as<double>(), vm["seed"].as<unsigned>());
+                                              vm["depth"].as<double>(), vm["seed"].as<unsigned>(),
+                                              vm.count("rough-base") > 0);
   State s = k_tile > 1 ? tile(s0, k_tile) : std::move(s0);
   if (vm.count("at-rest"))
     for (std::size_t i = 0; i < s.x.size(); ++i) s.v[i] = s.w[i] = Vec3::Zero();
@@ -238,9 +264,13 @@ int main(int argc, char** argv) {
     r.half_u = r.half_v = s.L / 2;
     sim.walls().add(r, 0, "far" + std::to_string(k));
   }
-  for (std::size_t i = 0; i < s.x.size(); ++i) sim.add_particle(s.x[i], s.v[i], kR, 0);
+  for (std::size_t i = 0; i < s.x.size(); ++i) {
+    if (s.type[i] == 2) sim.add_fixed_particle(s.x[i], kR, 0);
+    else sim.add_particle(s.x[i], s.v[i], kR, 0);
+  }
   for (std::size_t i = 0; i < s.x.size(); ++i) sim.particles_mutable().w[i] = s.w[i];
-  s.x = s.v = s.w = {};  // the engine holds the state now (and the peak memory is the engine's)
+  s.x = s.v = s.w = {};
+  s.type = {};  // the engine holds the state now (and the peak memory is the engine's)
   if (vm.count("write-initial"))
     write_state(vm["write-initial"].as<std::string>(), sim.particles(), s.L, s.zlo, s.zhi);
 

@@ -44,6 +44,19 @@ def make_state(a):
     return leg2
 
 
+def make_rough_state(a):
+    """The nearly steady flow for the agreement check: the same 8 748 beads over a rough base (289
+    fixed beads) at 21.5 deg, 400 000 steps (2 s) from the lattice, 1 thread (11 minutes)."""
+    os.makedirs(a.state_dir, exist_ok=True)
+    path = os.path.join(a.state_dir, "chute_rough_21.5.data")
+    if not os.path.exists(path):
+        print("making the rough-base state (about 11 minutes)", flush=True)
+        run([BENCH, "--particles", str(PATCH), "--rough-base", "--angle", "21.5", "--warmup", "0", "--steps",
+             "400000", "--write-state", path + ".tmp"], dict(os.environ, OMP_NUM_THREADS="1"))
+        os.replace(path + ".tmp", path)
+    return path
+
+
 def ours(state, tile, threads, a, extra=()):
     env = dict(os.environ, OMP_NUM_THREADS=str(threads), OMP_PROC_BIND="true")
     cmd = ["/usr/bin/time", "-f", "MAXRSS %M", BENCH, "--read-state", state, "--tile", str(tile), "--steps",
@@ -92,6 +105,7 @@ def main():
     ap.add_argument("--angle", type=float, default=26.0)
     ap.add_argument("--scaling", action="store_true", help="also the scaling study (ours, 1 thread)")
     ap.add_argument("--no-peers", action="store_true", help="skip the side-by-side part")
+    ap.add_argument("--rough", action="store_true", help="also make the rough-base state (agreement)")
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--state-dir", default=None, help="where the developed state is kept (default: BUILD/bench)")
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "results", "bench"))
@@ -100,6 +114,8 @@ def main():
     a.state_dir = a.state_dir or os.path.join(a.build, "bench")
     WORK = tempfile.mkdtemp(prefix="chute_bench_")
     state = make_state(a)
+    if a.rough:
+        make_rough_state(a)
     os.makedirs(a.out, exist_ok=True)
     meta = {"scene": "periodic chute, monodisperse R = 2.466 mm, rho 2500, hooke kn 25000 N/m e_n 0.5 "
                      "kt 5250 N/m mu tan30, dt 5e-6 s, incline %.1f deg, 20 d deep, from the developed state "

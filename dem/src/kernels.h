@@ -130,7 +130,8 @@ void pair_forces(Context& c) {
         const std::size_t k = js[q];
         const bool real = k < n;
         const std::size_t o = real ? k : c.g.owner[k - n];
-        if (sl && (sl[i] & sl[o]) && c.skip_sleeping_pairs) continue;  // frozen, as it was
+        // frozen, as it was: two sleepers (between full checks) or two fixed spheres (always)
+        if (sl && sl[i] && sl[o] && (c.skip_sleeping_pairs || (sl[i] == 2 && sl[o] == 2))) continue;
         const Vec3 d = xi - (real ? x[k] : c.g.x[k - n]);
         const double d2 = d.squaredNorm();
         const double rs = ri + r[o];
@@ -149,7 +150,10 @@ void pair_forces(Context& c) {
           viol.partner = "particle id " + std::to_string(p.id[o]);
           viol.delta = geo.delta;
         }
-        if constexpr (Model::needs_mass) geo.m_eff = mi * m[o] / (mi + m[o]);
+        if constexpr (Model::needs_mass) {
+          geo.m_eff = mi * m[o] / (mi + m[o]);
+          if (sl && (sl[i] == 2 || sl[o] == 2)) geo.m_eff = sl[o] == 2 ? mi : m[o];  // fixed: a wall
+        }
         Vec3 vrel = v[i] - v[o];
         if constexpr (Model::friction) vrel -= (ri * w[i] + r[o] * w[o]).cross(geo.n);
         geo.vn = vrel.dot(geo.n);
@@ -157,10 +161,10 @@ void pair_forces(Context& c) {
         // a sleeper touched by a grain moving relative to it wakes; at a full check so does every
         // sleeper touching an awake grain that is not about to fall asleep itself (the edge of a
         // sleeping region is examined again)
-        if (sl && (sl[i] != sl[o]) &&
+        if (c.wake && ((sl[i] == 0) != (sl[o] == 0)) &&
             (vrel.squaredNorm() > c.sleep_speed2 ||
              (!c.skip_sleeping_pairs && c.slow_steps[sl[i] ? o : i] < c.settled_steps))) {
-          const std::size_t sleeper = sl[i] ? i : o;
+          const std::size_t sleeper = sl[i] ? i : o;  // (a fixed one ignores it)
 #pragma omp atomic write
           c.wake[sleeper] = 1;
         }

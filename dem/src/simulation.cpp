@@ -142,6 +142,16 @@ ParticleId Simulation::add_particle(const Vec3& x, const Vec3& v, double radius,
   return pid;
 }
 
+ParticleId Simulation::add_fixed_particle(const Vec3& x, double radius, int material) {
+  if (prm_.track_energy)
+    throw Error("add_fixed_particle: fixed spheres cannot be combined with 'track_energy' = true "
+                "(the ledger would miss the skipped contacts between them)");
+  const ParticleId pid = add_particle(x, Vec3::Zero(), radius, material);
+  p_.asleep.back() = 2;
+  any_fixed_ = true;
+  return pid;
+}
+
 void Simulation::remove_particles(const std::vector<std::size_t>& indices) {
   for (std::size_t i : indices)
     if (i < p_.size()) remove_mark_[i] = 1;
@@ -300,7 +310,7 @@ void Simulation::kick(bool second) {
   const Vec3* __restrict t = p_.t.data();
   const double* __restrict inv_m = p_.inv_m.data();
   const double* __restrict inv_I = p_.inv_I.data();
-  const bool sleep = prm_.sleep_speed > 0;
+  const bool sleep = masks();  // sleeping or fixed spheres: frozen ones are left alone
   if (!second) {
     double disp2 = 0;
     long out = -1, bad = -1;
@@ -317,7 +327,7 @@ void Simulation::kick(bool second) {
     const std::uint8_t* __restrict zz = sleep ? p_.asleep.data() : nullptr;
 #pragma omp parallel for schedule(static) reduction(max : disp2) if (n >= detail::kParallelMin)
     for (std::size_t i = 0; i < n; ++i) {
-      const double h = zz ? hdt * double(1 - zz[i]) : hdt;  // a sleeper stays where it is
+      const double h = zz ? hdt * double(zz[i] == 0) : hdt;  // a sleeper stays where it is
       v[i] += h * (f[i] * inv_m[i] + g);
       if (rot) w[i] += h * inv_I[i] * t[i];
       x[i] += dt * v[i];
@@ -359,7 +369,7 @@ void Simulation::kick(bool second) {
   const std::uint8_t* __restrict zz = sleep ? p_.asleep.data() : nullptr;
 #pragma omp parallel for schedule(static) reduction(+ : kt, kr, pg) if (n >= detail::kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
-    const double h = zz ? hdt * double(1 - zz[i]) : hdt;
+    const double h = zz ? hdt * double(zz[i] == 0) : hdt;
     v[i] += h * (f[i] * inv_m[i] + g);
     if (rot) w[i] += h * inv_I[i] * t[i];
     const double v2 = v[i].squaredNorm();
@@ -414,7 +424,9 @@ void Simulation::rebuild() {
       for (std::size_t q = pairs_list_.start[i]; q < pairs_list_.start[i + 1]; ++q) {
         const std::size_t k = pairs_list_.j[q];
         const std::size_t o = k < n ? k : ghosts_.owner[k - n];
-        if (remove_mark_[i] || remove_mark_[o]) p_.asleep[i] = p_.asleep[o] = 0;
+        if (remove_mark_[i] || remove_mark_[o])
+          for (std::size_t a : {i, o})
+            if (p_.asleep[a] == 1) p_.asleep[a] = 0;
       }
   }
   if (any) {
@@ -438,6 +450,7 @@ void Simulation::rebuild() {
       }
     }
     p_.compact(keep);
+    any_fixed_ = std::find(p_.asleep.begin(), p_.asleep.end(), std::uint8_t(2)) != p_.asleep.end();
     remove_mark_.assign(p_.size(), 0);
     outflow_mark_.assign(p_.size(), 0);
   }
@@ -471,9 +484,9 @@ void Simulation::compute_forces() {
   buf_->resize(omp_get_max_threads(), walls_.size());  // sized for the most threads
   Context c{p_, ghosts_, pairs_list_, wall_list_, walls_, pairs_.data(), pairs_.size(),
             prm_.dt, prm_.max_overlap_fraction, prm_.max_wall_overlap_fraction, *buf_};
+  if (masks()) c.asleep = p_.asleep.data();
   if (prm_.sleep_speed > 0) {
     wake_.assign(p_.size(), 0);
-    c.asleep = p_.asleep.data();
     c.skip_sleeping_pairs = step_ % prm_.sleep_steps != 0;  // every sleep_steps: all contacts
     c.wake = wake_.data();
     c.sleep_speed2 = prm_.sleep_speed * prm_.sleep_speed;
@@ -549,7 +562,7 @@ void Simulation::update_sleep(bool full) {
   auto& slow = p_.slow_steps;
   for (std::size_t i = 0; i < n; ++i) {
     if (zz[i]) {
-      if (wake_[i]) {
+      if (zz[i] == 1 && wake_[i]) {  // fixed spheres (2) never wake
         zz[i] = 0;
         slow[i] = 0;
       }
@@ -566,12 +579,13 @@ void Simulation::update_sleep(bool full) {
 
 std::size_t Simulation::sleeping_count() const {
   std::size_t k = 0;
-  for (auto a : p_.asleep) k += a;
+  for (auto a : p_.asleep) k += a == 1;
   return k;
 }
 
 void Simulation::wake_all() {
-  std::fill(p_.asleep.begin(), p_.asleep.end(), 0);
+  for (auto& a : p_.asleep)
+    if (a == 1) a = 0;
   std::fill(p_.slow_steps.begin(), p_.slow_steps.end(), 0);
 }
 

@@ -155,3 +155,42 @@ TEST(Sleep, BadParametersAreNamed) {
   prm.track_energy = true;
   expect_error(prm, "track_energy");
 }
+
+// A fixed sphere (a grain of a rough base) never moves, under gravity or hit; a bead bouncing on
+// it sees an infinite mass: the linear dashpot restitutes e_n = 0.5 with m* = m (as on a wall).
+TEST(Fixed, NeverMovesAndActsAsInfiniteMass) {
+  auto prm = basic_params(1e-9, Vec3::Zero(), 0.2);
+  prm.normal_law = NormalLawKind::LinearSpringDashpot;
+  Simulation sim(prm, single_pair(25000, 0.5, 0, 0), single_material());
+  sim.add_fixed_particle(Vec3::Zero(), kRadius, 0);
+  sim.add_fixed_particle(Vec3(0, 0, -1.9 * kRadius), kRadius, 0);  // overlapping: never evaluated
+  sim.add_particle(Vec3(0, 0, 2.2 * kRadius), Vec3(0, 0, -1.0), kRadius, 0);
+  sim.set_dt(0.02 * sim.time_step_limit().dt_critical);
+  sim.setup();
+  while (sim.time() < 2e-3) sim.step();
+  const auto& p = sim.particles();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.id[i] == 2) {
+      EXPECT_NEAR(p.v[i][2], 0.5, 0.5 * 0.005);  // e_n with the bead's own mass
+    } else {
+      EXPECT_EQ(p.v[i], Vec3::Zero());
+      EXPECT_EQ(p.x[i][0], 0.0);
+    }
+  }
+  // under gravity, with sleeping on and a wall removed, a fixed sphere stays fixed
+  auto prm2 = basic_params(1e-9, Vec3(0, 0, -9.81), 0.2);
+  prm2.sleep_speed = 1e-3;
+  Simulation s2(prm2, paper_pairs(true), paper_materials());
+  const int w = s2.walls().add(Plane{Vec3(0, 0, -0.05), Vec3::UnitZ()}, 1, "gate");
+  s2.walls().walls[w].remove_at = 1e-3;
+  s2.add_fixed_particle(Vec3(0, 0, 0.01), kRadius, 0);
+  s2.set_dt(0.1 * s2.time_step_limit().dt_critical);
+  while (s2.time() < 3e-3) s2.step();
+  EXPECT_EQ(s2.particles().x[0], Vec3(0, 0, 0.01));
+  EXPECT_EQ(s2.sleeping_count(), 0u);  // fixed is not asleep
+  // not with the energy ledger
+  auto prm3 = basic_params(1e-9);
+  prm3.track_energy = true;
+  Simulation s3(prm3, paper_pairs(true), paper_materials());
+  EXPECT_THROW(s3.add_fixed_particle(Vec3::Zero(), kRadius, 0), Error);
+}

@@ -27,7 +27,9 @@ struct ParticleStore {
   std::vector<ParticleId> id;   ///< global stable id
   std::vector<int> contacts;    ///< particle-particle contacts, filled by Simulation::update_contact_counts()
   // sleeping (SimulationParams::sleep_speed > 0; untouched otherwise)
-  std::vector<std::uint8_t> asleep;     ///< 1: frozen (not integrated; pairs of two sleepers skipped)
+  /// 0 awake; 1 asleep (frozen until woken; SimulationParams::sleep_speed); 2 fixed for good
+  /// (Simulation::add_fixed_particle: never integrated, never woken, infinitely heavy in contacts)
+  std::vector<std::uint8_t> asleep;
   std::vector<std::int32_t> slow_steps; ///< consecutive steps below the sleep speed
 
   std::size_t size() const { return x.size(); }

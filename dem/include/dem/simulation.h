@@ -79,6 +79,10 @@ class Simulation {
   // --- scene building
   /// Adds a sphere of the given material (its density sets the mass); returns its global id.
   ParticleId add_particle(const Vec3& x, const Vec3& v, double radius, int material);
+  /// Adds a fixed sphere (e.g. a grain of a rough base): never integrated and never woken; a
+  /// bead touching it sees an infinite mass (reduced mass = the bead's, as at a wall; LAMMPS'
+  /// fix freeze), and contacts between two fixed spheres are never evaluated. Returns its id.
+  ParticleId add_fixed_particle(const Vec3& x, double radius, int material);
   WallSet& walls() { return walls_; }
   const WallSet& walls() const { return walls_; }
   /// Marks particles for removal (by storage index) at the next step.
@@ -163,6 +167,8 @@ class Simulation {
   double energy_floor_ = 0;  ///< N m g r: scale below which KE jumps are not checked
   double skin_ = 0;
   std::vector<std::uint8_t> wake_;  ///< set by the pair loop: a sleeper touched by a moving grain
+  bool any_fixed_ = false;          ///< a fixed sphere exists (the kicks and pair loop mask then)
+  bool masks() const { return prm_.sleep_speed > 0 || any_fixed_; }
 
   struct Kernels;  // the instantiated pair and wall loops, chosen at setup
   std::unique_ptr<Kernels> kernels_;
