@@ -21,10 +21,22 @@ PATCH = 8748
 
 
 def run(cmd, env=None):
+    env = with_thp(env)
     out = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=WORK)
     if out.returncode != 0:
         sys.exit(f"failed: {' '.join(cmd)}\n{out.stdout[-2000:]}\n{out.stderr[-2000:]}")
     return out.stdout
+
+
+HUGEPAGES = False
+
+
+def with_thp(env):
+    """--hugepages: glibc's malloc asks for transparent huge pages (every code alike)."""
+    env = dict(env if env is not None else os.environ)
+    if HUGEPAGES:
+        env["GLIBC_TUNABLES"] = "glibc.malloc.hugetlb=1"
+    return env
 
 
 def make_state(a):
@@ -61,7 +73,7 @@ def ours(state, tile, threads, a, extra=()):
     env = dict(os.environ, OMP_NUM_THREADS=str(threads), OMP_PROC_BIND="true")
     cmd = ["/usr/bin/time", "-f", "MAXRSS %M", BENCH, "--read-state", state, "--tile", str(tile), "--steps",
            str(a.steps), "--warmup", str(a.warm), "--angle", str(a.angle)] + list(extra)
-    out = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=WORK)
+    out = subprocess.run(cmd, capture_output=True, text=True, env=with_thp(env), cwd=WORK)
     if out.returncode != 0:
         sys.exit(f"failed: {' '.join(cmd)}\n{out.stderr[-2000:]}")
     rec = json.loads(out.stdout.strip().splitlines()[-1])
@@ -96,7 +108,7 @@ def stats(v):
 
 
 def main():
-    global WORK, BENCH
+    global WORK, BENCH, HUGEPAGES
     ap = argparse.ArgumentParser()
     ap.add_argument("--tiles", default="2,4")
     ap.add_argument("--repeats", type=int, default=3)
@@ -106,11 +118,15 @@ def main():
     ap.add_argument("--scaling", action="store_true", help="also the scaling study (ours, 1 thread)")
     ap.add_argument("--no-peers", action="store_true", help="skip the side-by-side part")
     ap.add_argument("--rough", action="store_true", help="also make the rough-base state (agreement)")
+    ap.add_argument("--hugepages", action="store_true",
+                    help="run every code with GLIBC_TUNABLES=glibc.malloc.hugetlb=1 (transparent huge pages)")
+    ap.add_argument("--tag", default="", help="suffix of the output files (e.g. _hugepages)")
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--state-dir", default=None, help="where the developed state is kept (default: BUILD/bench)")
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "results", "bench"))
     a = ap.parse_args()
     BENCH = os.path.join(a.build, "bench", "bench_chute")
+    HUGEPAGES = a.hugepages
     a.state_dir = a.state_dir or os.path.join(a.build, "bench")
     WORK = tempfile.mkdtemp(prefix="chute_bench_")
     state = make_state(a)
@@ -122,6 +138,7 @@ def main():
                      "(2 x 0.5 s from a lattice: packing 0.60, mean v_x 2 m/s) tiled k x k" % a.angle,
             "machine": os.uname().nodename, "cores": os.cpu_count(), "started": time.ctime(),
             "steps_timed": a.steps, "warmup_steps": a.warm, "repeats": a.repeats,
+            "transparent_huge_pages": "GLIBC_TUNABLES=glibc.malloc.hugetlb=1 for every code" if a.hugepages else "off (the system's madvise mode, nothing asks)",
             "compilers": {"ours": "g++ 12 -O3 -march=native (CMake Release)",
                           "lammps": "Debian lammps 20220106 package (generic x86-64 build)",
                           "liggghts": "Debian liggghts 3.8.0 package"}}
@@ -148,9 +165,9 @@ def main():
             res["speedup_2threads"] = res["2_thread"]["ours"]["median"] / o1
             res["lammps_speedup_2ranks"] = res["2_thread"]["lammps"]["median"] / l1
             result["sizes"][str(n)] = res
-        with open(os.path.join(a.out, "chute.json"), "w") as f:
+        with open(os.path.join(a.out, f"chute{a.tag}.json"), "w") as f:
             json.dump(result, f, indent=1)
-        print("wrote", os.path.join(a.out, "chute.json"))
+        print("wrote", os.path.join(a.out, f"chute{a.tag}.json"))
     if a.scaling:
         sc = dict(meta, threads=1, sizes={})
         for k in (1, 2, 4, 11):
@@ -171,9 +188,9 @@ def main():
         ref = statistics.median(costs)
         sc["cost_spread_vs_median"] = {n: v["ns_per_particle_step"] / ref - 1 for n, v in sc["sizes"].items()}
         sc["within_20_percent"] = all(abs(x) <= 0.2 for x in sc["cost_spread_vs_median"].values())
-        with open(os.path.join(a.out, "chute_scaling.json"), "w") as f:
+        with open(os.path.join(a.out, f"chute_scaling{a.tag}.json"), "w") as f:
             json.dump(sc, f, indent=1)
-        print("wrote", os.path.join(a.out, "chute_scaling.json"))
+        print("wrote", os.path.join(a.out, f"chute_scaling{a.tag}.json"))
 
 
 if __name__ == "__main__":
