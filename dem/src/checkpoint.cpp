@@ -2,7 +2,6 @@
 // histories, neighbour lists, ghosts, walls, the energy ledger and counters), so that a resumed
 // run repeats the uninterrupted one bit for bit at the same thread count. Format: dem/binary_io.h
 // after an 8-byte magic.
-#include <algorithm>
 #include <cstring>
 #include <fstream>
 
@@ -69,7 +68,7 @@ void Simulation::load_checkpoint(const std::string& path) {
   r.pod(energy_floor_); r.pod(skin_); r.pod(wall_disp_since_build_); r.pod(need_rebuild_);
   prm_.dt = dt;
   particles_io(r, p_);
-  any_fixed_ = std::find(p_.asleep.begin(), p_.asleep.end(), std::uint8_t(2)) != p_.asleep.end();
+  any_fixed_ = p_.any_fixed();
   r.vec(remove_mark_); r.vec(outflow_mark_); r.vec(x_at_build_);
   r.vec(ghosts_.owner); r.vec(ghosts_.shift); r.vec(ghosts_.x);
   r.vec(pairs_list_.start); r.vec(pairs_list_.j); r.vec(pairs_list_.state);

@@ -131,7 +131,8 @@ void pair_forces(Context& c) {
         const bool real = k < n;
         const std::size_t o = real ? k : c.g.owner[k - n];
         // frozen, as it was: two sleepers (between full checks) or two fixed spheres (always)
-        if (sl && sl[i] && sl[o] && (c.skip_sleeping_pairs || (sl[i] == 2 && sl[o] == 2))) continue;
+        if (sl && sl[i] && sl[o] && (c.skip_sleeping_pairs || (sl[i] == kFixed && sl[o] == kFixed)))
+          continue;
         const Vec3 d = xi - (real ? x[k] : c.g.x[k - n]);
         const double d2 = d.squaredNorm();
         const double rs = ri + r[o];
@@ -152,7 +153,8 @@ void pair_forces(Context& c) {
         }
         if constexpr (Model::needs_mass) {
           geo.m_eff = mi * m[o] / (mi + m[o]);
-          if (sl && (sl[i] == 2 || sl[o] == 2)) geo.m_eff = sl[o] == 2 ? mi : m[o];  // fixed: a wall
+          if (sl && (sl[i] == kFixed || sl[o] == kFixed))
+            geo.m_eff = sl[o] == kFixed ? mi : m[o];  // fixed: an infinite mass, as a wall
         }
         Vec3 vrel = v[i] - v[o];
         if constexpr (Model::friction) vrel -= (ri * w[i] + r[o] * w[o]).cross(geo.n);
@@ -161,7 +163,7 @@ void pair_forces(Context& c) {
         // a sleeper touched by a grain moving relative to it wakes; at a full check so does every
         // sleeper touching an awake grain that is not about to fall asleep itself (the edge of a
         // sleeping region is examined again)
-        if (c.wake && ((sl[i] == 0) != (sl[o] == 0)) &&
+        if (c.wake && ((sl[i] == kAwake) != (sl[o] == kAwake)) &&
             (vrel.squaredNorm() > c.sleep_speed2 ||
              (!c.skip_sleeping_pairs && c.slow_steps[sl[i] ? o : i] < c.settled_steps))) {
           const std::size_t sleeper = sl[i] ? i : o;  // (a fixed one ignores it)

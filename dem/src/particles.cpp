@@ -19,7 +19,7 @@ std::size_t ParticleStore::add(ParticleId pid, const Vec3& pos, const Vec3& vel,
   material.push_back(mat);
   id.push_back(pid);
   contacts.push_back(0);
-  asleep.push_back(0);
+  asleep.push_back(kAwake);
   slow_steps.push_back(0);
   return x.size() - 1;
 }
@@ -78,6 +78,12 @@ void ParticleStore::permute(const std::vector<std::size_t>& perm) {
   std::vector<std::int32_t> ts;
   permute_vec(asleep, perm, tu);
   permute_vec(slow_steps, perm, ts);
+}
+
+bool ParticleStore::any_fixed() const {
+  for (auto a : asleep)
+    if (a == kFixed) return true;
+  return false;
 }
 
 void ParticleStore::reserve(std::size_t n) {

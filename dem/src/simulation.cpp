@@ -147,7 +147,7 @@ ParticleId Simulation::add_fixed_particle(const Vec3& x, double radius, int mate
     throw Error("add_fixed_particle: fixed spheres cannot be combined with 'track_energy' = true "
                 "(the ledger would miss the skipped contacts between them)");
   const ParticleId pid = add_particle(x, Vec3::Zero(), radius, material);
-  p_.asleep.back() = 2;
+  p_.asleep.back() = kFixed;
   any_fixed_ = true;
   return pid;
 }
@@ -310,7 +310,7 @@ void Simulation::kick(bool second) {
   const Vec3* __restrict t = p_.t.data();
   const double* __restrict inv_m = p_.inv_m.data();
   const double* __restrict inv_I = p_.inv_I.data();
-  const bool sleep = masks();  // sleeping or fixed spheres: frozen ones are left alone
+  const bool frozen_any = masks();  // sleeping or fixed spheres: frozen ones are left alone
   if (!second) {
     double disp2 = 0;
     long out = -1, bad = -1;
@@ -324,10 +324,10 @@ void Simulation::kick(bool second) {
       }
     const double dt = prm_.dt;
     const Vec3* __restrict x0 = x_at_build_.data();
-    const std::uint8_t* __restrict zz = sleep ? p_.asleep.data() : nullptr;
+    const std::uint8_t* __restrict zz = frozen_any ? p_.asleep.data() : nullptr;
 #pragma omp parallel for schedule(static) reduction(max : disp2) if (n >= detail::kParallelMin)
     for (std::size_t i = 0; i < n; ++i) {
-      const double h = zz ? hdt * double(zz[i] == 0) : hdt;  // a sleeper stays where it is
+      const double h = zz ? hdt * double(zz[i] == kAwake) : hdt;  // a sleeper stays where it is
       v[i] += h * (f[i] * inv_m[i] + g);
       if (rot) w[i] += h * inv_I[i] * t[i];
       x[i] += dt * v[i];
@@ -366,10 +366,10 @@ void Simulation::kick(bool second) {
   long bad = -1;
   const bool energy = prm_.track_energy;
   const double* __restrict m = p_.m.data();
-  const std::uint8_t* __restrict zz = sleep ? p_.asleep.data() : nullptr;
+  const std::uint8_t* __restrict zz = frozen_any ? p_.asleep.data() : nullptr;
 #pragma omp parallel for schedule(static) reduction(+ : kt, kr, pg) if (n >= detail::kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
-    const double h = zz ? hdt * double(zz[i] == 0) : hdt;
+    const double h = zz ? hdt * double(zz[i] == kAwake) : hdt;
     v[i] += h * (f[i] * inv_m[i] + g);
     if (rot) w[i] += h * inv_I[i] * t[i];
     const double v2 = v[i].squaredNorm();
@@ -426,7 +426,7 @@ void Simulation::rebuild() {
         const std::size_t o = k < n ? k : ghosts_.owner[k - n];
         if (remove_mark_[i] || remove_mark_[o])
           for (std::size_t a : {i, o})
-            if (p_.asleep[a] == 1) p_.asleep[a] = 0;
+            if (p_.asleep[a] == kAsleep) p_.asleep[a] = kAwake;
       }
   }
   if (any) {
@@ -450,7 +450,7 @@ void Simulation::rebuild() {
       }
     }
     p_.compact(keep);
-    any_fixed_ = std::find(p_.asleep.begin(), p_.asleep.end(), std::uint8_t(2)) != p_.asleep.end();
+    any_fixed_ = p_.any_fixed();
     remove_mark_.assign(p_.size(), 0);
     outflow_mark_.assign(p_.size(), 0);
   }
@@ -487,7 +487,7 @@ void Simulation::compute_forces() {
   if (masks()) c.asleep = p_.asleep.data();
   if (prm_.sleep_speed > 0) {
     wake_.assign(p_.size(), 0);
-    c.skip_sleeping_pairs = step_ % prm_.sleep_steps != 0;  // every sleep_steps: all contacts
+    c.skip_sleeping_pairs = !full_sleep_check();
     c.wake = wake_.data();
     c.sleep_speed2 = prm_.sleep_speed * prm_.sleep_speed;
     c.slow_steps = p_.slow_steps.data();
@@ -549,7 +549,7 @@ void Simulation::step() {
   if (need_rebuild_) rebuild();
   compute_forces();
   kick(true);
-  if (prm_.sleep_speed > 0) update_sleep(step_ % prm_.sleep_steps == 0);
+  if (prm_.sleep_speed > 0) update_sleep(full_sleep_check());
 }
 
 void Simulation::update_sleep(bool full) {
@@ -562,8 +562,8 @@ void Simulation::update_sleep(bool full) {
   auto& slow = p_.slow_steps;
   for (std::size_t i = 0; i < n; ++i) {
     if (zz[i]) {
-      if (zz[i] == 1 && wake_[i]) {  // fixed spheres (2) never wake
-        zz[i] = 0;
+      if (zz[i] == kAsleep && wake_[i]) {  // fixed spheres never wake
+        zz[i] = kAwake;
         slow[i] = 0;
       }
       continue;
@@ -571,7 +571,7 @@ void Simulation::update_sleep(bool full) {
     const bool slow_now = p_.v[i].squaredNorm() < vs2 && p_.r[i] * p_.r[i] * p_.w[i].squaredNorm() < vs2;
     slow[i] = slow_now ? slow[i] + 1 : 0;
     if (full && slow[i] >= prm_.sleep_steps) {
-      zz[i] = 1;
+      zz[i] = kAsleep;
       p_.v[i] = p_.w[i] = Vec3::Zero();
     }
   }
@@ -579,13 +579,13 @@ void Simulation::update_sleep(bool full) {
 
 std::size_t Simulation::sleeping_count() const {
   std::size_t k = 0;
-  for (auto a : p_.asleep) k += a == 1;
+  for (auto a : p_.asleep) k += a == kAsleep;
   return k;
 }
 
 void Simulation::wake_all() {
   for (auto& a : p_.asleep)
-    if (a == 1) a = 0;
+    if (a == kAsleep) a = kAwake;
   std::fill(p_.slow_steps.begin(), p_.slow_steps.end(), 0);
 }
 

@@ -10,6 +10,14 @@
 
 namespace dem {
 
+/// Values of ParticleStore::asleep.
+enum SleepState : std::uint8_t {
+  kAwake = 0,
+  kAsleep = 1,  ///< frozen until woken (SimulationParams::sleep_speed)
+  kFixed = 2,   ///< fixed for good (Simulation::add_fixed_particle): never integrated, never
+                ///< woken, infinitely heavy in contacts
+};
+
 struct ParticleStore {
   // kinematics
   std::vector<Vec3> x;      ///< centre position (m)
@@ -26,13 +34,13 @@ struct ParticleStore {
   std::vector<int> material;    ///< index into the MaterialTable
   std::vector<ParticleId> id;   ///< global stable id
   std::vector<int> contacts;    ///< particle-particle contacts, filled by Simulation::update_contact_counts()
-  // sleeping (SimulationParams::sleep_speed > 0; untouched otherwise)
-  /// 0 awake; 1 asleep (frozen until woken; SimulationParams::sleep_speed); 2 fixed for good
-  /// (Simulation::add_fixed_particle: never integrated, never woken, infinitely heavy in contacts)
-  std::vector<std::uint8_t> asleep;
+  // sleeping and fixed spheres (all kAwake unless sleeping is on or a fixed sphere was added)
+  std::vector<std::uint8_t> asleep;     ///< a SleepState
   std::vector<std::int32_t> slow_steps; ///< consecutive steps below the sleep speed
 
   std::size_t size() const { return x.size(); }
+  /// True when a sphere is kFixed.
+  bool any_fixed() const;
   bool empty() const { return x.empty(); }
 
   /// Appends one sphere of density rho (kg/m^3); returns its storage index.

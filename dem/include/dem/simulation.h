@@ -169,6 +169,8 @@ class Simulation {
   std::vector<std::uint8_t> wake_;  ///< set by the pair loop: a sleeper touched by a moving grain
   bool any_fixed_ = false;          ///< a fixed sphere exists (the kicks and pair loop mask then)
   bool masks() const { return prm_.sleep_speed > 0 || any_fixed_; }
+  /// Every sleep_steps steps all contacts are evaluated and grains may fall asleep.
+  bool full_sleep_check() const { return step_ % prm_.sleep_steps == 0; }
 
   struct Kernels;  // the instantiated pair and wall loops, chosen at setup
   std::unique_ptr<Kernels> kernels_;
