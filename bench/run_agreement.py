@@ -10,24 +10,9 @@ docs/results/bench/chute_agreement.json and chute_agreement.png.
 
 usage: bench/run_agreement.py --state FILE [--seeds 4] [--steps 40000] [--sample 1000]
 """
-import argparse, json, math, os, re, statistics, subprocess, sys, tempfile, time
+import argparse, json, math, os, re, statistics, time
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-D = 2 * 2.466e-3
-
-
-def sh(cmd, env=None):
-    out = subprocess.run(cmd, capture_output=True, text=True, env=env)
-    if out.returncode != 0:
-        sys.exit(f"failed: {' '.join(cmd)}\n{out.stdout[-2000:]}\n{out.stderr[-2000:]}")
-    return out.stdout, out.stderr
-
-
-def gammas():
-    m_pair = 2500 * 4 / 3 * math.pi * 2.466e-3 ** 3 / 2
-    zeta = -math.log(0.5) / math.sqrt(math.pi ** 2 + math.log(0.5) ** 2)
-    g = 2 * zeta * math.sqrt(25000 / m_pair)
-    return g, g / math.sqrt(2)
+from benchlib import ROOT, peer_command, peer_speed, sh
 
 
 def ours(a, seed):
@@ -40,19 +25,12 @@ def ours(a, seed):
 
 
 def lammps(a, seed):
-    g, gw = gammas()
-    th = math.radians(a.angle)
-    cmd = ["lmp", "-in", os.path.join(ROOT, "bench", "peers", "in.lammps"), "-log", "none", "-var", "DATA", a.state,
-           "-var", "ANGLE_SIN", f"{math.sin(th):.12f}", "-var", "ANGLE_COS", f"{math.cos(th):.12f}", "-var", "WARM", "0",
-           "-var", "STEPS", str(a.steps), "-var", "GAMMA", f"{g:.10f}", "-var", "GAMMA_WALL", f"{gw:.10f}",
-           "-var", "SAMPLE", str(a.sample), "-var", "ZLO", f"{5 * D:.10g}", "-var", "ZHI", f"{12 * D:.10g}",
-           "-var", "SEED", str(1000 + seed), "-var", "PERTURB", str(a.perturb)]
-    out, _ = sh(cmd)
+    out, _ = sh(peer_command("lmp", a.state, a.angle, 0, a.steps, sample=a.sample, seed=1000 + seed,
+                             perturb=a.perturb))
     block = out[out.rfind("Step"):]
     rows = [l.split() for l in block.splitlines()[1:]]
     rows = [r for r in rows if len(r) == 3 and re.match(r"^\d+$", r[0]) and int(r[0]) > 0]
-    loop = re.findall(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+) atoms", out)[-1]
-    return [float(r[1]) for r in rows], [float(r[2]) for r in rows], int(loop[2]) * int(loop[1]) / float(loop[0])
+    return [float(r[1]) for r in rows], [float(r[2]) for r in rows], peer_speed(out)
 
 
 def main():

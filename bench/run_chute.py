@@ -14,18 +14,14 @@
 
 usage: bench/run_chute.py [--repeats 3] [--steps 1000] [--warm 200] [--scaling]
 """
-import argparse, json, math, os, re, resource, statistics, subprocess, sys, tempfile, time
+import argparse, json, os, re, statistics, tempfile, time
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from benchlib import ROOT, peer_command, peer_speed, sh
 PATCH = 8748
 
 
 def run(cmd, env=None):
-    env = with_thp(env)
-    out = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=WORK)
-    if out.returncode != 0:
-        sys.exit(f"failed: {' '.join(cmd)}\n{out.stdout[-2000:]}\n{out.stderr[-2000:]}")
-    return out.stdout
+    return sh(cmd, with_thp(env), WORK)[0]
 
 
 HUGEPAGES = False
@@ -73,34 +69,14 @@ def ours(state, tile, threads, a, extra=()):
     env = dict(os.environ, OMP_NUM_THREADS=str(threads), OMP_PROC_BIND="true")
     cmd = ["/usr/bin/time", "-f", "MAXRSS %M", BENCH, "--read-state", state, "--tile", str(tile), "--steps",
            str(a.steps), "--warmup", str(a.warm), "--angle", str(a.angle)] + list(extra)
-    out = subprocess.run(cmd, capture_output=True, text=True, env=with_thp(env), cwd=WORK)
-    if out.returncode != 0:
-        sys.exit(f"failed: {' '.join(cmd)}\n{out.stderr[-2000:]}")
-    rec = json.loads(out.stdout.strip().splitlines()[-1])
-    rec["max_rss_kb"] = int(re.findall(r"MAXRSS (\d+)", out.stderr)[-1])
+    out, err = sh(cmd, with_thp(env), WORK)
+    rec = json.loads(out.strip().splitlines()[-1])
+    rec["max_rss_kb"] = int(re.findall(r"MAXRSS (\d+)", err)[-1])
     return rec["particle_steps_per_s"], rec
 
 
-def gammas():
-    m_pair = 2500 * 4 / 3 * math.pi * 2.466e-3 ** 3 / 2
-    zeta = -math.log(0.5) / math.sqrt(math.pi ** 2 + math.log(0.5) ** 2)
-    g = 2 * zeta * math.sqrt(25000 / m_pair)  # 1/s, times m* inside the peers
-    return g, g / math.sqrt(2)
-
-
 def peer(exe, script, ranks, data, a):
-    th = math.radians(a.angle)
-    g, gw = gammas()
-    cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(ranks), exe] if ranks > 1 else [exe]
-    cmd += ["-in", script, "-log", "none", "-var", "DATA", data, "-var", "ANGLE_SIN", f"{math.sin(th):.12f}",
-            "-var", "ANGLE_COS", f"{math.cos(th):.12f}", "-var", "WARM", str(a.warm), "-var", "STEPS",
-            str(a.steps), "-var", "GAMMA", f"{g:.10f}", "-var", "GAMMA_WALL", f"{gw:.10f}",
-            "-var", "SAMPLE", "100000", "-var", "ZLO", "0.02466", "-var", "ZHI", "0.059184",
-            "-var", "SEED", "1", "-var", "PERTURB", "0"]
-    txt = run(cmd)
-    loops = re.findall(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms", txt)
-    t, _, steps, atoms = loops[-1]
-    return int(atoms) * int(steps) / float(t)
+    return peer_speed(run(peer_command(exe, data, a.angle, a.warm, a.steps, ranks=ranks, script=script)))
 
 
 def stats(v):
@@ -155,8 +131,8 @@ def main():
                 runs = {"ours": [], "lammps": [], "liggghts": []}
                 for r in range(a.repeats):
                     runs["ours"].append(ours(state, k, threads, a)[0])
-                    runs["lammps"].append(peer("lmp", os.path.join(ROOT, "bench", "peers", "in.lammps"), threads, data, a))
-                    runs["liggghts"].append(peer("liggghts", os.path.join(ROOT, "bench", "peers", "in.liggghts"), threads, data, a))
+                    runs["lammps"].append(peer("lmp", "in.lammps", threads, data, a))
+                    runs["liggghts"].append(peer("liggghts", "in.liggghts", threads, data, a))
                     print(n, threads, r, {c: "%.3e" % v[-1] for c, v in runs.items()}, flush=True)
                 res[f"{threads}_thread"] = {c: stats(v) for c, v in runs.items()}
             o1, l1 = res["1_thread"]["ours"]["median"], res["1_thread"]["lammps"]["median"]

@@ -14,16 +14,9 @@ plots) on against off. Writes docs/results/bench/features.json.
 
 usage: bench/run_features.py --state FILE [--repeats 5] [--without-sleep BINARY] [--drag]
 """
-import argparse, json, os, statistics, subprocess, sys, tempfile, time
+import argparse, json, os, statistics, tempfile, time
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-
-
-def sh(cmd, env):
-    out = subprocess.run(cmd, capture_output=True, text=True, env=env)
-    if out.returncode != 0:
-        sys.exit(f"failed: {' '.join(cmd)}\n{out.stdout[-2000:]}\n{out.stderr[-2000:]}")
-    return out.stdout
+from benchlib import ROOT, sh
 
 
 def main():
@@ -54,11 +47,11 @@ def main():
     asleep = {}
     for r in range(a.repeats):
         for k, cmd in variants.items():
-            rec = json.loads(sh(cmd + common, env).strip().splitlines()[-1])
+            rec = json.loads(sh(cmd + common, env)[0].strip().splitlines()[-1])
             runs[k].append(rec["particle_steps_per_s"])
         if r < 2:  # the bed needs 30 000 steps to settle: two repeats
             for k, cmd in bed.items():
-                rec = json.loads(sh(cmd + rest, env).strip().splitlines()[-1])
+                rec = json.loads(sh(cmd + rest, env)[0].strip().splitlines()[-1])
                 runs[k].append(rec["particle_steps_per_s"])
                 asleep[k] = rec.get("asleep_end", 0) / rec["particles"]
         print(r, {k: "%.3e" % v[-1] for k, v in runs.items()}, flush=True)

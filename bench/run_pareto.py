@@ -11,19 +11,12 @@ usage: bench/run_pareto.py --scene drag|chute [--threads 1] [--state FILE (chute
 A run already in the JSON (same scene, same knob values) is not repeated: the script can be
 interrupted and started again.
 """
-import argparse, json, math, os, statistics, subprocess, sys, tempfile, time
+import argparse, json, math, os, statistics, sys, tempfile, time
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from benchlib import ROOT, chute_dt_critical, sh
 
 DRAG_QUANTITIES = ["steady_force_N", "h_top_m", "U_mean_m_s", "phi_mean", "Cd"]
 CHUTE_QUANTITIES = ["mean_vx_m_s", "packing"]
-
-
-def sh(cmd, env):
-    out = subprocess.run(cmd, capture_output=True, text=True, env=env)
-    if out.returncode != 0:
-        sys.exit(f"failed: {' '.join(cmd)}\n{out.stdout[-3000:]}\n{out.stderr[-3000:]}")
-    return out.stdout
 
 
 def drag_case(a, knobs, work):
@@ -50,7 +43,7 @@ def chute_case(a, knobs, work):
            "--seed", str(knobs["seed"]), "--sample-every", str(max(1, steps // 20))]
     env = dict(os.environ, OMP_NUM_THREADS=str(a.threads), OMP_WAIT_POLICY="PASSIVE")
     t0 = time.time()
-    r = json.loads(sh(cmd, env).strip().splitlines()[-1])
+    r = json.loads(sh(cmd, env)[0].strip().splitlines()[-1])
     wall = time.time() - t0
     return {"mean_vx_m_s": r["mean_vx_m_s"], "packing": r["packing"], "wall_s": wall, "steps": steps, "dt_s": dt}
 
@@ -82,10 +75,7 @@ def main():
     else:
         if not a.state:
             sys.exit("--scene chute needs --state (a developed chute state written by bench_chute)")
-        # linear spring-dashpot kn = 25 000 N/m, e_n = 0.5, m* = m/2: dt_c = 2/w (sqrt(1+z^2) - z)
-        m = 2500 * 4 / 3 * math.pi * 2.466e-3 ** 3
-        z = -math.log(0.5) / math.sqrt(math.pi ** 2 + math.log(0.5) ** 2)
-        a.chute_dt_critical = 2 / math.sqrt(25000 / (m / 2)) * (math.sqrt(1 + z * z) - z)
+        a.chute_dt_critical = chute_dt_critical()
         a.chute_time = 0.1
         default = {"dt_fraction": round(5e-6 / a.chute_dt_critical, 4), "skin": 0.2, "seed": 1}
         reference = dict(default, dt_fraction=0.01)
