@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,25 @@ struct CrossLoad {
   Vec3 f, t;        ///< force and torque to add
 };
 
+/// Per-thread scratch of the batched pair loop: one batch of contacts in structure-of-arrays form.
+struct ContactBatch {
+  std::vector<std::uint32_t> q, i, o;  ///< list entry, row particle, partner's owner
+  std::vector<double> dx, dy, dz, d2;  ///< x_i - x_partner and its square
+  std::vector<double> fx, fy, fz;      ///< force on i
+  std::vector<double> tx, ty, tz;      ///< -n x F (times r_i: torque on i; times r_o: on o)
+  std::vector<double> delta;           ///< overlap
+  std::vector<double> sx, sy, sz, sdmax, sfn;  ///< new history: spring, delta_max, F_n
+  std::vector<std::int32_t> sunl;              ///< new history: unloading
+  void reserve(std::size_t cap) {
+    if (q.size() >= cap) return;
+    for (auto* a : {&q, &i, &o}) a->resize(cap);
+    for (auto* a : {&dx, &dy, &dz, &d2, &fx, &fy, &fz, &tx, &ty, &tz, &delta, &sx, &sy, &sz,
+                    &sdmax, &sfn})
+      a->resize(cap);
+    sunl.resize(cap);
+  }
+};
+
 struct Buffers {
   /// cross[t * nt + d]: loads that thread t found for particles in thread d's rows
   std::vector<std::vector<CrossLoad>> cross;
@@ -48,8 +68,10 @@ struct Buffers {
   std::vector<std::vector<WallAccum>> wall;
   std::vector<std::vector<WallContactRecord>> records;
   std::vector<Violation> violation;
+  std::vector<ContactBatch> batch;
   void resize(int threads, std::size_t walls) {
     cross.resize(std::size_t(threads) * threads);
+    batch.resize(threads);
     energy.assign(threads, ContactEnergy{});
     wall.resize(threads);
     records.resize(threads);
@@ -82,13 +104,150 @@ struct Context {
   std::int32_t settled_steps = 0;    ///< an awake grain with this many falls asleep at this check
 };
 
-/// Pair forces. Thread t owns the rows [n t / nt, n (t+1) / nt) (particles are stored in cell
-/// order, so a row's partners are mostly in the same range): it zeroes and writes the loads of its
-/// own particles directly, and queues the loads on other threads' particles, which their owners add
-/// after one barrier in thread order. No per-thread copy of the force arrays is filled or reduced,
-/// and the sums are bitwise reproducible at a fixed thread count.
-template <class Model, bool Energy>
-void pair_forces(Context& c) {
+/// Evaluates the contacts b.[0, nc): the same contact model as ContactModel::force<false> (see
+/// contact_laws.h for the equations), written without branches over plain arrays so that the
+/// compiler runs it over SIMD lanes (`-fopt-info-vec` reports the loop vectorised; AVX2: 4
+/// contacts at once, AVX-512: 8). Selects replace the laws' ifs, with the same results: the
+/// spring's rotation rescales only when its projection is not zero, the Coulomb cap only when the
+/// trial force exceeds it. Reads the histories; writes the contacts' forces, torque levers,
+/// overlaps and new histories to b (stored back by the caller). Returns the sum of F_n^2 / (2 k_n^1).
+template <class Model>
+double evaluate_batch(ContactBatch& b, std::size_t nc, const ParticleStore& p,
+                      const ContactState* __restrict st, const PairParams* __restrict table,
+                      int nmat, double dt) {
+  using Normal = typename Model::normal_law;
+  constexpr bool hysteretic = Normal::hysteretic;
+  constexpr bool friction = Model::friction;
+  const std::uint32_t* __restrict bq = b.q.data();
+  const std::uint32_t* __restrict bi = b.i.data();
+  const std::uint32_t* __restrict bo = b.o.data();
+  const double* __restrict bdx = b.dx.data();
+  const double* __restrict bdy = b.dy.data();
+  const double* __restrict bdz = b.dz.data();
+  const double* __restrict bd2 = b.d2.data();
+  double* __restrict fx = b.fx.data();
+  double* __restrict fy = b.fy.data();
+  double* __restrict fz = b.fz.data();
+  double* __restrict tx = b.tx.data();
+  double* __restrict ty = b.ty.data();
+  double* __restrict tz = b.tz.data();
+  double* __restrict bdelta = b.delta.data();
+  double* __restrict sx = b.sx.data();
+  double* __restrict sy = b.sy.data();
+  double* __restrict sz = b.sz.data();
+  double* __restrict sdmax = b.sdmax.data();
+  double* __restrict sfn = b.sfn.data();
+  std::int32_t* __restrict sunl = b.sunl.data();
+  const double* __restrict v = p.v.data()->data();
+  const double* __restrict w = p.w.data()->data();
+  const double* __restrict r = p.r.data();
+  const double* __restrict m = p.m.data();
+  const int* __restrict mat = p.material.data();
+  const double* __restrict hist = reinterpret_cast<const double*>(st);  // ft, delta_max: doubles
+  constexpr std::size_t kHist = sizeof(ContactState) / sizeof(double);
+  static_assert(sizeof(ContactState) % sizeof(double) == 0 && offsetof(ContactState, ft) == 0 &&
+                    offsetof(ContactState, delta_max) == 3 * sizeof(double),
+                "evaluate_batch reads ContactState as doubles");
+  double bound = 0;
+#pragma omp simd reduction(+ : bound)
+  for (std::size_t c = 0; c < nc; ++c) {
+    const std::size_t i = bi[c], o = bo[c], h = std::size_t(bq[c]) * kHist;
+    const PairParams& pp = table[mat[i] * nmat + mat[o]];
+    const double dist = std::sqrt(bd2[c]);
+    const double inv = 1.0 / dist;
+    const double nx = bdx[c] * inv, ny = bdy[c] * inv, nz = bdz[c] * inv;
+    const double delta = r[i] + r[o] - dist;
+    // relative velocity at the contact point
+    double vx = v[3 * i] - v[3 * o], vy = v[3 * i + 1] - v[3 * o + 1], vz = v[3 * i + 2] - v[3 * o + 2];
+    if constexpr (friction) {
+      const double ax = r[i] * w[3 * i] + r[o] * w[3 * o];
+      const double ay = r[i] * w[3 * i + 1] + r[o] * w[3 * o + 1];
+      const double az = r[i] * w[3 * i + 2] + r[o] * w[3 * o + 2];
+      vx -= ay * nz - az * ny;
+      vy -= az * nx - ax * nz;
+      vz -= ax * ny - ay * nx;
+    }
+    const double vn = vx * nx + vy * ny + vz * nz;
+    // normal law
+    const double dmax_old = hist[h + 3];
+    double fn, dmax;
+    bool unloading;
+    if constexpr (hysteretic) {
+      const bool loading = delta >= dmax_old;
+      const double f2 = pp.kn2 * (delta - dmax_old * pp.plastic_ratio);
+      fn = loading ? pp.kn1 * delta : (f2 > 0 ? f2 : 0.0);
+      dmax = loading ? delta : dmax_old;
+      unloading = !loading;
+    } else {
+      const double meff = m[i] * m[o] / (m[i] + m[o]);
+      fn = pp.kn1 * delta - 2.0 * pp.damping_ratio * std::sqrt(meff * pp.kn1) * vn;
+      dmax = delta > dmax_old ? delta : dmax_old;
+      unloading = false;
+    }
+    bound += fn * fn / (2 * pp.kn1);
+    double Fx = fn * nx, Fy = fn * ny, Fz = fn * nz;
+    double ftx = 0, fty = 0, ftz = 0;
+    if constexpr (friction) {
+      const double ks = unloading ? pp.ks2 : pp.ks1;
+      // the spring rotated into the tangent plane, magnitude kept
+      ftx = hist[h];
+      fty = hist[h + 1];
+      ftz = hist[h + 2];
+      const double mag2 = ftx * ftx + fty * fty + ftz * ftz;
+      const double fdn = ftx * nx + fty * ny + ftz * nz;
+      ftx -= fdn * nx;
+      fty -= fdn * ny;
+      ftz -= fdn * nz;
+      const double m2 = ftx * ftx + fty * fty + ftz * ftz;
+      const double rot = m2 > 0 ? std::sqrt(mag2 / (m2 > 0 ? m2 : 1.0)) : 1.0;
+      const double kd = ks * dt;
+      ftx = ftx * rot - kd * (vx - vn * nx);
+      fty = fty * rot - kd * (vy - vn * ny);
+      ftz = ftz * rot - kd * (vz - vn * nz);
+      const double cap = pp.mu * (fn > 0 ? fn : 0.0);
+      const double t2 = ftx * ftx + fty * fty + ftz * ftz;
+      const double slip = t2 > cap * cap ? cap / std::sqrt(t2 > 0 ? t2 : 1.0) : 1.0;
+      ftx *= slip;
+      fty *= slip;
+      ftz *= slip;
+      Fx += ftx;
+      Fy += fty;
+      Fz += ftz;
+      tx[c] = -(ny * Fz - nz * Fy);  // -n x F
+      ty[c] = -(nz * Fx - nx * Fz);
+      tz[c] = -(nx * Fy - ny * Fx);
+    }
+    fx[c] = Fx;
+    fy[c] = Fy;
+    fz[c] = Fz;
+    bdelta[c] = delta;
+    sx[c] = ftx;
+    sy[c] = fty;
+    sz[c] = ftz;
+    sdmax[c] = dmax;
+    sfn[c] = fn;
+    sunl[c] = unloading;
+  }
+  return bound;
+}
+
+/// Which thread owns storage index o when n rows are split into nt ranges [n t/nt, n (t+1)/nt).
+inline int owner_thread(std::size_t o, std::size_t n, int nt) {
+  int d = int(o * nt / n);
+  while (d + 1 < nt && n * (d + 1) / nt <= o) ++d;
+  while (d > 0 && n * d / nt > o) --d;
+  return d;
+}
+
+/// Pair forces of a scene without sleeping or fixed spheres and without the energy ledger, in
+/// three passes over batches of whole rows (at most kBatchEntries list entries each): (1) the
+/// distance test of every entry, appending the touching ones to the batch without a branch
+/// (an entry that stopped touching has its history reset); (2) evaluate_batch, the contact law
+/// over SIMD lanes; (3) the loads added to both particles, as in pair_forces. The sums differ from
+/// pair_forces' only in rounding (the loads on i are added contact by contact).
+template <class Model>
+void pair_forces_batched(Context& c) {
+  constexpr std::size_t kBatchEntries = 512;
   ParticleStore& p = c.p;
   const std::size_t n = p.size();
   const int nthreads = threads_for(n);
@@ -98,12 +257,113 @@ void pair_forces(Context& c) {
     const int tid = omp_get_thread_num();
     const int nt = omp_get_num_threads();
     const std::size_t lo = n * tid / nt, hi = n * (tid + 1) / nt;
-    auto owner_thread = [&](std::size_t o) {
-      int d = int(o * nt / n);
-      while (d + 1 < nt && n * (d + 1) / nt <= o) ++d;
-      while (d > 0 && n * d / nt > o) --d;
-      return d;
-    };
+    Vec3* F = p.f.data();
+    Vec3* T = p.t.data();
+    std::fill(F + lo, F + hi, Vec3::Zero());
+    std::fill(T + lo, T + hi, Vec3::Zero());
+    std::vector<CrossLoad>* cross = c.buf.cross.data() + std::size_t(tid) * nt;
+    for (int d = 0; d < nt; ++d) cross[d].clear();
+    Violation& viol = c.buf.violation[tid];
+    ContactBatch& b = c.buf.batch[tid];
+    const Vec3* x = p.x.data();
+    const Vec3* gx = c.g.x.data();
+    const std::uint32_t* gowner = c.g.owner.data();
+    const double* r = p.r.data();
+    const std::size_t* start = c.pl.start.data();
+    const std::uint32_t* js = c.pl.j.data();
+    ContactState* st = c.pl.state.data();
+    double bound = 0;
+    for (std::size_t row = lo; row < hi;) {
+      std::size_t row_end = row + 1;
+      while (row_end < hi && start[row_end + 1] - start[row] <= kBatchEntries) ++row_end;
+      b.reserve(start[row_end] - start[row]);
+      std::size_t nc = 0;
+      for (std::size_t i = row; i < row_end; ++i) {
+        const Vec3 xi = x[i];
+        const double ri = r[i];
+        for (std::size_t q = start[i]; q < start[i + 1]; ++q) {
+          const std::uint32_t k = js[q];
+          const bool real = k < n;
+          const std::uint32_t o = real ? k : gowner[k - n];
+          const Vec3& xk = real ? x[k] : gx[k - n];
+          const double dx = xi.x() - xk.x(), dy = xi.y() - xk.y(), dz = xi.z() - xk.z();
+          const double d2 = dx * dx + dy * dy + dz * dz;
+          const double rs = ri + r[o];
+          const bool touch = d2 < rs * rs;
+          const bool ended = !touch & (st[q].delta_max > 0);
+          b.q[nc] = std::uint32_t(q);
+          b.i[nc] = std::uint32_t(i);
+          b.o[nc] = o;
+          b.dx[nc] = dx;
+          b.dy[nc] = dy;
+          b.dz[nc] = dz;
+          b.d2[nc] = d2;
+          nc += touch;
+          if (ended) st[q].reset();
+        }
+      }
+      bound += evaluate_batch<Model>(b, nc, p, st, c.table, c.nmat, c.dt);
+      for (std::size_t k = 0; k < nc; ++k) {
+        const std::size_t i = b.i[k], o = b.o[k];
+        ContactState& h = st[b.q[k]];
+        h.ft = Vec3(b.sx[k], b.sy[k], b.sz[k]);
+        h.delta_max = b.sdmax[k];
+        h.fn = b.sfn[k];
+        h.unloading = b.sunl[k];
+        const Vec3 fc(b.fx[k], b.fy[k], b.fz[k]);
+        F[i] += fc;
+        Vec3 tq = Vec3::Zero();
+        if constexpr (Model::friction) {
+          tq = Vec3(b.tx[k], b.ty[k], b.tz[k]);
+          T[i] += r[i] * tq;
+        }
+        if (o >= lo && o < hi) {
+          F[o] -= fc;
+          if constexpr (Model::friction) T[o] += r[o] * tq;
+        } else {
+          cross[owner_thread(o, n, nt)].push_back({std::uint32_t(o), -fc, r[o] * tq});
+        }
+        if (b.delta[k] > frac * std::min(r[i], r[o]) && !viol.set) {
+          viol.set = true;
+          viol.i = i;
+          viol.partner = "particle id " + std::to_string(p.id[o]);
+          viol.delta = b.delta[k];
+        }
+      }
+      row = row_end;
+    }
+    ContactEnergy e;
+    e.elastic_bound = bound;
+    c.buf.energy[tid] = e;
+    if (nt > 1) {
+#pragma omp barrier
+      for (int src = 0; src < nt; ++src)
+        for (const CrossLoad& cl : c.buf.cross[std::size_t(src) * nt + tid]) {
+          F[cl.o] += cl.f;
+          if constexpr (Model::friction) T[cl.o] += cl.t;
+        }
+    }
+  }
+}
+
+/// Pair forces. Thread t owns the rows [n t / nt, n (t+1) / nt) (particles are stored in cell
+/// order, so a row's partners are mostly in the same range): it zeroes and writes the loads of its
+/// own particles directly, and queues the loads on other threads' particles, which their owners add
+/// after one barrier in thread order. No per-thread copy of the force arrays is filled or reduced,
+/// and the sums are bitwise reproducible at a fixed thread count.
+template <class Model, bool Energy>
+void pair_forces(Context& c) {
+  if constexpr (!Energy)
+    if (!c.asleep) return pair_forces_batched<Model>(c);
+  ParticleStore& p = c.p;
+  const std::size_t n = p.size();
+  const int nthreads = threads_for(n);
+  const double frac = c.max_overlap_fraction;
+#pragma omp parallel num_threads(nthreads)
+  {
+    const int tid = omp_get_thread_num();
+    const int nt = omp_get_num_threads();
+    const std::size_t lo = n * tid / nt, hi = n * (tid + 1) / nt;
     Vec3* F = p.f.data();
     Vec3* T = p.t.data();
     std::fill(F + lo, F + hi, Vec3::Zero());
@@ -182,7 +442,7 @@ void pair_forces(Context& c) {
           F[o] -= fc;
           if constexpr (Model::friction) T[o] += r[o] * tq;
         } else {
-          cross[owner_thread(o)].push_back({std::uint32_t(o), -fc, r[o] * tq});
+          cross[owner_thread(o, n, nt)].push_back({std::uint32_t(o), -fc, r[o] * tq});
         }
       }
       F[i] += fi;

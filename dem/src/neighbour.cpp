@@ -227,9 +227,8 @@ void build_wall_list(const ParticleStore& p, const WallSet& walls, double skin, 
 }
 
 namespace {
-template <class PartnerKey>
-HistorySnapshot make_snapshot(const std::vector<std::size_t>& start,
-                              const std::vector<ContactState>& state, const ParticleStore& p,
+template <class Starts, class States, class PartnerKey>
+HistorySnapshot make_snapshot(const Starts& start, const States& state, const ParticleStore& p,
                               ParticleId id_bound, PartnerKey key) {
   HistorySnapshot s;
   s.row_of_id.assign(id_bound, -1);
@@ -251,9 +250,9 @@ HistorySnapshot make_snapshot(const std::vector<std::size_t>& start,
   return s;
 }
 
-template <class PartnerKey>
-std::size_t apply_snapshot(const HistorySnapshot& s, const ParticleStore& p,
-                           const std::vector<std::size_t>& start, std::vector<ContactState>& state,
+template <class Starts, class States, class PartnerKey>
+std::size_t apply_snapshot(const HistorySnapshot& s, const ParticleStore& p, const Starts& start,
+                           States& state,
                            PartnerKey key) {
   std::size_t moved = 0;
   const std::size_t rows = start.empty() ? 0 : start.size() - 1;

@@ -26,14 +26,14 @@ std::size_t ParticleStore::add(ParticleId pid, const Vec3& pos, const Vec3& vel,
 
 namespace {
 template <class T>
-void compact_vec(std::vector<T>& a, const std::vector<char>& keep) {
+void compact_vec(BigArray<T>& a, const std::vector<char>& keep) {
   std::size_t k = 0;
   for (std::size_t i = 0; i < a.size(); ++i)
     if (keep[i]) a[k++] = a[i];
   a.resize(k);
 }
 template <class T>
-void permute_vec(std::vector<T>& a, const std::vector<std::size_t>& perm, std::vector<T>& tmp) {
+void permute_vec(BigArray<T>& a, const std::vector<std::size_t>& perm, BigArray<T>& tmp) {
   tmp.resize(perm.size());
   for (std::size_t k = 0; k < perm.size(); ++k) tmp[k] = a[perm[k]];
   a.swap(tmp);
@@ -58,10 +58,10 @@ void ParticleStore::compact(const std::vector<char>& keep) {
 }
 
 void ParticleStore::permute(const std::vector<std::size_t>& perm) {
-  std::vector<Vec3> tv;
-  std::vector<double> td;
-  std::vector<int> ti;
-  std::vector<ParticleId> tid;
+  BigArray<Vec3> tv;
+  BigArray<double> td;
+  BigArray<int> ti;
+  BigArray<ParticleId> tid;
   permute_vec(x, perm, tv);
   permute_vec(v, perm, tv);
   permute_vec(w, perm, tv);
@@ -74,8 +74,8 @@ void ParticleStore::permute(const std::vector<std::size_t>& perm) {
   permute_vec(material, perm, ti);
   permute_vec(id, perm, tid);
   permute_vec(contacts, perm, ti);
-  std::vector<std::uint8_t> tu;
-  std::vector<std::int32_t> ts;
+  BigArray<std::uint8_t> tu;
+  BigArray<std::int32_t> ts;
   permute_vec(asleep, perm, tu);
   permute_vec(slow_steps, perm, ts);
 }

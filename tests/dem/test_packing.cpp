@@ -117,7 +117,7 @@ TEST(Insertion, AddAndRemoveDuringRun) {
   sim.run(100);
   EXPECT_EQ(sim.particles().size() + sim.removed_count(), sim.inserted_count());
   EXPECT_EQ(sim.particles().size(), 31u);
-  std::vector<ParticleId> ids = sim.particles().id;
+  std::vector<ParticleId> ids(sim.particles().id.begin(), sim.particles().id.end());
   std::sort(ids.begin(), ids.end());
   EXPECT_EQ(std::adjacent_find(ids.begin(), ids.end()), ids.end());
 }

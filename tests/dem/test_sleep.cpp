@@ -16,8 +16,9 @@ constexpr double kBox = 0.03;  // half width of the bin (m)
 
 /// 384 beads poured into a square bin (floor, four sides; the side at +x is a gate that can be
 /// removed at gate_time) under gravity.
-Simulation pile(double sleep_speed, double gate_time = -1) {
+Simulation pile(double sleep_speed, double gate_time = -1, bool ledger = false) {
   auto prm = basic_params(1e-9, Vec3(0, 0, -9.81), 0.2);
+  prm.track_energy = ledger;
   prm.sleep_speed = sleep_speed;
   prm.sleep_steps = 500;
   Simulation sim(prm, paper_pairs(true), paper_materials());
@@ -64,7 +65,7 @@ TEST(Sleep, SettledPileSleepsWhereItWouldRest) {
   EXPECT_NEAR(mean_height(b), mean_height(a), 0.02 * kRadius);
   // sleepers do not move at all
   const auto x0 = b.particles().x;
-  std::vector<std::uint8_t> z0 = b.particles().asleep;
+  const auto z0 = b.particles().asleep;
   b.run(200);
   for (std::size_t i = 0; i < x0.size(); ++i)
     if (z0[i] && b.particles().asleep[i]) {
@@ -101,7 +102,10 @@ TEST(Sleep, ImpactWakesThePile) {
 // without sleeping.
 TEST(Sleep, VanishingWallWakesAll) {
   const double gate = 0.5;
-  Simulation a = pile(0.0, gate), b = pile(2e-3, gate);
+  // the run without sleeping keeps the energy ledger, so that it takes the per-pair loop as the
+  // run with sleeping does: the two then differ by sleeping only, not also by the batched loop's
+  // rounding (the slump is chaotic: the two loops alone give 2.1 and 2.8 mm)
+  Simulation a = pile(0.0, gate, true), b = pile(2e-3, gate);
   auto mean_x = [](const Simulation& s) {
     double x = 0;
     for (std::size_t i = 0; i < s.particles().size(); ++i) x += s.particles().x[i][0];

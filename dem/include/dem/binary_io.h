@@ -51,8 +51,8 @@ class Writer {
     static_assert(is_plain_data_v<T>, "dem::io::Writer::pod: T must be plain data");
     out_.write(reinterpret_cast<const char*>(&v), sizeof(T));
   }
-  template <class T>
-  void vec(const std::vector<T>& v) {
+  template <class T, class A>
+  void vec(const std::vector<T, A>& v) {
     static_assert(is_plain_data_v<T>, "dem::io::Writer::vec: T must be plain data");
     pod<std::uint64_t>(v.size());
     if (!v.empty())
@@ -85,8 +85,8 @@ class Reader {
     in_.read(reinterpret_cast<char*>(&v), sizeof(T));
     check();
   }
-  template <class T>
-  void vec(std::vector<T>& v) {
+  template <class T, class A>
+  void vec(std::vector<T, A>& v) {
     static_assert(is_plain_data_v<T>, "dem::io::Reader::vec: T must be plain data");
     v.resize(count(kMaxElements));
     if (!v.empty())

@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "dem/big_array.h"
 #include "dem/contact_laws.h"
 #include "dem/particles.h"
 #include "dem/walls.h"
@@ -22,9 +23,9 @@
 namespace dem {
 
 struct GhostLayer {
-  std::vector<std::uint32_t> owner;  ///< storage index of the real particle copied
-  std::vector<Vec3> shift;           ///< periodic image shift
-  std::vector<Vec3> x;               ///< owner position + shift (refreshed each step)
+  BigArray<std::uint32_t> owner;  ///< storage index of the real particle copied
+  BigArray<Vec3> shift;           ///< periodic image shift
+  BigArray<Vec3> x;               ///< owner position + shift (refreshed each step)
   std::size_t size() const { return owner.size(); }
   void clear() { owner.clear(); shift.clear(); x.clear(); }
 };
@@ -32,9 +33,9 @@ struct GhostLayer {
 /// Half pair list in CSR form, with each entry's contact history. Entry partner j < N is a real
 /// particle, j >= N the ghost j - N.
 struct PairList {
-  std::vector<std::size_t> start;  ///< row offsets, size N + 1
-  std::vector<std::uint32_t> j;
-  std::vector<ContactState> state;
+  BigArray<std::size_t> start;  ///< row offsets, size N + 1
+  BigArray<std::uint32_t> j;
+  BigArray<ContactState> state;
   std::size_t rows() const { return start.empty() ? 0 : start.size() - 1; }
 };
 

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "dem/big_array.h"
 #include "dem/types.h"
 
 namespace dem {
@@ -20,23 +21,23 @@ enum SleepState : std::uint8_t {
 
 struct ParticleStore {
   // kinematics
-  std::vector<Vec3> x;      ///< centre position (m)
-  std::vector<Vec3> v;      ///< velocity (m/s)
-  std::vector<Vec3> w;      ///< angular velocity (rad/s)
+  BigArray<Vec3> x;      ///< centre position (m)
+  BigArray<Vec3> v;      ///< velocity (m/s)
+  BigArray<Vec3> w;      ///< angular velocity (rad/s)
   // loads, rebuilt each step
-  std::vector<Vec3> f;      ///< force (N)
-  std::vector<Vec3> t;      ///< torque (N m)
+  BigArray<Vec3> f;      ///< force (N)
+  BigArray<Vec3> t;      ///< torque (N m)
   // properties
-  std::vector<double> r;        ///< radius (m)
-  std::vector<double> m;        ///< mass (kg)
-  std::vector<double> inv_m;    ///< 1/m (1/kg)
-  std::vector<double> inv_I;    ///< 1/I with I = 2/5 m r^2 for a solid sphere (1/(kg m^2))
-  std::vector<int> material;    ///< index into the MaterialTable
-  std::vector<ParticleId> id;   ///< global stable id
-  std::vector<int> contacts;    ///< particle-particle contacts, filled by Simulation::update_contact_counts()
+  BigArray<double> r;        ///< radius (m)
+  BigArray<double> m;        ///< mass (kg)
+  BigArray<double> inv_m;    ///< 1/m (1/kg)
+  BigArray<double> inv_I;    ///< 1/I with I = 2/5 m r^2 for a solid sphere (1/(kg m^2))
+  BigArray<int> material;    ///< index into the MaterialTable
+  BigArray<ParticleId> id;   ///< global stable id
+  BigArray<int> contacts;    ///< particle-particle contacts, filled by Simulation::update_contact_counts()
   // sleeping and fixed spheres (all kAwake unless sleeping is on or a fixed sphere was added)
-  std::vector<std::uint8_t> asleep;     ///< a SleepState
-  std::vector<std::int32_t> slow_steps; ///< consecutive steps below the sleep speed
+  BigArray<std::uint8_t> asleep;     ///< a SleepState
+  BigArray<std::int32_t> slow_steps; ///< consecutive steps below the sleep speed
 
   std::size_t size() const { return x.size(); }
   /// True when a sphere is kFixed.

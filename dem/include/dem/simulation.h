@@ -148,7 +148,7 @@ class Simulation {
   GhostLayer ghosts_;
   PairList pairs_list_;
   WallList wall_list_;
-  std::vector<Vec3> x_at_build_;
+  BigArray<Vec3> x_at_build_;
   double wall_disp_since_build_ = 0;
   bool need_rebuild_ = true;
   bool setup_done_ = false;

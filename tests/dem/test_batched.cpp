@@ -1,0 +1,114 @@
+// The batched pair loop (scenes without sleeping, fixed spheres or the energy ledger: the
+// contact law over SIMD lanes) against the per-pair loop (taken when the ledger is on): the same
+// physics, so the same results up to rounding. A pile is poured and settles (per-pair loop) into a
+// dense bed creeping under a sideways gravity in an x-y periodic box (ghosts); from its
+// checkpoint each loop continues, for both normal laws, with and without friction, on 1 and 2
+// threads (2048 beads). After one step every bead's force and torque / r agree within 1e-9 of the
+// largest force, and after 200 steps positions within 1e-9 r and velocities within 1e-6 of the
+// fastest bead's speed. Measured: 1e-11 and 1e-13 r .. 1e-10 r; the two loops round differently
+// (FMA contraction over SIMD lanes, the overlap r_i + r_j - |d| a difference of close numbers), and
+// a dense granular bed amplifies such differences, so longer runs drift apart as two runs of one
+// loop on 1 and 2 threads do. A law error (a wrong stiffness, branch or cap) shows at the first
+// step at 1e-3 or more.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cstdio>
+#include <random>
+#include <string>
+
+#include "test_util.h"
+
+using namespace dem;
+using namespace dem::testing;
+
+namespace {
+
+constexpr int kSettle = 15000, kSteps = 200;
+constexpr double kSpeed = 0.2;  // initial random velocities (m/s)
+
+/// nx * nx * 8 beads poured onto a floor in an x-y periodic box, with a sideways gravity.
+Simulation pour(NormalLawKind law, bool friction, bool ledger, int nx, double eps = 0) {
+  const double half = nx * 0.0055 / 2;
+  auto prm = basic_params(1e-9, Vec3(0.3, 0.1, -9.81), half);
+  prm.normal_law = law;
+  prm.track_energy = ledger;
+  prm.periodic = {true, true, false};
+  prm.domain_lo = Vec3(-half, -half, -0.001);
+  prm.domain_hi = Vec3(half, half, 0.1);
+  PairTable t = paper_pairs(friction);
+  Simulation sim(prm, t, paper_materials());
+  sim.walls().add(Plane{Vec3::Zero(), Vec3::UnitZ()}, 1, "floor");
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const double h = 2.3 * kRadius;
+  for (int k = 0; k < 8; ++k)
+    for (int j = 0; j < nx; ++j)
+      for (int i = 0; i < nx; ++i)
+        sim.add_particle(Vec3(-half + (i + 0.5) * 0.0055 + (i + j + k == 0 ? eps : 0.0), -half + (j + 0.5) * 0.0055, kRadius * 1.05 + k * h) +
+                             0.05 * kRadius * Vec3(u(rng), u(rng), u(rng)),
+                         kSpeed * Vec3(u(rng), u(rng), u(rng)), kRadius * (1 + 0.05 * u(rng)), 0);
+  sim.set_dt(0.3 * sim.time_step_limit().dt_critical);
+  return sim;
+}
+
+/// Pours the pile (per-pair loop), lets it settle into a dense bed creeping under the sideways
+/// gravity, then continues it kSteps steps with each loop from the same checkpoint.
+void expect_same_run(NormalLawKind law, bool friction, int threads, int nx = 8) {
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(threads);
+  const std::string path = ::testing::TempDir() + "batched_" + std::to_string(int(law)) +
+                           std::to_string(friction) + std::to_string(threads) + ".ckpt";
+  {
+    Simulation s = pour(law, friction, true, nx);
+    s.run(kSettle);
+    s.save_checkpoint(path);
+  }
+  Simulation a = pour(law, friction, false, nx), b = pour(law, friction, true, nx);
+  a.load_checkpoint(path);
+  b.load_checkpoint(path);
+  std::remove(path.c_str());
+  // one step: the loads from the same state
+  a.step();
+  b.step();
+  double df = 0, fmax = 0;
+  for (std::size_t i = 0; i < a.particles().size(); ++i) {
+    const auto& pa = a.particles();
+    const auto& pb = b.particles();
+    df = std::max({df, (pa.f[i] - pb.f[i]).norm(), (pa.t[i] - pb.t[i]).norm() / pa.r[i]});
+    fmax = std::max(fmax, pb.f[i].norm());
+  }
+  EXPECT_LT(df, 1e-9 * fmax);
+  a.run(kSteps - 1);
+  b.run(kSteps - 1);
+  omp_set_num_threads(before);
+  ASSERT_EQ(a.particles().size(), b.particles().size());
+  std::size_t touching = 0;
+  double dx = 0, dv = 0, vmax = 0;
+  for (std::size_t i = 0; i < a.particles().size(); ++i) {
+    // storage order is the same (same list builds and sorts): compare index by index
+    ASSERT_EQ(a.particles().id[i], b.particles().id[i]);
+    dx = std::max(dx, (a.particles().x[i] - b.particles().x[i]).norm());
+    dv = std::max({dv, (a.particles().v[i] - b.particles().v[i]).norm(),
+                   a.particles().r[i] * (a.particles().w[i] - b.particles().w[i]).norm()});
+    vmax = std::max(vmax, b.particles().v[i].norm());
+  }
+  a.update_contact_counts();
+  for (std::size_t i = 0; i < a.particles().size(); ++i) touching += a.particles().contacts[i];
+  EXPECT_GT(touching, 2 * a.particles().size());  // a dense bed: over one contact per bead
+  EXPECT_GT(vmax, 1e-3);                          // and moving
+  EXPECT_LT(dx, 1e-9 * kRadius);
+  EXPECT_LT(dv, 1e-6 * vmax);
+  std::printf("%zu contacts, fastest bead %.3g m/s; largest differences: loads %.2g of the "
+              "largest, after %d steps %.2g r, %.2g of that speed\n",
+              touching / 2, vmax, df / fmax, kSteps, dx / kRadius, dv / vmax);
+}
+
+}  // namespace
+
+TEST(Batched, WaltonBraunCoulombMatchesThePairLoop) { expect_same_run(NormalLawKind::WaltonBraun, true, 1); }
+TEST(Batched, WaltonBraunFrictionlessMatchesThePairLoop) { expect_same_run(NormalLawKind::WaltonBraun, false, 1); }
+TEST(Batched, SpringDashpotCoulombMatchesThePairLoop) { expect_same_run(NormalLawKind::LinearSpringDashpot, true, 1); }
+TEST(Batched, SpringDashpotFrictionlessMatchesThePairLoop) { expect_same_run(NormalLawKind::LinearSpringDashpot, false, 1); }
+// 2048 beads: above the size at which the loops go parallel
+TEST(Batched, TwoThreadsMatchThePairLoop) { expect_same_run(NormalLawKind::WaltonBraun, true, 2, 16); }
