@@ -149,14 +149,18 @@ void write_state(const std::string& path, const ParticleStore& p, double L, doub
   std::fclose(fd);
 }
 
-/// Resident memory of this process now (kB), from /proc/self/status (0 where unavailable).
-long rss_kb() {
-  std::ifstream in("/proc/self/status");
+/// A "Key: value kB" field of a /proc file of this process now (0 where unavailable).
+long proc_kb(const char* file, const std::string& key) {
+  std::ifstream in(file);
   std::string line;
   while (std::getline(in, line))
-    if (line.rfind("VmRSS:", 0) == 0) return std::atol(line.c_str() + 6);
+    if (line.rfind(key, 0) == 0) return std::atol(line.c_str() + key.size());
   return 0;
 }
+/// Resident memory (kB).
+long rss_kb() { return proc_kb("/proc/self/status", "VmRSS:"); }
+/// Resident memory on transparent huge pages (kB).
+long huge_kb() { return proc_kb("/proc/self/smaps_rollup", "AnonHugePages:"); }
 
 /// Mean x velocity of the flowing beads (the fixed base excluded), and the packing fraction of the slab zlo < z < zhi of the box
 /// (volume of the grains whose centre lies in it over the slab's volume).
@@ -324,9 +328,9 @@ int main(int argc, char** argv) {
   std::printf("{\"code\": \"ours\", \"law\": \"%s\", \"threads\": %d, \"particles\": %zu, \"steps\": %ld, "
               "\"wall_s\": %.4f, \"particle_steps_per_s\": %.4e, \"list_builds\": %ld, \"samples\": %ld, "
               "\"mean_vx_m_s\": %.6f, \"sd_vx_m_s\": %.6f, \"packing\": %.5f, \"sd_packing\": %.5f, "
-              "\"slab_d\": [%g, %g], \"box_L_m\": %.6f, \"rss_end_kB\": %ld, \"asleep_end\": %zu, \"list_entries_per_bead\": %.3f, \"contacts_per_bead\": %.3f}\n",
+              "\"slab_d\": [%g, %g], \"box_L_m\": %.6f, \"rss_end_kB\": %ld, \"huge_pages_end_kB\": %ld, \"asleep_end\": %zu, \"list_entries_per_bead\": %.3f, \"contacts_per_bead\": %.3f}\n",
               law.c_str(), omp_get_max_threads(), sim.particles().size(), steps, timed,
               double(sim.particles().size()) * steps / timed, sim.list_builds() - builds0, ns, mv, sdv, mp,
-              sdp, zs_lo, zs_hi, s.L, rss_kb(), sim.sleeping_count(), double(sim.pair_list().j.size()) * per_bead,
+              sdp, zs_lo, zs_hi, s.L, rss_kb(), huge_kb(), sim.sleeping_count(), double(sim.pair_list().j.size()) * per_bead,
               0.5 * contacts * per_bead);
 }

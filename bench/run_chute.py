@@ -9,8 +9,10 @@
    (peers/in.lammps, peers/in.liggghts), 1 and 2 threads (ours: OpenMP) or MPI ranks (the Debian
    packages have no OpenMP styles), --repeats times each, interleaved; the median and spread of
    particle-steps per second, and the ratios, go to docs/results/bench/chute.json.
-3. Scaling (--scaling): ours alone, 1 thread, k = 1, 2, 4, 11 (8 748 to 1 058 508 beads): cost per
-   particle-step and peak memory per bead, to docs/results/bench/chute_scaling.json.
+3. Scaling (--scaling): ours alone, 1 thread, k = 1, 2, 4, 11 (8 748 to 1 058 508 beads), the
+   sizes in turn in each of --repeats rounds (1e6: 300 timed steps after 50): cost per
+   particle-step, memory per bead and how much of it is on huge pages, to
+   docs/results/bench/chute_scaling.json.
 
 usage: bench/run_chute.py [--repeats 3] [--steps 1000] [--warm 200] [--scaling]
 """
@@ -65,10 +67,16 @@ def make_rough_state(a):
     return path
 
 
-def ours(state, tile, threads, a, extra=()):
+def scaling_steps(k, a):
+    """Timed and warm-up steps of the scaling study at tile k: a.steps and a.warm, but at most
+    300 and 50 for the 1e6-bead state."""
+    return (a.steps, a.warm) if k < 11 else (min(a.steps, 300), min(a.warm, 50))
+
+
+def ours(state, tile, threads, a, extra=(), steps=None, warm=None):
     env = dict(os.environ, OMP_NUM_THREADS=str(threads), OMP_PROC_BIND="true")
     cmd = ["/usr/bin/time", "-f", "MAXRSS %M", BENCH, "--read-state", state, "--tile", str(tile), "--steps",
-           str(a.steps), "--warmup", str(a.warm), "--angle", str(a.angle)] + list(extra)
+           str(steps or a.steps), "--warmup", str(a.warm if warm is None else warm), "--angle", str(a.angle)] + list(extra)
     out, err = sh(cmd, with_thp(env), WORK)
     rec = json.loads(out.strip().splitlines()[-1])
     rec["max_rss_kb"] = int(re.findall(r"MAXRSS (\d+)", err)[-1])
@@ -114,7 +122,7 @@ def main():
                      "(2 x 0.5 s from a lattice: packing 0.60, mean v_x 2 m/s) tiled k x k" % a.angle,
             "machine": os.uname().nodename, "cores": os.cpu_count(), "started": time.ctime(),
             "steps_timed": a.steps, "warmup_steps": a.warm, "repeats": a.repeats,
-            "transparent_huge_pages": "GLIBC_TUNABLES=glibc.malloc.hugetlb=1 for every code" if a.hugepages else "off (the system's madvise mode, nothing asks)",
+            "transparent_huge_pages": "GLIBC_TUNABLES=glibc.malloc.hugetlb=1 for every code" if a.hugepages else "ours: the engine's own madvise(MADV_HUGEPAGE) on its arrays of 2 MiB and more (dem/big_array.h); the peers: none (the system's madvise mode)",
             "compilers": {"ours": "g++ 12 -O3 -march=native (CMake Release)",
                           "lammps": "Debian lammps 20220106 package (generic x86-64 build)",
                           "liggghts": "Debian liggghts 3.8.0 package"}}
@@ -145,21 +153,29 @@ def main():
             json.dump(result, f, indent=1)
         print("wrote", os.path.join(a.out, f"chute{a.tag}.json"))
     if a.scaling:
-        sc = dict(meta, threads=1, sizes={})
-        for k in (1, 2, 4, 11):
+        # the sizes interleaved in each round (a shared machine's slow phases hit every size alike);
+        # the 1e6 state is timed over fewer steps (each costs 0.1 s)
+        sizes = (1, 2, 4, 11)
+        sc = dict(meta, threads=1, steps_timed={str(PATCH * k * k): scaling_steps(k, a) for k in sizes},
+                  interleaved="sizes run in turn in each of the repeats", sizes={})
+        speeds = {k: [] for k in sizes}
+        recs = {k: [] for k in sizes}
+        for r in range(a.repeats):
+            for k in sizes:
+                st, wu = scaling_steps(k, a)
+                s_, rec = ours(state, k, 1, a, steps=st, warm=wu)
+                speeds[k].append(s_)
+                recs[k].append(rec)
+                print("scaling", PATCH * k * k, r, "%.3e" % s_, "rss %.0f MB" % (rec["max_rss_kb"] / 1024),
+                      "huge pages %.0f MB" % (rec.get("huge_pages_end_kB", 0) / 1024), flush=True)
+        for k in sizes:
             n = PATCH * k * k
-            reps = a.repeats if k < 11 else 1
-            speeds, recs = [], []
-            for r in range(reps):
-                s, rec = ours(state, k, 1, a)
-                speeds.append(s)
-                recs.append(rec)
-                print("scaling", n, r, "%.3e" % s, "rss %.0f MB" % (rec["max_rss_kb"] / 1024), flush=True)
-            sc["sizes"][str(n)] = {"particle_steps_per_s": stats(speeds),
-                                   "ns_per_particle_step": 1e9 / statistics.median(speeds),
-                                   "peak_rss_MB": max(r["max_rss_kb"] for r in recs) / 1024,
-                                   "rss_end_MB": max(r["rss_end_kB"] for r in recs) / 1024,
-                                   "bytes_per_bead": max(r["rss_end_kB"] for r in recs) * 1024 / n}
+            sc["sizes"][str(n)] = {"particle_steps_per_s": stats(speeds[k]),
+                                   "ns_per_particle_step": 1e9 / statistics.median(speeds[k]),
+                                   "peak_rss_MB": max(r["max_rss_kb"] for r in recs[k]) / 1024,
+                                   "rss_end_MB": max(r["rss_end_kB"] for r in recs[k]) / 1024,
+                                   "huge_pages_end_MB": max(r.get("huge_pages_end_kB", 0) for r in recs[k]) / 1024,
+                                   "bytes_per_bead": max(r["rss_end_kB"] for r in recs[k]) * 1024 / n}
         costs = [v["ns_per_particle_step"] for v in sc["sizes"].values()]
         ref = statistics.median(costs)
         sc["cost_spread_vs_median"] = {n: v["ns_per_particle_step"] / ref - 1 for n, v in sc["sizes"].items()}

@@ -18,6 +18,10 @@
 //    spring is first rotated into the current tangent plane (magnitude kept).
 //  * Frictionless: no tangential force (the engine then skips rotation entirely).
 //
+// The batched pair loop (dem/src/kernels.h, evaluate_batch) evaluates these same laws written
+// without branches over SIMD lanes; a change here must be made there too, and
+// tests/dem/test_batched.cpp checks that the two agree to rounding.
+//
 // Sign conventions: n is the unit normal pointing from the partner (particle j or wall) to
 // particle i; v_n = v_rel . n (negative while approaching); v_t = tangential relative velocity of
 // i with respect to the partner at the contact point. The force on i is F_n n + F_t.
