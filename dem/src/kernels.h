@@ -239,6 +239,57 @@ inline int owner_thread(std::size_t o, std::size_t n, int nt) {
   return d;
 }
 
+/// The loads one thread of a pair loop writes. Thread tid of nt owns the rows [n tid / nt,
+/// n (tid+1) / nt): it zeroes them and adds to them directly; a load on another thread's particle
+/// is queued, and each owner adds the loads queued for it after one barrier, in thread order
+/// (apply_queued), so the sums are bitwise reproducible at a fixed thread count.
+template <bool Friction>
+struct RowLoads {
+  Vec3* F;
+  Vec3* T;
+  const double* r;
+  std::vector<CrossLoad>* cross;  ///< this thread's queues, one per destination thread
+  std::size_t n, lo, hi;
+  int tid, nt;
+  RowLoads(Context& c, int tid_, int nt_)
+      : F(c.p.f.data()), T(c.p.t.data()), r(c.p.r.data()),
+        cross(c.buf.cross.data() + std::size_t(tid_) * nt_), n(c.p.size()),
+        lo(n * tid_ / nt_), hi(n * (tid_ + 1) / nt_), tid(tid_), nt(nt_) {
+    std::fill(F + lo, F + hi, Vec3::Zero());
+    std::fill(T + lo, T + hi, Vec3::Zero());
+    for (int d = 0; d < nt; ++d) cross[d].clear();
+  }
+  /// The reaction on partner o of a force fc on a row's particle: -fc, and the torque r_o tq.
+  void partner(std::size_t o, const Vec3& fc, const Vec3& tq) {
+    if (o >= lo && o < hi) {
+      F[o] -= fc;
+      if constexpr (Friction) T[o] += r[o] * tq;
+    } else {
+      cross[owner_thread(o, n, nt)].push_back({std::uint32_t(o), -fc, r[o] * tq});
+    }
+  }
+  /// Adds the loads the other threads queued for this thread's rows (every thread must call it).
+  void apply_queued(const Buffers& buf) {
+    if (nt == 1) return;
+#pragma omp barrier
+    for (int src = 0; src < nt; ++src)
+      for (const CrossLoad& cl : buf.cross[std::size_t(src) * nt + tid]) {
+        F[cl.o] += cl.f;
+        if constexpr (Friction) T[cl.o] += cl.t;
+      }
+  }
+};
+
+/// Records the first particle-particle overlap of a thread beyond the guard's limit.
+inline void note_overlap(Violation& v, const ParticleStore& p, std::size_t i, std::size_t o,
+                         double delta) {
+  if (v.set) return;
+  v.set = true;
+  v.i = i;
+  v.partner = "particle id " + std::to_string(p.id[o]);
+  v.delta = delta;
+}
+
 /// Pair forces of a scene without sleeping or fixed spheres and without the energy ledger, in
 /// three passes over batches of whole rows (at most kBatchEntries list entries each): (1) the
 /// distance test of every entry, appending the touching ones to the batch without a branch
@@ -255,14 +306,10 @@ void pair_forces_batched(Context& c) {
 #pragma omp parallel num_threads(nthreads)
   {
     const int tid = omp_get_thread_num();
-    const int nt = omp_get_num_threads();
-    const std::size_t lo = n * tid / nt, hi = n * (tid + 1) / nt;
-    Vec3* F = p.f.data();
-    Vec3* T = p.t.data();
-    std::fill(F + lo, F + hi, Vec3::Zero());
-    std::fill(T + lo, T + hi, Vec3::Zero());
-    std::vector<CrossLoad>* cross = c.buf.cross.data() + std::size_t(tid) * nt;
-    for (int d = 0; d < nt; ++d) cross[d].clear();
+    RowLoads<Model::friction> loads(c, tid, omp_get_num_threads());
+    const std::size_t lo = loads.lo, hi = loads.hi;
+    Vec3* F = loads.F;
+    Vec3* T = loads.T;
     Violation& viol = c.buf.violation[tid];
     ContactBatch& b = c.buf.batch[tid];
     const Vec3* x = p.x.data();
@@ -317,40 +364,22 @@ void pair_forces_batched(Context& c) {
           tq = Vec3(b.tx[k], b.ty[k], b.tz[k]);
           T[i] += r[i] * tq;
         }
-        if (o >= lo && o < hi) {
-          F[o] -= fc;
-          if constexpr (Model::friction) T[o] += r[o] * tq;
-        } else {
-          cross[owner_thread(o, n, nt)].push_back({std::uint32_t(o), -fc, r[o] * tq});
-        }
-        if (b.delta[k] > frac * std::min(r[i], r[o]) && !viol.set) {
-          viol.set = true;
-          viol.i = i;
-          viol.partner = "particle id " + std::to_string(p.id[o]);
-          viol.delta = b.delta[k];
-        }
+        loads.partner(o, fc, tq);
+        if (b.delta[k] > frac * std::min(r[i], r[o])) note_overlap(viol, p, i, o, b.delta[k]);
       }
       row = row_end;
     }
     ContactEnergy e;
     e.elastic_bound = bound;
     c.buf.energy[tid] = e;
-    if (nt > 1) {
-#pragma omp barrier
-      for (int src = 0; src < nt; ++src)
-        for (const CrossLoad& cl : c.buf.cross[std::size_t(src) * nt + tid]) {
-          F[cl.o] += cl.f;
-          if constexpr (Model::friction) T[cl.o] += cl.t;
-        }
-    }
+    loads.apply_queued(c.buf);
   }
 }
 
-/// Pair forces. Thread t owns the rows [n t / nt, n (t+1) / nt) (particles are stored in cell
-/// order, so a row's partners are mostly in the same range): it zeroes and writes the loads of its
-/// own particles directly, and queues the loads on other threads' particles, which their owners add
-/// after one barrier in thread order. No per-thread copy of the force arrays is filled or reduced,
-/// and the sums are bitwise reproducible at a fixed thread count.
+/// Pair forces: the batched loop where it applies, else the per-pair loop (sleeping, fixed spheres
+/// or the energy ledger on), one list entry after the other. In both, each thread owns a range of
+/// rows (particles are stored in cell order, so a row's partners are mostly in the same range) and
+/// writes its loads through RowLoads: no per-thread copy of the force arrays is filled or reduced.
 template <class Model, bool Energy>
 void pair_forces(Context& c) {
   if constexpr (!Energy)
@@ -362,14 +391,10 @@ void pair_forces(Context& c) {
 #pragma omp parallel num_threads(nthreads)
   {
     const int tid = omp_get_thread_num();
-    const int nt = omp_get_num_threads();
-    const std::size_t lo = n * tid / nt, hi = n * (tid + 1) / nt;
-    Vec3* F = p.f.data();
-    Vec3* T = p.t.data();
-    std::fill(F + lo, F + hi, Vec3::Zero());
-    std::fill(T + lo, T + hi, Vec3::Zero());
-    std::vector<CrossLoad>* cross = c.buf.cross.data() + std::size_t(tid) * nt;
-    for (int d = 0; d < nt; ++d) cross[d].clear();
+    RowLoads<Model::friction> loads(c, tid, omp_get_num_threads());
+    const std::size_t lo = loads.lo, hi = loads.hi;
+    Vec3* F = loads.F;
+    Vec3* T = loads.T;
     ContactEnergy e;
     Violation& viol = c.buf.violation[tid];
     const Vec3* x = p.x.data();
@@ -405,12 +430,7 @@ void pair_forces(Context& c) {
         ContactGeometry geo;
         geo.n = d * (1.0 / dist);
         geo.delta = rs - dist;
-        if (geo.delta > frac * std::min(ri, r[o]) && !viol.set) {
-          viol.set = true;
-          viol.i = i;
-          viol.partner = "particle id " + std::to_string(p.id[o]);
-          viol.delta = geo.delta;
-        }
+        if (geo.delta > frac * std::min(ri, r[o])) note_overlap(viol, p, i, o, geo.delta);
         if constexpr (Model::needs_mass) {
           geo.m_eff = mi * m[o] / (mi + m[o]);
           if (sl && (sl[i] == kFixed || sl[o] == kFixed))
@@ -438,25 +458,13 @@ void pair_forces(Context& c) {
           tq = -geo.n.cross(fc);  // n x (F_n n) = 0: only the tangential part turns
           ti += ri * tq;
         }
-        if (o >= lo && o < hi) {
-          F[o] -= fc;
-          if constexpr (Model::friction) T[o] += r[o] * tq;
-        } else {
-          cross[owner_thread(o, n, nt)].push_back({std::uint32_t(o), -fc, r[o] * tq});
-        }
+        loads.partner(o, fc, tq);
       }
       F[i] += fi;
       if constexpr (Model::friction) T[i] += ti;
     }
     c.buf.energy[tid] = e;
-    if (nt > 1) {
-#pragma omp barrier
-      for (int src = 0; src < nt; ++src)
-        for (const CrossLoad& cl : c.buf.cross[std::size_t(src) * nt + tid]) {
-          F[cl.o] += cl.f;
-          if constexpr (Model::friction) T[cl.o] += cl.t;
-        }
-    }
+    loads.apply_queued(c.buf);
   }
 }
 
