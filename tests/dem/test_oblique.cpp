@@ -27,6 +27,42 @@ TEST(ObliqueImpact, GrossSlidingMatchesImpulseTheory) {
   }
 }
 
+// The same between two equal free beads (a pair contact, so the pair loops' tangential law):
+// J_n = m* (1 + e) v_n with m* = m/2, J_t = mu J_n, hence each bead's tangential velocity changes
+// by mu (1 + e) v_n / 2 and its spin by (5/4) mu (1 + e) v_n / r (both beads spin the same way),
+// while the relative normal velocity reverses to e v_n. Gross sliding holds all along when the
+// relative tangential speed exceeds 7/2 mu (1 + e) v_n (3.0 v_n at mu = tan 30). The theory holds
+// the normal fixed, but the line of centres turns as the beads slide past each other, by
+// v_t t / 2r, and then feeds v_t into the normal: at 1 m/s and v_t = 4 v_n that is a few % of v_n
+// (measured: e 5 % low at 1 cm/s with 0.5 ms of approach). The laws' impulses do not depend on
+// speed, so the beads meet at 1 mm/s after a 2 nm gap: the turn stays below 1e-4 rad. Run with
+// the batched pair loop (no ledger) and the per-pair loop (ledger on): tolerances as above
+// (measured in both: e -0.06 %, dv_t -0.03 %, dw -0.02 %; a Coulomb cap 10 % low in the batched
+// law gives -6 %).
+TEST(ObliqueImpact, PairGrossSlidingMatchesImpulseTheory) {
+  const double mu = std::tan(30 * M_PI / 180), e = 0.5, vn = 0.001, vt = 0.004;
+  for (bool ledger : {false, true}) {
+    auto prm = basic_params(1e-9, Vec3::Zero(), 0.3);
+    prm.track_energy = ledger;
+    Simulation sim(prm, paper_pairs(true), paper_materials());
+    const double z = kRadius + 1e-9;  // contact after 2 us
+    sim.add_particle(Vec3(0, 0, z), Vec3(vt / 2, 0, -vn / 2), kRadius, 0);
+    sim.add_particle(Vec3(0, 0, -z), Vec3(-vt / 2, 0, vn / 2), kRadius, 0);
+    sim.set_dt(0.02 * sim.time_step_limit().dt_critical);
+    sim.setup();
+    while (sim.time() < 5e-4) sim.step();  // the contact lasts 1.3e-4 s
+    const auto& p = sim.particles();
+    const std::size_t a = p.id[0] == 0 ? 0 : 1, b = 1 - a;  // a: the upper bead
+    EXPECT_NEAR(p.v[a][2] - p.v[b][2], e * vn, 0.005 * e * vn) << "ledger " << ledger;
+    const double dvt = mu * (1 + e) * vn / 2;
+    EXPECT_NEAR(vt / 2 - p.v[a][0], dvt, 0.01 * dvt) << "ledger " << ledger;
+    EXPECT_NEAR(p.v[b][0] + vt / 2, dvt, 0.01 * dvt) << "ledger " << ledger;
+    const double dw = 1.25 * mu * (1 + e) * vn / kRadius;
+    EXPECT_NEAR(p.w[a][1], dw, 0.01 * dw) << "ledger " << ledger;
+    EXPECT_NEAR(p.w[b][1], dw, 0.01 * dw) << "ledger " << ledger;
+  }
+}
+
 namespace {
 /// A bead released at rest on a plane inclined at theta (gravity tilted instead); returns the
 /// down-slope acceleration fitted from x(t) = a t^2 / 2 over 0.1 s, and the final slip speed.
