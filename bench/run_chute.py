@@ -160,14 +160,27 @@ def main():
                   interleaved="sizes run in turn in each of the repeats", sizes={})
         speeds = {k: [] for k in sizes}
         recs = {k: [] for k in sizes}
+        # LAMMPS (1 rank) over the same sizes: is a rising cost at 1e6 this engine's or the machine's?
+        lammps = {k: [] for k in sizes}
+        datas = {}
+        if not a.no_peers:
+            for k in sizes:
+                datas[k] = os.path.join(WORK, f"chute_tile{k}.data")
+                if not os.path.exists(datas[k]):
+                    run([BENCH, "--read-state", state, "--tile", str(k), "--steps", "0", "--warmup", "0",
+                         "--write-initial", datas[k]], dict(os.environ, OMP_NUM_THREADS="1"))
         for r in range(a.repeats):
             for k in sizes:
                 st, wu = scaling_steps(k, a)
                 s_, rec = ours(state, k, 1, a, steps=st, warm=wu)
                 speeds[k].append(s_)
                 recs[k].append(rec)
-                print("scaling", PATCH * k * k, r, "%.3e" % s_, "rss %.0f MB" % (rec["max_rss_kb"] / 1024),
-                      "huge pages %.0f MB" % (rec.get("huge_pages_end_kB", 0) / 1024), flush=True)
+                line = ["scaling", PATCH * k * k, r, "%.3e" % s_, "rss %.0f MB" % (rec["max_rss_kb"] / 1024),
+                        "huge pages %.0f MB" % (rec.get("huge_pages_end_kB", 0) / 1024)]
+                if datas:
+                    lammps[k].append(peer_speed(run(peer_command("lmp", datas[k], a.angle, wu, st, ranks=1))))
+                    line += ["lammps %.3e" % lammps[k][-1]]
+                print(*line, flush=True)
         for k in sizes:
             n = PATCH * k * k
             sc["sizes"][str(n)] = {"particle_steps_per_s": stats(speeds[k]),
@@ -176,9 +189,17 @@ def main():
                                    "rss_end_MB": max(r["rss_end_kB"] for r in recs[k]) / 1024,
                                    "huge_pages_end_MB": max(r.get("huge_pages_end_kB", 0) for r in recs[k]) / 1024,
                                    "bytes_per_bead": max(r["rss_end_kB"] for r in recs[k]) * 1024 / n}
+            if lammps[k]:
+                sc["sizes"][str(n)]["lammps_particle_steps_per_s"] = stats(lammps[k])
+                sc["sizes"][str(n)]["lammps_ns_per_particle_step"] = 1e9 / statistics.median(lammps[k])
+                sc["sizes"][str(n)]["ratio_vs_lammps"] = statistics.median(speeds[k]) / statistics.median(lammps[k])
         costs = [v["ns_per_particle_step"] for v in sc["sizes"].values()]
         ref = statistics.median(costs)
         sc["cost_spread_vs_median"] = {n: v["ns_per_particle_step"] / ref - 1 for n, v in sc["sizes"].items()}
+        if all(lammps.values()):
+            lc = [v["lammps_ns_per_particle_step"] for v in sc["sizes"].values()]
+            sc["lammps_cost_spread_vs_median"] = {n: v["lammps_ns_per_particle_step"] / statistics.median(lc) - 1
+                                                  for n, v in sc["sizes"].items()}
         sc["within_20_percent"] = all(abs(x) <= 0.2 for x in sc["cost_spread_vs_median"].values())
         with open(os.path.join(a.out, f"chute_scaling{a.tag}.json"), "w") as f:
             json.dump(sc, f, indent=1)

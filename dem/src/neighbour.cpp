@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 #include <sstream>
@@ -67,7 +68,26 @@ struct Grid {
 std::vector<std::size_t> cell_order(const ParticleStore& p, double cell) {
   Grid g;
   g.build(p.size(), cell, [&](std::size_t i) -> const Vec3& { return p.x[i]; });
-  return std::vector<std::size_t>(g.items.begin(), g.items.end());
+  // Cells ordered with the axis of most cells slowest and the axis of fewest fastest: the
+  // partners of a particle then lie within +-(cells of the other two axes) cells of it in storage,
+  // the smallest such window (a wide, shallow chute of 180 x 180 x 17 cells: 3 060 cells, against
+  // 32 400 with x fastest and z slowest).
+  std::array<int, 3> ax{0, 1, 2};
+  std::sort(ax.begin(), ax.end(), [&](int a, int b) { return g.n[a] < g.n[b]; });
+  const std::size_t count = p.size();
+  std::vector<std::uint64_t> key(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    const Vec3& x = p.x[i];
+    const std::uint64_t c0 = std::uint64_t(g.coord(x[ax[0]], ax[0]));
+    const std::uint64_t c1 = std::uint64_t(g.coord(x[ax[1]], ax[1]));
+    const std::uint64_t c2 = std::uint64_t(g.coord(x[ax[2]], ax[2]));
+    key[i] = (c2 * std::uint64_t(g.n[ax[1]]) + c1) * std::uint64_t(g.n[ax[0]]) + c0;
+  }
+  std::vector<std::size_t> order(count);
+  std::iota(order.begin(), order.end(), std::size_t(0));
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return key[a] < key[b]; });
+  return order;
 }
 
 void build_ghosts(ParticleStore& p, const NeighbourSettings& s, double cutoff, GhostLayer& g) {
@@ -165,6 +185,10 @@ void build_pair_list(const ParticleStore& p, const GhostLayer& gh, double skin, 
     for (std::size_t i = b; i < e; ++i) list.start[i + 1] += offset;
     offset += part[t].size();
   }
+  // grown with headroom: a list a little longer than the last one reuses its storage (a new
+  // block costs a page fault on every page: 5 % of a 100-step profile at 1e6 beads)
+  if (offset > list.j.capacity()) list.j.reserve(offset + offset / 8);
+  if (offset > list.state.capacity()) list.state.reserve(offset + offset / 8);
   list.j.resize(offset);
   for (int t = 0; t < nt; ++t)
     std::copy(part[t].begin(), part[t].end(),
@@ -228,12 +252,13 @@ void build_wall_list(const ParticleStore& p, const WallSet& walls, double skin, 
 
 namespace {
 template <class Starts, class States, class PartnerKey>
-HistorySnapshot make_snapshot(const Starts& start, const States& state, const ParticleStore& p,
-                              ParticleId id_bound, PartnerKey key) {
-  HistorySnapshot s;
+void make_snapshot(const Starts& start, const States& state, const ParticleStore& p,
+                   ParticleId id_bound, PartnerKey key, HistorySnapshot& s) {
   s.row_of_id.assign(id_bound, -1);
   const std::size_t rows = start.empty() ? 0 : start.size() - 1;
   s.start.assign(1, 0);
+  s.partner.clear();
+  s.state.clear();
   for (std::size_t i = 0; i < rows && i < p.size(); ++i) {
     bool any = false;
     for (std::size_t e = start[i]; e < start[i + 1]; ++e)
@@ -247,7 +272,6 @@ HistorySnapshot make_snapshot(const Starts& start, const States& state, const Pa
       s.start.push_back(s.partner.size());
     }
   }
-  return s;
 }
 
 template <class Starts, class States, class PartnerKey>
@@ -274,19 +298,19 @@ std::size_t apply_snapshot(const HistorySnapshot& s, const ParticleStore& p, con
 }
 }  // namespace
 
-HistorySnapshot snapshot(const PairList& l, const ParticleStore& p, const GhostLayer& g,
-                         ParticleId id_bound) {
+void snapshot(const PairList& l, const ParticleStore& p, const GhostLayer& g, ParticleId id_bound,
+              HistorySnapshot& s) {
   const std::size_t n = p.size();
-  return make_snapshot(l.start, l.state, p, id_bound, [&](std::size_t e) {
+  make_snapshot(l.start, l.state, p, id_bound, [&](std::size_t e) {
     const std::size_t k = l.j[e];
     return p.id[k < n ? k : g.owner[k - n]];
-  });
+  }, s);
 }
 
-HistorySnapshot snapshot(const WallList& l, const ParticleStore& p, ParticleId id_bound) {
-  return make_snapshot(l.start, l.state, p, id_bound, [&](std::size_t e) {
+void snapshot(const WallList& l, const ParticleStore& p, ParticleId id_bound, HistorySnapshot& s) {
+  make_snapshot(l.start, l.state, p, id_bound, [&](std::size_t e) {
     return (ParticleId(l.wall[e]) << 32) | ParticleId(std::uint32_t(l.prim[e]));
-  });
+  }, s);
 }
 
 std::size_t transfer(const HistorySnapshot& s, const ParticleStore& p, const GhostLayer& g,

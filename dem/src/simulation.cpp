@@ -412,8 +412,10 @@ void Simulation::kick(bool second) {
 
 void Simulation::rebuild() {
   const ParticleId bound = next_id_;
-  HistorySnapshot sp = snapshot(pairs_list_, p_, ghosts_, bound);
-  HistorySnapshot sw = snapshot(wall_list_, p_, bound);
+  HistorySnapshot& sp = snapshot_pairs_;
+  HistorySnapshot& sw = snapshot_walls_;
+  snapshot(pairs_list_, p_, ghosts_, bound, sp);
+  snapshot(wall_list_, p_, bound, sw);
   // removal (outflow or requested)
   bool any = false;
   for (char c : remove_mark_) any = any || c;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <array>
 #include <random>
 
 #include "test_util.h"
@@ -96,6 +97,35 @@ void compare_with_brute_force(bool periodic) {
 }  // namespace
 
 TEST(NeighbourList, SameForcesAsBruteForce) { compare_with_brute_force(false); }
+
+// The spatial sort's order: a permutation, cells in order with the axis of most cells (y here:
+// 40 cells) slowest, then x (10 cells), z (3 cells) fastest.
+TEST(NeighbourList, CellOrderLongestAxisSlowest) {
+  ParticleStore p;
+  std::mt19937 gen(3);
+  std::uniform_real_distribution<double> u(0, 1);
+  const double cell = 0.01;
+  const Vec3 extent(10 * cell, 40 * cell, 3 * cell);
+  for (int i = 0; i < 3000; ++i)
+    p.add(ParticleId(i), Vec3(u(gen) * extent.x(), u(gen) * extent.y(), u(gen) * extent.z()),
+          Vec3::Zero(), 1e-3, 2500, 0);
+  const std::vector<std::size_t> order = cell_order(p, cell);
+  ASSERT_EQ(order.size(), p.size());
+  std::vector<char> seen(p.size(), 0);
+  for (std::size_t k : order) {
+    ASSERT_LT(k, p.size());
+    EXPECT_FALSE(seen[k]) << "index " << k << " twice";
+    seen[k] = 1;
+  }
+  Vec3 lo = p.x[0];
+  for (const Vec3& x : p.x) lo = lo.cwiseMin(x);
+  auto key = [&](std::size_t i) {
+    const Vec3 c = ((p.x[i] - lo) * (1.0 / cell)).array().floor();  // as the grid computes it
+    return std::array<int, 3>{int(c.y()), int(c.x()), int(c.z())};  // slowest first
+  };
+  for (std::size_t k = 1; k < order.size(); ++k)
+    EXPECT_LE(key(order[k - 1]), key(order[k])) << "position " << k;
+}
 TEST(NeighbourList, SameForcesAsBruteForcePeriodic) { compare_with_brute_force(true); }
 
 // A sliding contact kept across many list rebuilds (tiny skin, re-sorted at every build)

@@ -54,7 +54,9 @@ struct NeighbourSettings {
   std::array<bool, 3> periodic{false, false, false};
 };
 
-/// Builds the cell-order permutation of the real particles (for spatial sorting).
+/// Builds the cell-order permutation of the real particles (for spatial sorting): cells of size
+/// `cell` over the particles' bounding box, the axis with the most cells slowest and the one with
+/// the fewest fastest, so that a particle's partners are as few storage places away as possible.
 std::vector<std::size_t> cell_order(const ParticleStore& p, double cell);
 
 /// Wraps periodic coordinates into [lo, hi) and builds the ghost layer for the cutoff.
@@ -73,9 +75,10 @@ struct HistorySnapshot {
   std::vector<ParticleId> partner;      ///< pair lists: partner id; wall lists: wall*2^32+prim
   std::vector<ContactState> state;
 };
-HistorySnapshot snapshot(const PairList& l, const ParticleStore& p, const GhostLayer& g,
-                         ParticleId id_bound);
-HistorySnapshot snapshot(const WallList& l, const ParticleStore& p, ParticleId id_bound);
+/// Fills s (its storage is reused: a snapshot kept across rebuilds allocates nothing once grown).
+void snapshot(const PairList& l, const ParticleStore& p, const GhostLayer& g, ParticleId id_bound,
+              HistorySnapshot& s);
+void snapshot(const WallList& l, const ParticleStore& p, ParticleId id_bound, HistorySnapshot& s);
 /// Copies the snapshot's states into matching entries of the new list; returns how many.
 std::size_t transfer(const HistorySnapshot& s, const ParticleStore& p, const GhostLayer& g,
                      PairList& l);

@@ -147,6 +147,7 @@ class Simulation {
   WallSet walls_;
   GhostLayer ghosts_;
   PairList pairs_list_;
+  HistorySnapshot snapshot_pairs_, snapshot_walls_;  ///< rebuild scratch, kept to reuse storage
   WallList wall_list_;
   BigArray<Vec3> x_at_build_;
   double wall_disp_since_build_ = 0;
