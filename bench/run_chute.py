@@ -73,8 +73,13 @@ def scaling_steps(k, a):
     return (a.steps, a.warm) if k < 11 else (min(a.steps, 300), min(a.warm, 50))
 
 
-def ours(state, tile, threads, a, extra=(), steps=None, warm=None):
+def ours(state, tile, threads, a, extra=(), steps=None, warm=None, wait_policy=None):
+    """Our bead-steps/s and bench_chute's record. OpenMP's wait policy: wait_policy, else
+    --omp-wait-policy, else OpenMP's default (spin a while, then sleep: what a user gets)."""
     env = dict(os.environ, OMP_NUM_THREADS=str(threads), OMP_PROC_BIND="true")
+    env.pop("OMP_WAIT_POLICY", None)
+    if wait_policy or a.omp_wait_policy:
+        env["OMP_WAIT_POLICY"] = wait_policy or a.omp_wait_policy
     cmd = ["/usr/bin/time", "-f", "MAXRSS %M", BENCH, "--read-state", state, "--tile", str(tile), "--steps",
            str(steps or a.steps), "--warmup", str(a.warm if warm is None else warm), "--angle", str(a.angle)] + list(extra)
     out, err = sh(cmd, with_thp(env), WORK)
@@ -104,6 +109,8 @@ def main():
     ap.add_argument("--rough", action="store_true", help="also make the rough-base state (agreement)")
     ap.add_argument("--hugepages", action="store_true",
                     help="run every code with GLIBC_TUNABLES=glibc.malloc.hugetlb=1 (transparent huge pages)")
+    ap.add_argument("--omp-wait-policy", default="",
+                    help="OMP_WAIT_POLICY for our runs (default: unset, OpenMP's own default)")
     ap.add_argument("--tag", default="", help="suffix of the output files (e.g. _hugepages)")
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--state-dir", default=None, help="where the developed state is kept (default: BUILD/bench)")
@@ -122,6 +129,8 @@ def main():
                      "(2 x 0.5 s from a lattice: packing 0.60, mean v_x 2 m/s) tiled k x k" % a.angle,
             "machine": os.uname().nodename, "cores": os.cpu_count(), "started": time.ctime(),
             "steps_timed": a.steps, "warmup_steps": a.warm, "repeats": a.repeats,
+            "omp_wait_policy_ours": a.omp_wait_policy or "unset (OpenMP's default: spin, then sleep); "
+                                    "2 threads also with PASSIVE (ours_passive)",
             "transparent_huge_pages": "GLIBC_TUNABLES=glibc.malloc.hugetlb=1 for every code" if a.hugepages else "ours: the engine's own madvise(MADV_HUGEPAGE) on its arrays of 2 MiB and more (dem/big_array.h); the peers: none (the system's madvise mode)",
             "compilers": {"ours": "g++ 12 -O3 -march=native (CMake Release)",
                           "lammps": "Debian lammps 20220106 package (generic x86-64 build)",
@@ -137,8 +146,12 @@ def main():
             res = {"tile": k}
             for threads in (1, 2):
                 runs = {"ours": [], "lammps": [], "liggghts": []}
+                if threads > 1:
+                    runs["ours_passive"] = []
                 for r in range(a.repeats):
                     runs["ours"].append(ours(state, k, threads, a)[0])
+                    if threads > 1:  # sleeping threads at every barrier: the cost on a shared machine
+                        runs["ours_passive"].append(ours(state, k, threads, a, wait_policy="PASSIVE")[0])
                     runs["lammps"].append(peer("lmp", "in.lammps", threads, data, a))
                     runs["liggghts"].append(peer("liggghts", "in.liggghts", threads, data, a))
                     print(n, threads, r, {c: "%.3e" % v[-1] for c, v in runs.items()}, flush=True)
@@ -147,6 +160,7 @@ def main():
             res["ratio_vs_lammps_1thread"] = o1 / l1
             res["ratio_vs_liggghts_1thread"] = o1 / res["1_thread"]["liggghts"]["median"]
             res["speedup_2threads"] = res["2_thread"]["ours"]["median"] / o1
+            res["speedup_2threads_passive"] = res["2_thread"]["ours_passive"]["median"] / o1
             res["lammps_speedup_2ranks"] = res["2_thread"]["lammps"]["median"] / l1
             result["sizes"][str(n)] = res
         with open(os.path.join(a.out, f"chute{a.tag}.json"), "w") as f:
