@@ -9,12 +9,14 @@
    (peers/in.lammps, peers/in.liggghts), 1 and 2 threads (ours: OpenMP) or MPI ranks (the Debian
    packages have no OpenMP styles), --repeats times each, interleaved; the median and spread of
    particle-steps per second, and the ratios, go to docs/results/bench/chute.json.
-3. Scaling (--scaling): ours alone, 1 thread, k = 1, 2, 4, 11 (8 748 to 1 058 508 beads), the
-   sizes in turn in each of --repeats rounds (1e6: 300 timed steps after 50): cost per
-   particle-step, memory per bead and how much of it is on huge pages, to
-   docs/results/bench/chute_scaling.json.
+3. Scaling (--scaling; --scaling-only skips step 2): ours and LAMMPS (unless --no-peers),
+   1 thread, k = 1, 2, 4, 11 (8 748 to 1 058 508 beads), the sizes in turn in each of --repeats
+   rounds (1e6: 300 timed steps after 50): cost per particle-step, memory per bead and how much
+   of it is on huge pages, to docs/results/bench/chute_scaling.json.
+Our runs use OpenMP's default wait policy unless --omp-wait-policy is given (2 threads are also
+timed under PASSIVE).
 
-usage: bench/run_chute.py [--repeats 3] [--steps 1000] [--warm 200] [--scaling]
+usage: bench/run_chute.py [--repeats 3] [--steps 1000] [--warm 200] [--scaling | --scaling-only]
 """
 import argparse, json, os, re, statistics, tempfile, time
 
@@ -106,6 +108,8 @@ def main():
     ap.add_argument("--angle", type=float, default=26.0)
     ap.add_argument("--scaling", action="store_true", help="also the scaling study (ours, 1 thread)")
     ap.add_argument("--no-peers", action="store_true", help="skip the side-by-side part")
+    ap.add_argument("--scaling-only", action="store_true",
+                    help="the scaling study only (with LAMMPS at every size), no side by side")
     ap.add_argument("--rough", action="store_true", help="also make the rough-base state (agreement)")
     ap.add_argument("--hugepages", action="store_true",
                     help="run every code with GLIBC_TUNABLES=glibc.malloc.hugetlb=1 (transparent huge pages)")
@@ -135,7 +139,7 @@ def main():
             "compilers": {"ours": "g++ 12 -O3 -march=native (CMake Release)",
                           "lammps": "Debian lammps 20220106 package (generic x86-64 build)",
                           "liggghts": "Debian liggghts 3.8.0 package"}}
-    if not a.no_peers:
+    if not a.no_peers and not a.scaling_only:
         result = dict(meta, sizes={})
         for k in [int(s) for s in a.tiles.split(",")]:
             data = os.path.join(WORK, f"chute_tile{k}.data")
@@ -166,7 +170,7 @@ def main():
         with open(os.path.join(a.out, f"chute{a.tag}.json"), "w") as f:
             json.dump(result, f, indent=1)
         print("wrote", os.path.join(a.out, f"chute{a.tag}.json"))
-    if a.scaling:
+    if a.scaling or a.scaling_only:
         # the sizes interleaved in each round (a shared machine's slow phases hit every size alike);
         # the 1e6 state is timed over fewer steps (each costs 0.1 s)
         sizes = (1, 2, 4, 11)
