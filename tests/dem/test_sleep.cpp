@@ -54,7 +54,10 @@ double mean_height(const Simulation& sim) {
 }  // namespace
 
 // A settled pile goes to sleep (almost every bead), and the frozen pile is the pile that the run
-// without sleeping reaches: the mean height agrees within 2 % of a radius.
+// without sleeping reaches: the mean height agrees within 5 % of a radius. The settling is chaotic
+// and sleeping changes its course slightly: over the seeds 3-8 of this pile the difference was
+// -0.022 to +0.009 r (Release build), and -0.038 r for seed 3 in the Debug build (no fused
+// multiply-adds), while piles poured from different seeds differ by up to 0.08 r.
 TEST(Sleep, SettledPileSleepsWhereItWouldRest) {
   Simulation a = pile(0.0), b = pile(2e-3);
   const double t_end = 0.5;
@@ -62,7 +65,7 @@ TEST(Sleep, SettledPileSleepsWhereItWouldRest) {
   while (b.time() < t_end) b.step();
   EXPECT_EQ(a.sleeping_count(), 0u);
   EXPECT_GT(b.sleeping_count(), 0.9 * b.particles().size());
-  EXPECT_NEAR(mean_height(b), mean_height(a), 0.02 * kRadius);
+  EXPECT_NEAR(mean_height(b), mean_height(a), 0.05 * kRadius);
   // sleepers do not move at all
   const auto x0 = b.particles().x;
   const auto z0 = b.particles().asleep;
@@ -74,7 +77,10 @@ TEST(Sleep, SettledPileSleepsWhereItWouldRest) {
 }
 
 // A bead dropped on the sleeping pile wakes the beads it hits (they move), comes to rest on the
-// pile (it never passes into it), and the pile falls asleep again.
+// pile (it never passes into it), and the pile falls asleep again. "On the pile": above the top
+// layer's centres, i.e. less than 2 r below the highest bead (the surface is rough by about a
+// radius, and a hollow between top-layer beads holds the bead up to ~1.6 r below the highest one:
+// measured 1.1 r below it in the Debug build, less than 1 r in Release).
 TEST(Sleep, ImpactWakesThePile) {
   Simulation sim = pile(2e-3);
   while (sim.time() < 0.5) sim.step();
@@ -93,7 +99,7 @@ TEST(Sleep, ImpactWakesThePile) {
   const auto& p = sim.particles();
   std::size_t k = 0;
   while (p.id[k] != dropped) ++k;
-  EXPECT_GT(p.x[k][2], top - kRadius);     // it rests on the pile
+  EXPECT_GT(p.x[k][2], top - 2 * kRadius);  // it rests on the pile
   EXPECT_LT(p.v[k].norm(), 0.01);
   EXPECT_GT(sim.sleeping_count(), 0.9 * p.size());  // and the pile sleeps again
 }
