@@ -90,6 +90,15 @@ def ours(state, tile, threads, a, extra=(), steps=None, warm=None, wait_policy=N
     return rec["particle_steps_per_s"], rec
 
 
+def peer_data(state, k):
+    """The state tiled k x k as a LAMMPS data file for the peers (written once per run)."""
+    data = os.path.join(WORK, f"chute_tile{k}.data")
+    if not os.path.exists(data):
+        run([BENCH, "--read-state", state, "--tile", str(k), "--steps", "0", "--warmup", "0",
+             "--write-initial", data], dict(os.environ, OMP_NUM_THREADS="1"))
+    return data
+
+
 def peer(exe, script, ranks, data, a):
     return peer_speed(run(peer_command(exe, data, a.angle, a.warm, a.steps, ranks=ranks, script=script)))
 
@@ -142,10 +151,7 @@ def main():
     if not a.no_peers and not a.scaling_only:
         result = dict(meta, sizes={})
         for k in [int(s) for s in a.tiles.split(",")]:
-            data = os.path.join(WORK, f"chute_tile{k}.data")
-            env = dict(os.environ, OMP_NUM_THREADS="1")
-            run([BENCH, "--read-state", state, "--tile", str(k), "--steps", "0", "--warmup", "0",
-                 "--write-initial", data], env)
+            data = peer_data(state, k)
             n = PATCH * k * k
             res = {"tile": k}
             for threads in (1, 2):
@@ -180,13 +186,7 @@ def main():
         recs = {k: [] for k in sizes}
         # LAMMPS (1 rank) over the same sizes: is a rising cost at 1e6 this engine's or the machine's?
         lammps = {k: [] for k in sizes}
-        datas = {}
-        if not a.no_peers:
-            for k in sizes:
-                datas[k] = os.path.join(WORK, f"chute_tile{k}.data")
-                if not os.path.exists(datas[k]):
-                    run([BENCH, "--read-state", state, "--tile", str(k), "--steps", "0", "--warmup", "0",
-                         "--write-initial", datas[k]], dict(os.environ, OMP_NUM_THREADS="1"))
+        datas = {} if a.no_peers else {k: peer_data(state, k) for k in sizes}
         for r in range(a.repeats):
             for k in sizes:
                 st, wu = scaling_steps(k, a)

@@ -17,6 +17,7 @@ struct Grid {
   Vec3 lo;
   double inv_h = 1;
   std::array<int, 3> n{1, 1, 1};
+  std::array<int, 3> ax{0, 1, 2};          ///< axes from fastest to slowest in the cell index
   std::vector<std::uint32_t> cell_start;  ///< size ncells + 1
   std::vector<std::uint32_t> items;       ///< item indices sorted by cell
 
@@ -25,11 +26,14 @@ struct Grid {
     return std::clamp(c, 0, n[k] - 1);
   }
   std::size_t cell_of(const Vec3& x) const {
-    return (std::size_t(coord(x[2], 2)) * n[1] + coord(x[1], 1)) * n[0] + coord(x[0], 0);
+    return (std::size_t(coord(x[ax[2]], ax[2])) * n[ax[1]] + coord(x[ax[1]], ax[1])) * n[ax[0]] +
+           coord(x[ax[0]], ax[0]);
   }
 
+  /// Bins count items; x is the fastest axis of the cell index (the pair-list build reads three
+  /// cells along x as one run), or, with fewest_cells_fastest, the axis with the fewest cells.
   template <class Pos>
-  void build(std::size_t count, double cell, Pos&& pos) {
+  void build(std::size_t count, double cell, Pos&& pos, bool fewest_cells_fastest = false) {
     Vec3 blo = Vec3::Constant(std::numeric_limits<double>::infinity()), bhi = -blo;
     for (std::size_t i = 0; i < count; ++i) {
       blo = blo.cwiseMin(pos(i));
@@ -43,6 +47,8 @@ struct Grid {
       n[k] = std::max(1, int((bhi[k] - blo[k]) * inv_h) + 1);
       total *= std::size_t(n[k]);
     }
+    ax = {0, 1, 2};
+    if (fewest_cells_fastest) std::sort(ax.begin(), ax.end(), [&](int a, int b) { return n[a] < n[b]; });
     if (total > (std::size_t(1) << 28)) {
       std::ostringstream s;
       s << "neighbour grid: " << total << " cells of " << cell
@@ -66,28 +72,13 @@ struct Grid {
 }  // namespace
 
 std::vector<std::size_t> cell_order(const ParticleStore& p, double cell) {
-  Grid g;
-  g.build(p.size(), cell, [&](std::size_t i) -> const Vec3& { return p.x[i]; });
   // Cells ordered with the axis of most cells slowest and the axis of fewest fastest: the
   // partners of a particle then lie within +-(cells of the other two axes) cells of it in storage,
   // the smallest such window (a wide, shallow chute of 180 x 180 x 17 cells: 3 060 cells, against
   // 32 400 with x fastest and z slowest).
-  std::array<int, 3> ax{0, 1, 2};
-  std::sort(ax.begin(), ax.end(), [&](int a, int b) { return g.n[a] < g.n[b]; });
-  const std::size_t count = p.size();
-  std::vector<std::uint64_t> key(count);
-  for (std::size_t i = 0; i < count; ++i) {
-    const Vec3& x = p.x[i];
-    const std::uint64_t c0 = std::uint64_t(g.coord(x[ax[0]], ax[0]));
-    const std::uint64_t c1 = std::uint64_t(g.coord(x[ax[1]], ax[1]));
-    const std::uint64_t c2 = std::uint64_t(g.coord(x[ax[2]], ax[2]));
-    key[i] = (c2 * std::uint64_t(g.n[ax[1]]) + c1) * std::uint64_t(g.n[ax[0]]) + c0;
-  }
-  std::vector<std::size_t> order(count);
-  std::iota(order.begin(), order.end(), std::size_t(0));
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return key[a] < key[b]; });
-  return order;
+  Grid g;
+  g.build(p.size(), cell, [&](std::size_t i) -> const Vec3& { return p.x[i]; }, true);
+  return std::vector<std::size_t>(g.items.begin(), g.items.end());
 }
 
 void build_ghosts(ParticleStore& p, const NeighbourSettings& s, double cutoff, GhostLayer& g) {

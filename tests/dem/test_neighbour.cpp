@@ -98,6 +98,8 @@ void compare_with_brute_force(bool periodic) {
 
 TEST(NeighbourList, SameForcesAsBruteForce) { compare_with_brute_force(false); }
 
+TEST(NeighbourList, SameForcesAsBruteForcePeriodic) { compare_with_brute_force(true); }
+
 // The spatial sort's order: a permutation, cells in order with the axis of most cells (y here:
 // 40 cells) slowest, then x (10 cells), z (3 cells) fastest.
 TEST(NeighbourList, CellOrderLongestAxisSlowest) {
@@ -126,7 +128,6 @@ TEST(NeighbourList, CellOrderLongestAxisSlowest) {
   for (std::size_t k = 1; k < order.size(); ++k)
     EXPECT_LE(key(order[k - 1]), key(order[k])) << "position " << k;
 }
-TEST(NeighbourList, SameForcesAsBruteForcePeriodic) { compare_with_brute_force(true); }
 
 // A sliding contact kept across many list rebuilds (tiny skin, re-sorted at every build)
 // evolves exactly as with a list that is never rebuilt.
