@@ -208,7 +208,10 @@ int main(int argc, char** argv) {
       ("frictionless", "mu = 0 (no tangential law, no rotation)")
       ("at-rest", "start with every bead at rest (v = w = 0)")
       ("sleep-speed", po::value<double>()->default_value(0), "sleeping grains: speed (m/s; 0: off)")
-      ("sleep-steps", po::value<int>()->default_value(1000), "sleeping grains: steps below the speed");
+      ("sleep-steps", po::value<int>()->default_value(1000), "sleeping grains: steps below the speed")
+      ("compare-step-loop", po::value<long>()->default_value(0),
+       "instead of the timed run: chunks of this many steps alternately by step() calls and by one "
+       "run() call (fused kicks), each chunk timed; prints the median time per step of each");
   po::variables_map vm;
   try {
     po::store(po::parse_command_line(argc, argv, od), vm);
@@ -292,17 +295,57 @@ int main(int argc, char** argv) {
                  sim.time(), done, total, done / el, (total - done) * el / std::max(done, 1L), q.vx, q.packing,
                  sim.sleeping_count());
   };
-  for (long k = 1; k <= warm; ++k) {
-    sim.step();
+  // run() between the steps at which something is observed (its fused kicks need an unbroken run)
+  auto next_event = [&](long done, long total, long every_k, long offset) {
+    long next = total;
+    if (every_k > 0) next = std::min(next, (done / every_k + 1) * every_k);
+    if (progress > 0) next = std::min(next, ((offset + done) / progress + 1) * progress - offset);
+    return next;
+  };
+  for (long k = 0; k < warm;) {
+    const long next = next_event(k, warm, 0, 0);
+    sim.run(next - k);
+    k = next;
     report(k, warm + steps);
+  }
+  if (const long chunk = vm["compare-step-loop"].as<long>(); chunk > 0) {
+    // within one process, so that the machine's slow and fast phases hit both alike
+    std::vector<double> by_step, by_run;
+    for (long k = 0; k + 2 * chunk <= steps; k += 2 * chunk) {
+      for (int vv = 0; vv < 2; ++vv) {
+        // order A B, B A, ...: a chunk as long as the rebuild interval would otherwise put every
+        // rebuild in the same variant's chunks
+        const int variant = (k / (2 * chunk)) % 2 ? 1 - vv : vv;
+        const auto a = std::chrono::steady_clock::now();
+        if (variant == 0)
+          for (long j = 0; j < chunk; ++j) sim.step();
+        else
+          sim.run(chunk);
+        (variant == 0 ? by_step : by_run)
+            .push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count() / chunk);
+      }
+    }
+    auto median = [](std::vector<double> v) {
+      std::sort(v.begin(), v.end());
+      return v.empty() ? 0.0 : 0.5 * (v[(v.size() - 1) / 2] + v[v.size() / 2]);
+    };
+    int faster = 0;
+    for (std::size_t k = 0; k < by_run.size(); ++k) faster += by_run[k] < by_step[k];
+    std::printf("{\"particles\": %zu, \"threads\": %d, \"chunks\": %zu, \"step_loop_s_per_step\": %.4e, "
+                "\"run_s_per_step\": %.4e, \"speedup_run\": %.4f, \"chunks_run_faster\": %d}\n",
+                sim.particles().size(), omp_get_max_threads(), by_run.size(), median(by_step), median(by_run),
+                median(by_step) / median(by_run), faster);
+    return 0;
   }
   const long builds0 = sim.list_builds();
   double sv = 0, sv2 = 0, sp = 0, sp2 = 0;
   long ns = 0;
   double timed = 0;
   auto t0 = std::chrono::steady_clock::now();
-  for (long k = 1; k <= steps; ++k) {
-    sim.step();
+  for (long k = 0; k < steps;) {
+    const long next = next_event(k, steps, every, warm);
+    sim.run(next - k);
+    k = next;
     if ((every > 0 && k % every == 0) || (every <= 0 && k == steps) || (progress > 0 && (warm + k) % progress == 0)) {
       timed += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if ((every > 0 && k % every == 0) || (every <= 0 && k == steps)) {

@@ -221,6 +221,22 @@ void DragStudy::write_snapshot() {
   }
 }
 
+long DragStudy::steps_to_next_event() const {
+  const auto& sim = *scene_.sim;
+  const long s = sim.step_count();
+  long k = k_sample_ - s % k_sample_;
+  if (st_.phase == 1) {
+    const long sf = s - st_.gate_step;
+    k = std::min(k_sample_ - sf % k_sample_, k_profile_ - sf % k_profile_);
+    // the flow phase ends once flow_time_now() >= flow_time - dt/2; floor never passes that step
+    // (rounding may stop one step short, and the next call then runs one step)
+    const double dt = sim.params().dt;
+    k = std::min(k, std::max(1L, long(std::floor((prm_.flow_time - 0.5 * dt) / dt)) - sf));
+  }
+  if (k_vtk_ > 0) k = std::min(k, k_vtk_ - s % k_vtk_);
+  return std::max(1L, k);
+}
+
 void DragStudy::progress(bool force) {
   const auto now = std::chrono::steady_clock::now();
   const double since = std::chrono::duration<double>(now - last_progress_).count();
@@ -357,7 +373,7 @@ std::string DragStudy::run(bool resume) {
   steps_at_start_ = sim.step_count();
   progress(true);
   while (st_.phase < 2) {
-    sim.step();
+    sim.run(steps_to_next_event());
     const long s = sim.step_count();
     if (st_.phase == 0 && s % k_sample_ == 0) deposition_check();
     if (st_.phase == 1) {

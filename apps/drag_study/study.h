@@ -70,6 +70,9 @@ class DragStudy {
   void finish();
   double kinetic_energy() const;
   double flow_time_now() const;
+  /// Steps until the next one after which the loop observes something (a sample, a profile, a
+  /// snapshot, the end of the flow phase): the loop runs them in one Simulation::run call.
+  long steps_to_next_event() const;
 
   const StudyParams& prm_;
   std::string out_, prm_text_;

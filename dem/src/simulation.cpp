@@ -297,11 +297,18 @@ void Simulation::setup() {
   throw Error(s.str());
 }
 
-void Simulation::kick(bool second) {
+// One pass over the particles: the second half kick of a step (Second), the first half kick and
+// drift of the next (First), or both. Both in one pass is what run() does between two steps
+// (nothing is observed in between): the same operations in the same order as two passes, so the
+// state is bitwise the same, read and written once instead of twice.
+template <bool Second, bool First>
+void Simulation::kick_pass() {
   const std::size_t n = p_.size();
   const double hdt = 0.5 * prm_.dt;
+  const double dt = prm_.dt;
   const Vec3 g = prm_.gravity;
   const bool rot = kernels_->friction;
+  const bool energy = prm_.track_energy;
   // raw pointers: stores through them cannot alias the vectors' own fields, so the loops vectorise
   Vec3* __restrict x = p_.x.data();
   Vec3* __restrict v = p_.v.data();
@@ -310,36 +317,50 @@ void Simulation::kick(bool second) {
   const Vec3* __restrict t = p_.t.data();
   const double* __restrict inv_m = p_.inv_m.data();
   const double* __restrict inv_I = p_.inv_I.data();
-  const bool frozen_any = masks();  // sleeping or fixed spheres: frozen ones are left alone
-  if (!second) {
-    double disp2 = 0;
-    long out = -1, bad = -1;
-    const Vec3 lo = prm_.domain_lo, hi = prm_.domain_hi;
-    // periodic axes never leave: open their bounds
-    Vec3 lo_chk = lo, hi_chk = hi;
-    for (int k = 0; k < 3; ++k)
-      if (prm_.periodic[k]) {
-        lo_chk[k] = -std::numeric_limits<double>::infinity();
-        hi_chk[k] = std::numeric_limits<double>::infinity();
+  const double* __restrict m = p_.m.data();
+  const Vec3* __restrict x0 = x_at_build_.data();
+  // sleeping or fixed spheres: frozen ones are left alone
+  const std::uint8_t* __restrict zz = masks() ? p_.asleep.data() : nullptr;
+  // periodic axes never leave: open their bounds
+  Vec3 lo = prm_.domain_lo, hi = prm_.domain_hi;
+  for (int k = 0; k < 3; ++k)
+    if (prm_.periodic[k]) {
+      lo[k] = -std::numeric_limits<double>::infinity();
+      hi[k] = std::numeric_limits<double>::infinity();
+    }
+  double disp2 = 0, kt = 0, kr = 0, pg = 0;
+  long out = -1, bad_x = -1, bad_v = -1;
+#pragma omp parallel for schedule(static) reduction(max : disp2) reduction(+ : kt, kr, pg) \
+    if (n >= detail::kParallelMin)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double h = zz ? hdt * double(zz[i] == kAwake) : hdt;  // a sleeper stays where it is
+    if constexpr (Second) {
+      v[i] += h * (f[i] * inv_m[i] + g);
+      if (rot) w[i] += h * inv_I[i] * t[i];
+      const double v2 = v[i].squaredNorm();
+      if (!(v2 < std::numeric_limits<double>::infinity())) {
+#pragma omp atomic write
+        bad_v = long(i);
       }
-    const double dt = prm_.dt;
-    const Vec3* __restrict x0 = x_at_build_.data();
-    const std::uint8_t* __restrict zz = frozen_any ? p_.asleep.data() : nullptr;
-#pragma omp parallel for schedule(static) reduction(max : disp2) if (n >= detail::kParallelMin)
-    for (std::size_t i = 0; i < n; ++i) {
-      const double h = zz ? hdt * double(zz[i] == kAwake) : hdt;  // a sleeper stays where it is
+      kt += 0.5 * m[i] * v2;
+      if (energy) {
+        kr += 0.5 / inv_I[i] * w[i].squaredNorm();
+        pg -= m[i] * g.dot(x[i]);
+      }
+    }
+    if constexpr (First) {
       v[i] += h * (f[i] * inv_m[i] + g);
       if (rot) w[i] += h * inv_I[i] * t[i];
       x[i] += dt * v[i];
       const double d2 = (x[i] - x0[i]).squaredNorm();
       disp2 = std::max(disp2, d2);
       // one test catches both a non-finite value and a particle outside the domain
-      if (!(d2 < std::numeric_limits<double>::infinity()) || !(x[i][0] >= lo_chk[0]) ||
-          !(x[i][0] <= hi_chk[0]) || !(x[i][1] >= lo_chk[1]) || !(x[i][1] <= hi_chk[1]) ||
-          !(x[i][2] >= lo_chk[2]) || !(x[i][2] <= hi_chk[2])) {
+      if (!(d2 < std::numeric_limits<double>::infinity()) || !(x[i][0] >= lo[0]) ||
+          !(x[i][0] <= hi[0]) || !(x[i][1] >= lo[1]) || !(x[i][1] <= hi[1]) ||
+          !(x[i][2] >= lo[2]) || !(x[i][2] <= hi[2])) {
         if (!x[i].allFinite() || !v[i].allFinite()) {
 #pragma omp atomic write
-          bad = long(i);
+          bad_x = long(i);
         } else {
           remove_mark_[i] = 1;
           outflow_mark_[i] = 1;
@@ -348,41 +369,28 @@ void Simulation::kick(bool second) {
         }
       }
     }
-    if (bad >= 0) fail("non-finite position or velocity (the run went unstable)", std::size_t(bad));
-    if (out >= 0 && !prm_.outflow)
-      fail("a particle left the domain " + vec_str(prm_.domain_lo) + " - " +
-               vec_str(prm_.domain_hi) + " (enable outflow to remove such particles)",
-           std::size_t(out));
-    // an outflowing particle is removed at the next list build (the displacement criterion
-    // below, at most skin / (2 v dt) steps later), not by a build of its own: in a draining
-    // canal beads leave every few steps, and a build per departure made the list builds half of
-    // the run time. Until then it moves on beyond the domain with its neighbours of the last
-    // build (only other leaving beads can be there: the domain ends past every wall).
-    const double d = std::sqrt(disp2);
-    if (2 * d > skin_ || d + wall_disp_since_build_ > skin_) need_rebuild_ = true;
-    return;
   }
-  double kt = 0, kr = 0, pg = 0;
-  long bad = -1;
-  const bool energy = prm_.track_energy;
-  const double* __restrict m = p_.m.data();
-  const std::uint8_t* __restrict zz = frozen_any ? p_.asleep.data() : nullptr;
-#pragma omp parallel for schedule(static) reduction(+ : kt, kr, pg) if (n >= detail::kParallelMin)
-  for (std::size_t i = 0; i < n; ++i) {
-    const double h = zz ? hdt * double(zz[i] == kAwake) : hdt;
-    v[i] += h * (f[i] * inv_m[i] + g);
-    if (rot) w[i] += h * inv_I[i] * t[i];
-    const double v2 = v[i].squaredNorm();
-    if (!(v2 < std::numeric_limits<double>::infinity())) {
-#pragma omp atomic write
-      bad = long(i);
-    }
-    kt += 0.5 * m[i] * v2;
-    if (energy) {
-      kr += 0.5 / inv_I[i] * w[i].squaredNorm();
-      pg -= m[i] * g.dot(x[i]);
-    }
-  }
+  if constexpr (Second) after_second_kick(kt, kr, pg, bad_v);
+  if constexpr (First) after_first_kick(disp2, out, bad_x);
+}
+
+void Simulation::after_first_kick(double disp2, long out, long bad) {
+  if (bad >= 0) fail("non-finite position or velocity (the run went unstable)", std::size_t(bad));
+  if (out >= 0 && !prm_.outflow)
+    fail("a particle left the domain " + vec_str(prm_.domain_lo) + " - " +
+             vec_str(prm_.domain_hi) + " (enable outflow to remove such particles)",
+         std::size_t(out));
+  // an outflowing particle is removed at the next list build (the displacement criterion
+  // below, at most skin / (2 v dt) steps later), not by a build of its own: in a draining
+  // canal beads leave every few steps, and a build per departure made the list builds half of
+  // the run time. Until then it moves on beyond the domain with its neighbours of the last
+  // build (only other leaving beads can be there: the domain ends past every wall).
+  const double d = std::sqrt(disp2);
+  if (2 * d > skin_ || d + wall_disp_since_build_ > skin_) need_rebuild_ = true;
+}
+
+void Simulation::after_second_kick(double kt, double kr, double pg, long bad) {
+  const std::size_t n = p_.size();
   if (bad >= 0) fail("non-finite velocity (the run went unstable)", std::size_t(bad));
   // energy jump guard: a blow-up grows exponentially, physics does not multiply KE per step
   const double floor_e = energy_floor_;
@@ -403,7 +411,7 @@ void Simulation::kick(bool second) {
     fail(s.str(), imax);
   }
   last_kinetic_ = kt;
-  if (energy) {
+  if (prm_.track_energy) {
     ledger_.kinetic_translation = kt;
     ledger_.kinetic_rotation = kr;
     ledger_.gravity = pg;
@@ -540,7 +548,31 @@ void Simulation::compute_forces() {
 
 void Simulation::step() {
   if (!setup_done_) setup();
-  kick(false);
+  kick_pass<false, true>();
+  advance_and_forces();
+  kick_pass<true, false>();
+  if (prm_.sleep_speed > 0) update_sleep(full_sleep_check());
+}
+
+void Simulation::run(long steps) {
+  if (steps <= 0) return;
+  if (!setup_done_) setup();
+  // sleeping grains are updated between steps: one step at a time
+  if (prm_.sleep_speed > 0) {
+    for (long s = 0; s < steps; ++s) step();
+    return;
+  }
+  kick_pass<false, true>();
+  for (long s = 1; s <= steps; ++s) {
+    advance_and_forces();
+    if (s < steps)
+      kick_pass<true, true>();  // this step's second half kick and the next one's first
+    else
+      kick_pass<true, false>();
+  }
+}
+
+void Simulation::advance_and_forces() {
   const double wall_disp = walls_.advance(prm_.dt);
   wall_disp_since_build_ += wall_disp;
   time_ += prm_.dt;
@@ -550,8 +582,6 @@ void Simulation::step() {
   if (prm_.sleep_speed > 0 && (walls_changed || wall_disp > 0)) wake_all();
   if (need_rebuild_) rebuild();
   compute_forces();
-  kick(true);
-  if (prm_.sleep_speed > 0) update_sleep(full_sleep_check());
 }
 
 void Simulation::update_sleep(bool full) {
@@ -591,9 +621,6 @@ void Simulation::wake_all() {
   std::fill(p_.slow_steps.begin(), p_.slow_steps.end(), 0);
 }
 
-void Simulation::run(long steps) {
-  for (long s = 0; s < steps; ++s) step();
-}
 
 void Simulation::update_contact_counts() {
   std::fill(p_.contacts.begin(), p_.contacts.end(), 0);

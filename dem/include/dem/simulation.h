@@ -10,6 +10,8 @@
 //      that is due anyway), spatial sort, ghosts, lists, history transfer
 //   4. forward ghost exchange; contact forces: particle pairs, then walls
 //   5. kick:  v += dt/2 (f/m + g),  w += dt/2 t/I;   energy ledger; stability guards
+// run(k) does k such steps, with step 5 of one and step 1 of the next in one pass over the
+// particles (the same operations, bitwise the same state; tests/dem/test_integrator.cpp).
 // Forces use the half-step velocities, so the tangential spring increment v_t dt is the actual
 // relative displacement of the step. Contact laws are chosen once at setup (NormalLawKind and
 // whether any pair has friction): the pair loop is a template instantiation, with no virtual call.
@@ -92,6 +94,9 @@ class Simulation {
   /// Validates the time step, builds the lists and computes the initial forces.
   void setup();
   void step();
+  /// `steps` calls of step(), bitwise the same state; without sleeping grains the second half
+  /// kick of a step and the first of the next run in one pass over the particles (the loop does
+  /// not stop in between, so nothing can observe the half-step velocities).
   void run(long steps);
 
   // --- state
@@ -135,7 +140,13 @@ class Simulation {
  private:
   void rebuild();
   void compute_forces();
-  void kick(bool second);
+  /// Steps 2-4 of step(): walls, rebuild when due, forces.
+  void advance_and_forces();
+  /// Step 5 (Second) and/or step 1 (First) in one pass over the particles; then their guards.
+  template <bool Second, bool First>
+  void kick_pass();
+  void after_first_kick(double disp2, long out, long bad);
+  void after_second_kick(double kt, double kr, double pg, long bad);
   void update_sleep(bool full);
   void check_time_step() const;
   [[noreturn]] void fail(const std::string& what, std::size_t i) const;
