@@ -3,15 +3,14 @@
 //                       [--output DIR] [--resume] [--rigid-reference] [--print-parameters]
 //                       [--sweep thickness|E --values v1,v2,...]
 // Thin main: parse and validate the parameters, run the study or the sweep, one error handler.
-#include <boost/program_options.hpp>
-
 #include <iostream>
 #include <sstream>
 
+#include "app_cli.h"
 #include "response_parameters.h"
 #include "response_run.h"
 
-namespace po = boost::program_options;
+namespace po = apps_cli::po;
 namespace sr = structural_response;
 
 namespace {
@@ -36,34 +35,24 @@ std::vector<double> parse_values(const std::string& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
+  return apps_cli::guarded("structural_response", [&] {
     po::options_description opts("structural_response options");
-    opts.add_options()("help,h", "this help")(
-        "preset", po::value<std::string>()->default_value("paper"),
-        "quick or paper: the drag study's canal presets")(
-        "prm", po::value<std::string>(), "parameter file (deal.II PRM format)")(
-        "set", po::value<std::vector<std::string>>()->composing(),
-        "override one entry: \"Section/Entry=value\" (repeatable; applied last)")(
-        "output", po::value<std::string>(), "results folder (default results/structural_<preset>)")(
-        "resume", "continue from the checkpoints in the output folder (same parameters; "
-                  "bitwise identical to an uninterrupted run at the same thread count)")(
+    apps_cli::add_common_options(opts, "quick or paper: the drag study's canal presets",
+                                 "results folder (default results/structural_<preset>)",
+                                 "continue from the checkpoints in the output folder (same "
+                                 "parameters; bitwise identical to an uninterrupted run at the "
+                                 "same thread count)");
+    opts.add_options()(
         "rigid-reference", "also run the rigid-box reference (= --set \"Response/Rigid reference=run\")")(
-        "print-parameters", "print every parameter with its documentation and exit")(
         "sweep", po::value<std::string>(), "design sweep over thickness (m) or E (Pa)")(
         "values", po::value<std::string>(), "the sweep's values, comma separated");
-    po::variables_map vm;
-    po::store(po::command_line_parser(argc, argv).options(opts).run(), vm);
-    po::notify(vm);
+    const auto vm = apps_cli::parse(argc, argv, opts);
     if (vm.count("help")) {
       std::cout << opts << "\nParameters: see --print-parameters and docs/structural-response.md\n";
       return 0;
     }
     sr::Parameters prm;
-    const std::string preset = vm["preset"].as<std::string>();
-    prm.apply_preset(preset);
-    if (vm.count("prm")) prm.parse_file(vm["prm"].as<std::string>());
-    if (vm.count("set"))
-      for (const auto& s : vm["set"].as<std::vector<std::string>>()) prm.set(s);
+    apps_cli::apply_parameter_sources(prm, vm);
     if (vm.count("rigid-reference")) prm.set("Response/Rigid reference=run");
     const sr::ResponseParams p = prm.get();  // validates, before anything is written
     if (vm.count("print-parameters")) {
@@ -74,8 +63,7 @@ int main(int argc, char** argv) {
       throw dem::Error("--values needs --sweep thickness|E");
     std::ostringstream text;
     prm.print(text);
-    const std::string out =
-        vm.count("output") ? vm["output"].as<std::string>() : "results/structural_" + preset;
+    const std::string out = apps_cli::output_folder(vm, "structural_");
     const bool resume = vm.count("resume") > 0;
     if (vm.count("sweep")) {
       sr::run_sweep(p, out, text.str(), vm["sweep"].as<std::string>(),
@@ -88,10 +76,5 @@ int main(int argc, char** argv) {
     std::cout << "[structural_response] results in " << out << " (summary " << summary << ")"
               << std::endl;
     return 0;
-  } catch (const po::error& e) {
-    std::cerr << "structural_response: " << e.what() << " (see --help)" << std::endl;
-  } catch (const std::exception& e) {
-    std::cerr << "structural_response: error: " << e.what() << std::endl;
-  }
-  return 1;
+  });
 }
