@@ -222,6 +222,13 @@ def main():
         with open(os.path.join(a.out, f"chute_scaling{a.tag}.json"), "w") as f:
             json.dump(sc, f, indent=1)
         print("wrote", os.path.join(a.out, f"chute_scaling{a.tag}.json"))
+    # the plots (chute.png, chute_scaling.png) of what this run wrote
+    import plot_chute
+    if not a.no_peers and not a.scaling_only:
+        plot_chute.speeds_plot(os.path.join(a.out, f"chute{a.tag}.json"), os.path.join(a.out, f"chute{a.tag}.png"))
+    if a.scaling or a.scaling_only:
+        plot_chute.scaling_plot(os.path.join(a.out, f"chute_scaling{a.tag}.json"),
+                                os.path.join(a.out, f"chute_scaling{a.tag}.png"))
 
 
 if __name__ == "__main__":
