@@ -11,7 +11,7 @@
 namespace dem {
 
 namespace {
-constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '2'};
+constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '3'};  // 3: 32-byte histories
 
 template <class IO, class P>
 void particles_io(IO& io, P& p) {

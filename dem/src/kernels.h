@@ -49,15 +49,13 @@ struct ContactBatch {
   std::vector<double> fx, fy, fz;      ///< force on i
   std::vector<double> tx, ty, tz;      ///< -n x F (times r_i: torque on i; times r_o: on o)
   std::vector<double> delta;           ///< overlap
-  std::vector<double> sx, sy, sz, sdmax, sfn;  ///< new history: spring, delta_max, F_n
-  std::vector<std::int32_t> sunl;              ///< new history: unloading
+  std::vector<double> sx, sy, sz, sdmax;  ///< new history: spring, signed delta_max
   void reserve(std::size_t cap) {
     if (q.size() >= cap) return;
     for (auto* a : {&q, &i, &o}) a->resize(cap);
     for (auto* a : {&dx, &dy, &dz, &d2, &fx, &fy, &fz, &tx, &ty, &tz, &delta, &sx, &sy, &sz,
-                    &sdmax, &sfn})
+                    &sdmax})
       a->resize(cap);
-    sunl.resize(cap);
   }
 };
 
@@ -136,17 +134,15 @@ double evaluate_batch(ContactBatch& b, std::size_t nc, const ParticleStore& p,
   double* __restrict sy = b.sy.data();
   double* __restrict sz = b.sz.data();
   double* __restrict sdmax = b.sdmax.data();
-  double* __restrict sfn = b.sfn.data();
-  std::int32_t* __restrict sunl = b.sunl.data();
   const double* __restrict v = p.v.data()->data();
   const double* __restrict w = p.w.data()->data();
   const double* __restrict r = p.r.data();
   const double* __restrict m = p.m.data();
   const int* __restrict mat = p.material.data();
-  const double* __restrict hist = reinterpret_cast<const double*>(st);  // ft, delta_max: doubles
+  const double* __restrict hist = reinterpret_cast<const double*>(st);  // ft, dmax_branch
   constexpr std::size_t kHist = sizeof(ContactState) / sizeof(double);
   static_assert(sizeof(ContactState) % sizeof(double) == 0 && offsetof(ContactState, ft) == 0 &&
-                    offsetof(ContactState, delta_max) == 3 * sizeof(double),
+                    offsetof(ContactState, dmax_branch) == 3 * sizeof(double),
                 "evaluate_batch reads ContactState as doubles");
   double bound = 0;
 #pragma omp simd reduction(+ : bound)
@@ -169,7 +165,7 @@ double evaluate_batch(ContactBatch& b, std::size_t nc, const ParticleStore& p,
     }
     const double vn = vx * nx + vy * ny + vz * nz;
     // normal law
-    const double dmax_old = hist[h + 3];
+    const double dmax_old = std::abs(hist[h + 3]);
     double fn, dmax;
     bool unloading;
     if constexpr (hysteretic) {
@@ -224,9 +220,7 @@ double evaluate_batch(ContactBatch& b, std::size_t nc, const ParticleStore& p,
     sx[c] = ftx;
     sy[c] = fty;
     sz[c] = ftz;
-    sdmax[c] = dmax;
-    sfn[c] = fn;
-    sunl[c] = unloading;
+    sdmax[c] = unloading ? -dmax : dmax;  // ContactState::set_normal
   }
   return bound;
 }
@@ -337,7 +331,7 @@ void pair_forces_batched(Context& c) {
           const double d2 = dx * dx + dy * dy + dz * dz;
           const double rs = ri + r[o];
           const bool touch = d2 < rs * rs;
-          const bool ended = !touch & (st[q].delta_max > 0);
+          const bool ended = !touch & (st[q].dmax_branch != 0);
           b.q[nc] = std::uint32_t(q);
           b.i[nc] = std::uint32_t(i);
           b.o[nc] = o;
@@ -354,9 +348,7 @@ void pair_forces_batched(Context& c) {
         const std::size_t i = b.i[k], o = b.o[k];
         ContactState& h = st[b.q[k]];
         h.ft = Vec3(b.sx[k], b.sy[k], b.sz[k]);
-        h.delta_max = b.sdmax[k];
-        h.fn = b.sfn[k];
-        h.unloading = b.sunl[k];
+        h.dmax_branch = b.sdmax[k];
         const Vec3 fc(b.fx[k], b.fy[k], b.fz[k]);
         F[i] += fc;
         Vec3 tq = Vec3::Zero();

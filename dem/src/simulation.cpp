@@ -634,20 +634,4 @@ void Simulation::update_contact_counts() {
       }
 }
 
-std::vector<Simulation::PairContact> Simulation::pair_contacts() const {
-  std::vector<PairContact> out;
-  const std::size_t n = p_.size();
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t q = pairs_list_.start[i]; q < pairs_list_.start[i + 1]; ++q) {
-      const ContactState& s = pairs_list_.state[q];
-      if (!s.active()) continue;
-      const std::size_t k = pairs_list_.j[q];
-      const std::size_t o = k < n ? k : ghosts_.owner[k - n];
-      const Vec3 xj = k < n ? p_.x[k] : ghosts_.x[k - n];
-      const Vec3 nrm = (p_.x[i] - xj).normalized();
-      out.push_back({i, o, p_.x[i] - p_.r[i] * nrm, s.fn * nrm + s.ft});
-    }
-  return out;
-}
-
 }  // namespace dem

@@ -30,8 +30,7 @@ Collision binary_collision(NormalLawKind law, double v, double dt_fraction, doub
   const double t_end = 2 * gap / v + 4 * wb_duration(kn, en, sphere_mass() / 2);
   while (sim.time() < t_end) {
     sim.step();
-    const auto& st = sim.pair_list().state;
-    const bool force = !st.empty() && st[0].fn != 0;
+    const bool force = sim.particles().f[0].squaredNorm() > 0;  // the contact's force only
     if (force && t_on < 0) t_on = sim.time() - dt;  // force appeared during this step
     if (!force && t_on >= 0 && t_off < 0) t_off = sim.time() - dt;
   }
@@ -90,13 +89,13 @@ TEST(WaltonBraun, LoadingUnloadingReloadingPath) {
   EXPECT_DOUBLE_EQ(F(2e-5), 25000 * 2e-5);
   const double d0 = 2e-5 * (1 - 0.25);      // plastic overlap delta_max (1 - k1/k2)
   EXPECT_NEAR(F(1.8e-5), 1e5 * (1.8e-5 - d0), 1e-12);  // unloading on k2
-  EXPECT_TRUE(s.unloading);
+  EXPECT_TRUE(s.unloading());
   EXPECT_DOUBLE_EQ(F(1.0e-5), 0.0);                     // below delta_0: no attraction
   EXPECT_NEAR(F(1.9e-5), 1e5 * (1.9e-5 - d0), 1e-12);  // reloading stays on k2
   EXPECT_NEAR(F(2e-5), 25000 * 2e-5, 1e-12);            // meets the k1 line at delta_max
   EXPECT_DOUBLE_EQ(F(3e-5), 25000 * 3e-5);              // loading again on k1
-  EXPECT_FALSE(s.unloading);
-  EXPECT_DOUBLE_EQ(s.delta_max, 3e-5);
+  EXPECT_FALSE(s.unloading());
+  EXPECT_DOUBLE_EQ(s.delta_max(), 3e-5);
 }
 
 // Regularized Coulomb: k_s^1 while loading, k_s^2 = k_s^1 k2/k1 while unloading, capped.
@@ -124,7 +123,7 @@ TEST(RegularizedCoulomb, StiffnessSwitchAndCap) {
 TEST(RegularizedCoulomb, SpringRotatesWithContact) {
   const PairParams p = make_pair_params(25000, 0.5, 5250, 30);
   ContactState s;
-  s.delta_max = 1e-5;
+  s.set_normal(1e-5, false);
   s.ft = Vec3(0, 1e-3, 0);
   ContactEnergy e;
   const double a = 0.1;

@@ -73,7 +73,7 @@ void expect_run_is_steps(bool ledger, bool fixed, int threads) {
   for (std::size_t q = 0; q < a.pair_list().state.size(); ++q) {
     const auto &sa = a.pair_list().state[q], &sb = b.pair_list().state[q];
     EXPECT_EQ(std::memcmp(&sa.ft, &sb.ft, sizeof sa.ft), 0) << q;
-    EXPECT_EQ(sa.delta_max, sb.delta_max) << q;
+    EXPECT_EQ(sa.dmax_branch, sb.dmax_branch) << q;
     active += sa.active();
   }
   EXPECT_GT(active, 200u);  // a bed in contact, not a gas

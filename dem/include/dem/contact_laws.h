@@ -42,14 +42,23 @@ struct ContactGeometry {
 };
 
 /// History of one contact, kept across steps and neighbour-list rebuilds (reset when it opens).
+/// 32 bytes: the pair loop streams 4.6 histories per bead and step, so their size is its largest
+/// memory stream (48 bytes with a separate branch flag and the last F_n cost 4 % at 35 000 beads
+/// and 13 % at 140 000; docs/performance.md).
 struct ContactState {
   Vec3 ft = Vec3::Zero();  ///< tangential spring force on i (N)
-  double delta_max = 0;    ///< largest overlap so far (m); 0 means no contact
-  double fn = 0;           ///< normal force at the last evaluation (N)
-  bool unloading = false;  ///< normal law on its unloading branch at the last evaluation
-  bool active() const { return delta_max > 0; }
+  /// the largest overlap so far (m), negative while the normal law was on its unloading branch
+  /// at the last evaluation; 0 means no contact
+  double dmax_branch = 0;
+  double delta_max() const { return std::abs(dmax_branch); }
+  bool unloading() const { return dmax_branch < 0; }
+  void set_normal(double delta_max, bool unloading) {
+    dmax_branch = unloading ? -delta_max : delta_max;
+  }
+  bool active() const { return dmax_branch != 0; }
   void reset() { *this = ContactState{}; }
 };
+static_assert(sizeof(ContactState) == 32, "a contact history is 4 doubles");
 
 /// Per-thread accumulators of the energy ledger, filled only when energy tracking is on.
 struct ContactEnergy {
@@ -78,16 +87,15 @@ struct WaltonBraun {
   static double normal(const PairParams& p, const ContactGeometry& g, ContactState& s, double dt,
                        ContactEnergy& e) {
     double fn;
-    if (g.delta >= s.delta_max) {
+    const double dmax = s.delta_max();
+    if (g.delta >= dmax) {
       if constexpr (Energy)
-        e.normal_loss += 0.5 * (p.kn1 - p.kn1 * p.kn1 / p.kn2) *
-                         (g.delta * g.delta - s.delta_max * s.delta_max);
-      s.delta_max = g.delta;
-      s.unloading = false;
+        e.normal_loss += 0.5 * (p.kn1 - p.kn1 * p.kn1 / p.kn2) * (g.delta * g.delta - dmax * dmax);
+      s.set_normal(g.delta, false);
       fn = p.kn1 * g.delta;
     } else {
-      s.unloading = true;
-      fn = p.kn2 * (g.delta - s.delta_max * p.plastic_ratio);
+      s.set_normal(dmax, true);
+      fn = p.kn2 * (g.delta - dmax * p.plastic_ratio);
       if (fn < 0) fn = 0;
     }
     if constexpr (Energy) e.stored += 0.5 * fn * fn / p.kn2;
@@ -104,8 +112,7 @@ struct LinearSpringDashpot {
     const double gamma = 2.0 * p.damping_ratio * std::sqrt(g.m_eff * p.kn1);
     const double fel = p.kn1 * g.delta;
     const double fn = fel - gamma * g.vn;
-    if (g.delta > s.delta_max) s.delta_max = g.delta;
-    s.unloading = false;
+    s.set_normal(g.delta > s.delta_max() ? g.delta : s.delta_max(), false);
     if constexpr (Energy) {
       e.stored += 0.5 * fel * g.delta;
       e.normal_loss += gamma * g.vn * g.vn * dt;  // power of the dashpot, >= 0
@@ -119,7 +126,7 @@ struct RegularizedCoulomb {
   template <bool Energy>
   static Vec3 tangential(const PairParams& p, const ContactGeometry& g, ContactState& s,
                          double fn, bool was_unloading, double dt, ContactEnergy& e) {
-    const double ks = s.unloading ? p.ks2 : p.ks1;
+    const double ks = s.unloading() ? p.ks2 : p.ks1;
     // rotate the spring into the current tangent plane, keeping its magnitude
     Vec3 ft = s.ft;
     const double mag2 = ft.squaredNorm();
@@ -129,7 +136,7 @@ struct RegularizedCoulomb {
       if (m2 > 0) ft *= std::sqrt(mag2 / m2);
     }
     if constexpr (Energy) {
-      if (was_unloading != s.unloading && mag2 > 0 && p.ks1 > 0) {
+      if (was_unloading != s.unloading() && mag2 > 0 && p.ks1 > 0) {
         const double ks_old = was_unloading ? p.ks2 : p.ks1;
         e.switch_loss += 0.5 * mag2 * (1.0 / ks_old - 1.0 / ks);
       }
@@ -170,10 +177,9 @@ struct ContactModel {
   template <bool Energy>
   static Vec3 force(const PairParams& p, const ContactGeometry& g, ContactState& s, double dt,
                     ContactEnergy& e, double& fn_out) {
-    const bool was_unloading = s.unloading;
+    const bool was_unloading = s.unloading();
     const double fn = Normal::template normal<Energy>(p, g, s, dt, e);
     fn_out = fn;
-    s.fn = fn;
     e.elastic_bound += fn * fn / (2 * p.kn1);
     Vec3 f = fn * g.n;
     if constexpr (Tangential::friction)

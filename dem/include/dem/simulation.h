@@ -123,9 +123,6 @@ class Simulation {
   const std::vector<std::string>& removal_log() const { return removal_log_; }
   /// Number of active particle-particle contacts of each particle (fills particles().contacts).
   void update_contact_counts();
-  /// Every active particle pair contact: (storage i, storage j, overlap, normal force).
-  struct PairContact { std::size_t i, j; Vec3 point; Vec3 force_on_i; };
-  std::vector<PairContact> pair_contacts() const;
   /// Forces used in the last step on every particle (N), walls excluded.
   const PairList& pair_list() const { return pairs_list_; }
   const WallList& wall_list() const { return wall_list_; }
