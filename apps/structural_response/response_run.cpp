@@ -464,9 +464,17 @@ CaseResult run_case(const ResponseParams& p0, const std::string& out, bool elast
       st.max_defl_x = std::max(st.max_defl_x, std::abs(u.x()));
       st.max_reaction = std::max(st.max_reaction, vec(plate->clamp_reaction()).norm());
       st.max_gap = std::max(st.max_gap, r.interface_gap);
+    } else if (st.phase == 0) {
+      // deposition: nothing looks at the grains between the checks below, so one run() to the
+      // next of them (its fused kicks, bitwise the same as step by step)
+      const long now = sim.step_count();
+      long k = k_sample - now % k_sample;
+      if (k_vtk > 0) k = std::min(k, std::max(1L, st.next_vtk - now));
+      if (p.stop_at_step > 0) k = std::min(k, std::max(1L, p.stop_at_step - now));
+      sim.run(k);
     } else {
       sim.step();
-      if (st.phase == 1 && obstacle_wall) on_step(*obstacle_wall);
+      if (obstacle_wall) on_step(*obstacle_wall);
     }
     const long s = sim.step_count();
     if (st.phase == 0) {
