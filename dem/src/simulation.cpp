@@ -621,7 +621,6 @@ void Simulation::wake_all() {
   std::fill(p_.slow_steps.begin(), p_.slow_steps.end(), 0);
 }
 
-
 void Simulation::update_contact_counts() {
   std::fill(p_.contacts.begin(), p_.contacts.end(), 0);
   const std::size_t n = p_.size();

@@ -25,6 +25,7 @@
 // Sign conventions: n is the unit normal pointing from the partner (particle j or wall) to
 // particle i; v_n = v_rel . n (negative while approaching); v_t = tangential relative velocity of
 // i with respect to the partner at the contact point. The force on i is F_n n + F_t.
+#include <algorithm>
 #include <cmath>
 
 #include "dem/materials.h"
@@ -112,7 +113,7 @@ struct LinearSpringDashpot {
     const double gamma = 2.0 * p.damping_ratio * std::sqrt(g.m_eff * p.kn1);
     const double fel = p.kn1 * g.delta;
     const double fn = fel - gamma * g.vn;
-    s.set_normal(g.delta > s.delta_max() ? g.delta : s.delta_max(), false);
+    s.set_normal(std::max(g.delta, s.delta_max()), false);
     if constexpr (Energy) {
       e.stored += 0.5 * fel * g.delta;
       e.normal_loss += gamma * g.vn * g.vn * dt;  // power of the dashpot, >= 0
