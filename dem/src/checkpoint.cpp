@@ -33,7 +33,10 @@ void Simulation::save_checkpoint(const std::string& path) const {
   particles_io(w, p_);
   w.vec(remove_mark_); w.vec(outflow_mark_); w.vec(x_at_build_);
   w.vec(ghosts_.owner); w.vec(ghosts_.shift); w.vec(ghosts_.x);
-  w.vec(pairs_list_.start); w.vec(pairs_list_.j); w.vec(pairs_list_.state);
+  // the pair histories as one per entry (format 3 as before the compact store)
+  BigArray<std::uint32_t> partners(pairs_list_.j);
+  for (auto& e : partners) e &= ~PairList::kHistory;
+  w.vec(pairs_list_.start); w.vec(partners); w.vec(pairs_list_.states());
   w.vec(wall_list_.start); w.vec(wall_list_.wall); w.vec(wall_list_.prim);
   w.vec(wall_list_.state); w.vec(wall_list_.rows_with_walls);
   w.pod<std::uint64_t>(walls_.size());
@@ -71,7 +74,9 @@ void Simulation::load_checkpoint(const std::string& path) {
   any_fixed_ = p_.any_fixed();
   r.vec(remove_mark_); r.vec(outflow_mark_); r.vec(x_at_build_);
   r.vec(ghosts_.owner); r.vec(ghosts_.shift); r.vec(ghosts_.x);
-  r.vec(pairs_list_.start); r.vec(pairs_list_.j); r.vec(pairs_list_.state);
+  std::vector<ContactState> pair_states;
+  r.vec(pairs_list_.start); r.vec(pairs_list_.j); r.vec(pair_states);
+  pairs_list_.set_states(pair_states, 1);
   r.vec(wall_list_.start); r.vec(wall_list_.wall); r.vec(wall_list_.prim);
   r.vec(wall_list_.state); r.vec(wall_list_.rows_with_walls);
   std::uint64_t nw = 0;

@@ -44,17 +44,18 @@ struct CrossLoad {
 
 /// Per-thread scratch of the batched pair loop: one batch of contacts in structure-of-arrays form.
 struct ContactBatch {
-  std::vector<std::uint32_t> q, i, o;  ///< list entry, row particle, partner's owner
+  std::vector<std::uint32_t> i, o;     ///< row particle, partner's owner
   std::vector<double> dx, dy, dz, d2;  ///< x_i - x_partner and its square
+  std::vector<double> hx, hy, hz, hd;  ///< old history: spring, signed delta_max (0: new contact)
   std::vector<double> fx, fy, fz;      ///< force on i
   std::vector<double> tx, ty, tz;      ///< -n x F (times r_i: torque on i; times r_o: on o)
   std::vector<double> delta;           ///< overlap
   std::vector<double> sx, sy, sz, sdmax;  ///< new history: spring, signed delta_max
   void reserve(std::size_t cap) {
-    if (q.size() >= cap) return;
-    for (auto* a : {&q, &i, &o}) a->resize(cap);
-    for (auto* a : {&dx, &dy, &dz, &d2, &fx, &fy, &fz, &tx, &ty, &tz, &delta, &sx, &sy, &sz,
-                    &sdmax})
+    if (i.size() >= cap) return;
+    for (auto* a : {&i, &o}) a->resize(cap);
+    for (auto* a : {&dx, &dy, &dz, &d2, &hx, &hy, &hz, &hd, &fx, &fy, &fz, &tx, &ty, &tz, &delta,
+                    &sx, &sy, &sz, &sdmax})
       a->resize(cap);
   }
 };
@@ -107,22 +108,25 @@ struct Context {
 /// compiler runs it over SIMD lanes (`-fopt-info-vec` reports the loop vectorised; AVX2: 4
 /// contacts at once, AVX-512: 8). Selects replace the laws' ifs, with the same results: the
 /// spring's rotation rescales only when its projection is not zero, the Coulomb cap only when the
-/// trial force exceeds it. Reads the histories; writes the contacts' forces, torque levers,
-/// overlaps and new histories to b (stored back by the caller). Returns the sum of F_n^2 / (2 k_n^1).
+/// trial force exceeds it. Reads the old histories from b; writes the contacts' forces, torque
+/// levers, overlaps and new histories to b (stored by the caller). Returns the sum of
+/// F_n^2 / (2 k_n^1).
 template <class Model>
 double evaluate_batch(ContactBatch& b, std::size_t nc, const ParticleStore& p,
-                      const ContactState* __restrict st, const PairParams* __restrict table,
-                      int nmat, double dt) {
+                      const PairParams* __restrict table, int nmat, double dt) {
   using Normal = typename Model::normal_law;
   constexpr bool hysteretic = Normal::hysteretic;
   constexpr bool friction = Model::friction;
-  const std::uint32_t* __restrict bq = b.q.data();
   const std::uint32_t* __restrict bi = b.i.data();
   const std::uint32_t* __restrict bo = b.o.data();
   const double* __restrict bdx = b.dx.data();
   const double* __restrict bdy = b.dy.data();
   const double* __restrict bdz = b.dz.data();
   const double* __restrict bd2 = b.d2.data();
+  const double* __restrict hx = b.hx.data();
+  const double* __restrict hy = b.hy.data();
+  const double* __restrict hz = b.hz.data();
+  const double* __restrict hd = b.hd.data();
   double* __restrict fx = b.fx.data();
   double* __restrict fy = b.fy.data();
   double* __restrict fz = b.fz.data();
@@ -139,15 +143,10 @@ double evaluate_batch(ContactBatch& b, std::size_t nc, const ParticleStore& p,
   const double* __restrict r = p.r.data();
   const double* __restrict m = p.m.data();
   const int* __restrict mat = p.material.data();
-  const double* __restrict hist = reinterpret_cast<const double*>(st);  // ft, dmax_branch
-  constexpr std::size_t kHist = sizeof(ContactState) / sizeof(double);
-  static_assert(sizeof(ContactState) % sizeof(double) == 0 && offsetof(ContactState, ft) == 0 &&
-                    offsetof(ContactState, dmax_branch) == 3 * sizeof(double),
-                "evaluate_batch reads ContactState as doubles");
   double bound = 0;
 #pragma omp simd reduction(+ : bound)
   for (std::size_t c = 0; c < nc; ++c) {
-    const std::size_t i = bi[c], o = bo[c], h = std::size_t(bq[c]) * kHist;
+    const std::size_t i = bi[c], o = bo[c];
     const PairParams& pp = table[mat[i] * nmat + mat[o]];
     const double dist = std::sqrt(bd2[c]);
     const double inv = 1.0 / dist;
@@ -165,7 +164,7 @@ double evaluate_batch(ContactBatch& b, std::size_t nc, const ParticleStore& p,
     }
     const double vn = vx * nx + vy * ny + vz * nz;
     // normal law
-    const double dmax_old = std::abs(hist[h + 3]);
+    const double dmax_old = std::abs(hd[c]);
     double fn, dmax;
     bool unloading;
     if constexpr (hysteretic) {
@@ -186,9 +185,9 @@ double evaluate_batch(ContactBatch& b, std::size_t nc, const ParticleStore& p,
     if constexpr (friction) {
       const double ks = unloading ? pp.ks2 : pp.ks1;
       // the spring rotated into the tangent plane, magnitude kept
-      ftx = hist[h];
-      fty = hist[h + 1];
-      ftz = hist[h + 2];
+      ftx = hx[c];
+      fty = hy[c];
+      ftz = hz[c];
       const double mag2 = ftx * ftx + fty * fty + ftz * ftz;
       const double fdn = ftx * nx + fty * ny + ftz * nz;
       ftx -= fdn * nx;
@@ -284,12 +283,32 @@ inline void note_overlap(Violation& v, const ParticleStore& p, std::size_t i, st
   v.delta = delta;
 }
 
+/// The history-store cursors of one thread's rows [lo, hi) of the pair list: the old histories
+/// are read in entry order from the store's part for these rows, the new ones written likewise
+/// into the next store (see PairList).
+struct HistoryCursor {
+  const ContactState* in;
+  ContactState* out;
+  HistoryCursor(PairList& pl, std::size_t lo)
+      : in(pl.hist.data() + pl.start[lo]), out(pl.hist_next.data() + pl.start[lo]) {}
+};
+
+/// Lays the history store out for the threads the pair loop got (every thread must call it; a
+/// no-op unless the team is not the size the store was laid out for).
+inline void match_store_to_team(PairList& pl, int requested) {
+  const int nt = omp_get_num_threads();
+  if (nt == requested) return;
+#pragma omp single
+  pl.lay_out(nt);
+}
+
 /// Pair forces of a scene without sleeping or fixed spheres and without the energy ledger, in
 /// three passes over batches of whole rows (at most kBatchEntries list entries each): (1) the
-/// distance test of every entry, appending the touching ones to the batch without a branch
-/// (an entry that stopped touching has its history reset); (2) evaluate_batch, the contact law
-/// over SIMD lanes; (3) the loads added to both particles, as in pair_forces. The sums differ from
-/// pair_forces' only in rounding (the loads on i are added contact by contact).
+/// distance test of every entry, appending the touching ones and their old histories to the batch
+/// without a branch (an entry's history mark follows whether it touches); (2) evaluate_batch, the
+/// contact law over SIMD lanes; (3) the new histories appended to the next store and the loads
+/// added to both particles, as in pair_forces. The sums differ from pair_forces' only in rounding
+/// (the loads on i are added contact by contact).
 template <class Model>
 void pair_forces_batched(Context& c) {
   constexpr std::size_t kBatchEntries = 512;
@@ -297,8 +316,11 @@ void pair_forces_batched(Context& c) {
   const std::size_t n = p.size();
   const int nthreads = threads_for(n);
   const double frac = c.max_overlap_fraction;
+  c.pl.lay_out(nthreads);
+  static const ContactState kNone{};
 #pragma omp parallel num_threads(nthreads)
   {
+    match_store_to_team(c.pl, nthreads);
     const int tid = omp_get_thread_num();
     RowLoads<Model::friction> loads(c, tid, omp_get_num_threads());
     const std::size_t lo = loads.lo, hi = loads.hi;
@@ -306,13 +328,13 @@ void pair_forces_batched(Context& c) {
     Vec3* T = loads.T;
     Violation& viol = c.buf.violation[tid];
     ContactBatch& b = c.buf.batch[tid];
+    HistoryCursor hc(c.pl, lo);
     const Vec3* x = p.x.data();
     const Vec3* gx = c.g.x.data();
     const std::uint32_t* gowner = c.g.owner.data();
     const double* r = p.r.data();
     const std::size_t* start = c.pl.start.data();
-    const std::uint32_t* js = c.pl.j.data();
-    ContactState* st = c.pl.state.data();
+    std::uint32_t* js = c.pl.j.data();
     double bound = 0;
     for (std::size_t row = lo; row < hi;) {
       std::size_t row_end = row + 1;
@@ -323,7 +345,9 @@ void pair_forces_batched(Context& c) {
         const Vec3 xi = x[i];
         const double ri = r[i];
         for (std::size_t q = start[i]; q < start[i + 1]; ++q) {
-          const std::uint32_t k = js[q];
+          const std::uint32_t e = js[q];
+          const std::uint32_t k = e & ~PairList::kHistory;
+          const bool had = (e & PairList::kHistory) != 0;
           const bool real = k < n;
           const std::uint32_t o = real ? k : gowner[k - n];
           const Vec3& xk = real ? x[k] : gx[k - n];
@@ -331,22 +355,26 @@ void pair_forces_batched(Context& c) {
           const double d2 = dx * dx + dy * dy + dz * dz;
           const double rs = ri + r[o];
           const bool touch = d2 < rs * rs;
-          const bool ended = !touch & (st[q].dmax_branch != 0);
-          b.q[nc] = std::uint32_t(q);
+          const ContactState& h = had ? *hc.in : kNone;
+          hc.in += had;
           b.i[nc] = std::uint32_t(i);
           b.o[nc] = o;
           b.dx[nc] = dx;
           b.dy[nc] = dy;
           b.dz[nc] = dz;
           b.d2[nc] = d2;
+          b.hx[nc] = h.ft.x();
+          b.hy[nc] = h.ft.y();
+          b.hz[nc] = h.ft.z();
+          b.hd[nc] = h.dmax_branch;
           nc += touch;
-          if (ended) st[q].reset();
+          if (had != touch) js[q] = e ^ PairList::kHistory;  // rare: a contact opens or ends
         }
       }
-      bound += evaluate_batch<Model>(b, nc, p, st, c.table, c.nmat, c.dt);
+      bound += evaluate_batch<Model>(b, nc, p, c.table, c.nmat, c.dt);
       for (std::size_t k = 0; k < nc; ++k) {
         const std::size_t i = b.i[k], o = b.o[k];
-        ContactState& h = st[b.q[k]];
+        ContactState& h = hc.out[k];
         h.ft = Vec3(b.sx[k], b.sy[k], b.sz[k]);
         h.dmax_branch = b.sdmax[k];
         const Vec3 fc(b.fx[k], b.fy[k], b.fz[k]);
@@ -359,13 +387,15 @@ void pair_forces_batched(Context& c) {
         loads.partner(o, fc, tq);
         if (b.delta[k] > frac * std::min(r[i], r[o])) note_overlap(viol, p, i, o, b.delta[k]);
       }
+      hc.out += nc;
       row = row_end;
     }
-    ContactEnergy e;
-    e.elastic_bound = bound;
-    c.buf.energy[tid] = e;
+    ContactEnergy en;
+    en.elastic_bound = bound;
+    c.buf.energy[tid] = en;
     loads.apply_queued(c.buf);
   }
+  c.pl.hist.swap(c.pl.hist_next);
 }
 
 /// Pair forces: the batched loop where it applies, else the per-pair loop (sleeping, fixed spheres
@@ -380,13 +410,16 @@ void pair_forces(Context& c) {
   const std::size_t n = p.size();
   const int nthreads = threads_for(n);
   const double frac = c.max_overlap_fraction;
+  c.pl.lay_out(nthreads);
 #pragma omp parallel num_threads(nthreads)
   {
+    match_store_to_team(c.pl, nthreads);
     const int tid = omp_get_thread_num();
     RowLoads<Model::friction> loads(c, tid, omp_get_num_threads());
     const std::size_t lo = loads.lo, hi = loads.hi;
     Vec3* F = loads.F;
     Vec3* T = loads.T;
+    HistoryCursor hc(c.pl, lo);
     ContactEnergy e;
     Violation& viol = c.buf.violation[tid];
     const Vec3* x = p.x.data();
@@ -395,8 +428,7 @@ void pair_forces(Context& c) {
     const double* r = p.r.data();
     const double* m = p.m.data();
     const int* mat = p.material.data();
-    const std::uint32_t* js = c.pl.j.data();
-    ContactState* st = c.pl.state.data();
+    std::uint32_t* js = c.pl.j.data();
     const std::uint8_t* sl = c.asleep;
     for (std::size_t i = lo; i < hi; ++i) {
       const Vec3 xi = x[i];
@@ -404,20 +436,26 @@ void pair_forces(Context& c) {
       const PairParams* row = c.table + mat[i] * c.nmat;
       Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
       for (std::size_t q = c.pl.start[i]; q < c.pl.start[i + 1]; ++q) {
-        const std::size_t k = js[q];
+        const std::uint32_t ek = js[q];
+        const std::size_t k = ek & ~PairList::kHistory;
+        const bool had = (ek & PairList::kHistory) != 0;
         const bool real = k < n;
         const std::size_t o = real ? k : c.g.owner[k - n];
         // frozen, as it was: two sleepers (between full checks) or two fixed spheres (always)
-        if (sl && sl[i] && sl[o] && (c.skip_sleeping_pairs || (sl[i] == kFixed && sl[o] == kFixed)))
+        if (sl && sl[i] && sl[o] && (c.skip_sleeping_pairs || (sl[i] == kFixed && sl[o] == kFixed))) {
+          if (had) *hc.out++ = *hc.in++;
           continue;
+        }
         const Vec3 d = xi - (real ? x[k] : c.g.x[k - n]);
         const double d2 = d.squaredNorm();
         const double rs = ri + r[o];
-        ContactState& s = st[q];
+        ContactState s;
+        if (had) s = *hc.in++;
         if (d2 >= rs * rs) {
-          if (s.active()) s.reset();
+          if (had) js[q] = ek ^ PairList::kHistory;  // the contact ended: its history goes
           continue;
         }
+        if (!had) js[q] = ek | PairList::kHistory;
         const double dist = std::sqrt(d2);
         ContactGeometry geo;
         geo.n = d * (1.0 / dist);
@@ -444,6 +482,7 @@ void pair_forces(Context& c) {
         }
         double fn;
         const Vec3 fc = Model::template force<Energy>(row[mat[o]], geo, s, c.dt, e, fn);
+        *hc.out++ = s;
         fi += fc;
         Vec3 tq = Vec3::Zero();
         if constexpr (Model::friction) {
@@ -458,6 +497,7 @@ void pair_forces(Context& c) {
     c.buf.energy[tid] = e;
     loads.apply_queued(c.buf);
   }
+  c.pl.hist.swap(c.pl.hist_next);
 }
 
 /// One candidate wall contact of a particle's row.

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numeric>
 #include <sstream>
+#include <string>
 
 namespace dem {
 
@@ -126,6 +127,12 @@ void build_ghosts(ParticleStore& p, const NeighbourSettings& s, double cutoff, G
 
 void build_pair_list(const ParticleStore& p, const GhostLayer& gh, double skin, PairList& list) {
   const std::size_t n = p.size(), total = n + gh.size();
+  if (total >= PairList::kHistory) {
+    std::ostringstream m;
+    m << "pair list: " << n << " particles and " << gh.size()
+      << " periodic ghosts exceed the list's limit of " << PairList::kHistory << " in all";
+    throw Error(m.str());
+  }
   double rmax = 0;
   for (double r : p.r) rmax = std::max(rmax, r);
   const double cell = 2 * rmax + skin;
@@ -179,12 +186,12 @@ void build_pair_list(const ParticleStore& p, const GhostLayer& gh, double skin, 
   // grown with headroom: a list a little longer than the last one reuses its storage (a new
   // block costs a page fault on every page: 5 % of a 100-step profile at 1e6 beads)
   if (offset > list.j.capacity()) list.j.reserve(offset + offset / 8);
-  if (offset > list.state.capacity()) list.state.reserve(offset + offset / 8);
   list.j.resize(offset);
   for (int t = 0; t < nt; ++t)
     std::copy(part[t].begin(), part[t].end(),
               list.j.begin() + std::ptrdiff_t(t == 0 ? 0 : list.start[n * t / nt]));
-  list.state.assign(offset, ContactState{});
+  list.reserve_store();
+  list.parts = {0, n};
 }
 
 void build_wall_list(const ParticleStore& p, const WallSet& walls, double skin, WallList& list) {
@@ -242,6 +249,63 @@ void build_wall_list(const ParticleStore& p, const WallSet& walls, double skin, 
 }
 
 namespace {
+/// Rewrites l's marks and store from get(row, entry) (the entry's history, or null for none),
+/// laid out in `count` parts.
+template <class Get>
+void fill_store(PairList& l, int count, Get&& get) {
+  l.reserve_store();
+  const std::size_t n = l.rows();
+  l.parts.resize(std::size_t(count) + 1);
+  for (int s = 0; s <= count; ++s) l.parts[s] = PairList::part_begin(n, s, count);
+  ContactState* out = nullptr;
+  std::size_t t = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    while (t < l.parts.size() && l.parts[t] == i) out = l.hist.data() + l.start[l.parts[t++]];
+    for (std::size_t q = l.start[i]; q < l.start[i + 1]; ++q) {
+      l.j[q] &= ~PairList::kHistory;
+      if (const ContactState* h = get(i, q)) {
+        l.j[q] |= PairList::kHistory;
+        *out++ = *h;
+      }
+    }
+  }
+}
+}  // namespace
+
+void PairList::lay_out(int count) {
+  const std::size_t n = rows();
+  bool same = parts.size() == std::size_t(count) + 1;
+  for (int s = 0; same && s <= count; ++s) same = parts[s] == part_begin(n, s, count);
+  if (same) return;
+  std::vector<std::size_t> np(std::size_t(count) + 1);
+  for (int s = 0; s <= count; ++s) np[s] = part_begin(n, s, count);
+  ContactState* out = nullptr;
+  std::size_t t = 0;
+  // a part's first history is written only once the walk reached the part's rows
+  for_each_history([&](std::size_t i, std::size_t, const ContactState& h) {
+    while (t < np.size() && np[t] <= i) out = hist_next.data() + start[np[t++]];
+    *out++ = h;
+  });
+  hist.swap(hist_next);
+  parts = std::move(np);
+}
+
+std::vector<ContactState> PairList::states() const {
+  std::vector<ContactState> v(size());
+  for_each_history([&](std::size_t, std::size_t q, const ContactState& h) { v[q] = h; });
+  return v;
+}
+
+void PairList::set_states(const std::vector<ContactState>& per_entry, int count) {
+  if (per_entry.size() != size())
+    throw Error("pair list: " + std::to_string(per_entry.size()) + " histories for " +
+                std::to_string(size()) + " entries");
+  fill_store(*this, count, [&](std::size_t, std::size_t q) -> const ContactState* {
+    return per_entry[q].active() ? &per_entry[q] : nullptr;
+  });
+}
+
+namespace {
 template <class Starts, class States, class PartnerKey>
 void make_snapshot(const Starts& start, const States& state, const ParticleStore& p,
                    ParticleId id_bound, PartnerKey key, HistorySnapshot& s) {
@@ -292,10 +356,23 @@ std::size_t apply_snapshot(const HistorySnapshot& s, const ParticleStore& p, con
 void snapshot(const PairList& l, const ParticleStore& p, const GhostLayer& g, ParticleId id_bound,
               HistorySnapshot& s) {
   const std::size_t n = p.size();
-  make_snapshot(l.start, l.state, p, id_bound, [&](std::size_t e) {
-    const std::size_t k = l.j[e];
-    return p.id[k < n ? k : g.owner[k - n]];
-  }, s);
+  s.row_of_id.assign(id_bound, -1);
+  s.start.assign(1, 0);
+  s.partner.clear();
+  s.state.clear();
+  std::size_t open = std::size_t(-1);  // the row whose histories are being appended
+  l.for_each_history([&](std::size_t i, std::size_t q, const ContactState& h) {
+    if (i >= n) return;
+    if (i != open) {
+      if (open != std::size_t(-1)) s.start.push_back(s.partner.size());
+      s.row_of_id[p.id[i]] = std::int64_t(s.start.size()) - 1;
+      open = i;
+    }
+    const std::size_t k = l.partner(q);
+    s.partner.push_back(p.id[k < n ? k : g.owner[k - n]]);
+    s.state.push_back(h);
+  });
+  if (open != std::size_t(-1)) s.start.push_back(s.partner.size());
 }
 
 void snapshot(const WallList& l, const ParticleStore& p, ParticleId id_bound, HistorySnapshot& s) {
@@ -305,12 +382,23 @@ void snapshot(const WallList& l, const ParticleStore& p, ParticleId id_bound, Hi
 }
 
 std::size_t transfer(const HistorySnapshot& s, const ParticleStore& p, const GhostLayer& g,
-                     PairList& l) {
+                     PairList& l, int parts) {
   const std::size_t n = p.size();
-  return apply_snapshot(s, p, l.start, l.state, [&](std::size_t e) {
-    const std::size_t k = l.j[e];
-    return p.id[k < n ? k : g.owner[k - n]];
+  std::size_t moved = 0;
+  fill_store(l, parts, [&](std::size_t i, std::size_t q) -> const ContactState* {
+    const ParticleId id = p.id[i];
+    if (id >= s.row_of_id.size() || s.row_of_id[id] < 0) return nullptr;
+    const std::size_t r = std::size_t(s.row_of_id[id]);
+    const std::size_t k = l.partner(q);
+    const ParticleId key = p.id[k < n ? k : g.owner[k - n]];
+    for (std::size_t e = s.start[r]; e < s.start[r + 1]; ++e)
+      if (s.partner[e] == key) {
+        ++moved;
+        return &s.state[e];
+      }
+    return nullptr;
   });
+  return moved;
 }
 
 std::size_t transfer(const HistorySnapshot& s, const ParticleStore& p, WallList& l) {

@@ -432,7 +432,7 @@ void Simulation::rebuild() {
     const std::size_t n = p_.size();
     for (std::size_t i = 0; i < pairs_list_.rows() && i < n; ++i)
       for (std::size_t q = pairs_list_.start[i]; q < pairs_list_.start[i + 1]; ++q) {
-        const std::size_t k = pairs_list_.j[q];
+        const std::size_t k = pairs_list_.partner(q);
         const std::size_t o = k < n ? k : ghosts_.owner[k - n];
         if (remove_mark_[i] || remove_mark_[o])
           for (std::size_t a : {i, o})
@@ -477,7 +477,7 @@ void Simulation::rebuild() {
   build_ghosts(p_, ns, cutoff, ghosts_);
   build_pair_list(p_, ghosts_, skin_, pairs_list_);
   build_wall_list(p_, walls_, skin_, wall_list_);
-  transfer(sp, p_, ghosts_, pairs_list_);
+  transfer(sp, p_, ghosts_, pairs_list_, detail::threads_for(p_.size()));
   transfer(sw, p_, wall_list_);
   x_at_build_ = p_.x;
   energy_floor_ = 0;
@@ -626,8 +626,8 @@ void Simulation::update_contact_counts() {
   const std::size_t n = p_.size();
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t q = pairs_list_.start[i]; q < pairs_list_.start[i + 1]; ++q)
-      if (pairs_list_.state[q].active()) {
-        const std::size_t k = pairs_list_.j[q];
+      if (pairs_list_.has_history(q)) {
+        const std::size_t k = pairs_list_.partner(q);
         ++p_.contacts[i];
         ++p_.contacts[k < n ? k : ghosts_.owner[k - n]];
       }

@@ -54,7 +54,7 @@ TEST(Conservation, ElasticGasKeepsEnergy) {
     sim.step();
     if (s % 100 == 0) {
       worst = std::max(worst, std::abs(sim.energy().mechanical() - e0) / e0);
-      for (const auto& st : sim.pair_list().state) contacts_seen += st.active();
+      for (const auto& st : sim.pair_list().states()) contacts_seen += st.active();
     }
   }
   EXPECT_GT(contacts_seen, 50);  // the gas did collide

@@ -68,10 +68,11 @@ void expect_run_is_steps(bool ledger, bool fixed, int threads) {
   EXPECT_TRUE(same_bits(pa.w, pb.w));
   EXPECT_TRUE(same_bits(pa.f, pb.f));
   EXPECT_TRUE(same_bits(pa.t, pb.t));
-  ASSERT_EQ(a.pair_list().state.size(), b.pair_list().state.size());
+  const auto sta = a.pair_list().states(), stb = b.pair_list().states();
+  ASSERT_EQ(sta.size(), stb.size());
   std::size_t active = 0;
-  for (std::size_t q = 0; q < a.pair_list().state.size(); ++q) {
-    const auto &sa = a.pair_list().state[q], &sb = b.pair_list().state[q];
+  for (std::size_t q = 0; q < sta.size(); ++q) {
+    const auto &sa = sta[q], &sb = stb[q];
     EXPECT_EQ(std::memcmp(&sa.ft, &sb.ft, sizeof sa.ft), 0) << q;
     EXPECT_EQ(sa.dmax_branch, sb.dmax_branch) << q;
     active += sa.active();

@@ -4,6 +4,8 @@
 #include <omp.h>
 
 #include <array>
+#include <cstring>
+#include <string>
 #include <random>
 
 #include "test_util.h"
@@ -147,7 +149,7 @@ TEST(NeighbourList, HistorySurvivesRebuilds) {
     double max_ft = 0;
     for (int s = 0; s < 3000; ++s) {
       sim.step();
-      for (const auto& st : sim.pair_list().state) max_ft = std::max(max_ft, st.ft.norm());
+      for (const auto& st : sim.pair_list().states()) max_ft = std::max(max_ft, st.ft.norm());
     }
     builds = sim.list_builds();
     std::vector<Vec3> out;
@@ -165,11 +167,12 @@ TEST(NeighbourList, HistorySurvivesRebuilds) {
   EXPECT_NEAR((many[1] - none[1]).norm(), 0.0, 1e-12);
 }
 
-// Results do not depend on the thread count beyond round-off.
+// Results do not depend on the thread count beyond round-off, also when it changes during a run
+// (the compact history store is then laid out again for the new row ranges).
 TEST(NeighbourList, ThreadCountIndependent) {
-  auto run = [](int threads) {
+  auto run = [](std::vector<int> threads) {
     const int saved = omp_get_max_threads();
-    omp_set_num_threads(threads);
+    omp_set_num_threads(threads[0]);
     const double L = 0.08;
     auto prm = basic_params(1e-9, Vec3(0, 0, -9.81), 1.0);
     prm.domain_lo = Vec3(0, 0, -0.2);
@@ -186,20 +189,108 @@ TEST(NeighbourList, ThreadCountIndependent) {
           sim.add_particle(Vec3((i + 0.5) * L / nx, (j + 0.5) * L / nx, 0.003 + k * 0.0053),
                            Vec3(0.1 * u(rng), 0.1 * u(rng), -0.2), kRadius * (0.98 + 0.04 * u(rng)), 0);
     sim.set_dt(0.1 * sim.time_step_limit().dt_critical);
-    sim.run(400);
+    // the steps split evenly over the thread counts, none at a list rebuild's step on purpose
+    const int per = 400 / int(threads.size());
+    for (std::size_t k = 0; k < threads.size(); ++k) {
+      omp_set_num_threads(threads[k]);
+      sim.run(per);
+    }
     std::vector<Vec3> x(sim.particles().size());
     for (std::size_t i = 0; i < x.size(); ++i) x[sim.particles().id[i]] = sim.particles().x[i];
     omp_set_num_threads(saved);
     return x;
   };
   // 3 threads: row ranges that do not split the cell order evenly, loads queued across them
-  const auto a = run(1), b = run(2), c = run(3), b2 = run(2);
+  const auto a = run({1}), b = run({2}), c = run({3}), b2 = run({2}), d = run({2, 1, 3, 2});
   ASSERT_EQ(a.size(), b.size());
   ASSERT_EQ(a.size(), c.size());
+  ASSERT_EQ(a.size(), d.size());
   double worst = 0;
   for (std::size_t i = 0; i < a.size(); ++i)
-    worst = std::max({worst, (a[i] - b[i]).norm(), (a[i] - c[i]).norm()});
+    worst = std::max({worst, (a[i] - b[i]).norm(), (a[i] - c[i]).norm(), (a[i] - d[i]).norm()});
   EXPECT_LT(worst, 1e-12);
   // at a fixed thread count the sums run in a fixed order: bitwise the same
   for (std::size_t i = 0; i < b.size(); ++i) ASSERT_EQ(b[i], b2[i]) << "bead " << i;
+}
+
+// The compact history store keeps every history through any layout: per-entry histories set,
+// laid out again for 1 to 5 parts (uneven row ranges, empty rows, rows without histories), and
+// read back bit for bit.
+TEST(NeighbourList, HistoryStoreLayouts) {
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> len(0, 9);
+  std::uniform_real_distribution<double> u(-1, 1);
+  PairList l;
+  l.start.push_back(0);
+  for (int i = 0; i < 41; ++i) l.start.push_back(l.start.back() + std::size_t(len(rng)));
+  for (std::size_t q = 0; q < l.start.back(); ++q) l.j.push_back(std::uint32_t(1000 + q));
+  std::vector<ContactState> v(l.size());
+  std::size_t active = 0;
+  for (auto& h : v)
+    if (u(rng) > 0.3) {
+      h.ft = Vec3(u(rng), u(rng), u(rng));
+      h.dmax_branch = u(rng);
+      ++active;
+    }
+  ASSERT_GT(active, 50u);
+  auto same = [&](const char* what) {
+    const auto back = l.states();
+    ASSERT_EQ(back.size(), v.size()) << what;
+    for (std::size_t q = 0; q < v.size(); ++q) {
+      EXPECT_EQ(std::memcmp(&back[q], &v[q], sizeof(ContactState)), 0) << what << ", entry " << q;
+      EXPECT_EQ(l.has_history(q), v[q].active()) << what << ", entry " << q;
+      EXPECT_EQ(l.partner(q), 1000 + q) << what;
+    }
+  };
+  l.reserve_store();
+  l.set_states(v, 3);
+  same("set in 3 parts");
+  for (int parts : {1, 2, 5, 4, 1, 3}) {
+    l.lay_out(parts);
+    ASSERT_EQ(l.parts.size(), std::size_t(parts) + 1);
+    same(("laid out in " + std::to_string(parts) + " parts").c_str());
+  }
+}
+
+// A thread count changed between steps of a run (no list rebuild in between): the compact history
+// store is laid out again for the new row ranges, and the run goes on as one that kept its thread
+// count, to round-off. (A store read with the old layout hands springs to the wrong contacts.)
+TEST(NeighbourList, ThreadCountChangeKeepsHistories) {
+  auto run = [](std::vector<int> threads, long& builds_while_switching, double& max_ft) {
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(threads[0]);
+    const double L = 0.075;
+    auto prm = basic_params(1e-9, Vec3::Zero(), 1.0);
+    prm.domain_lo = Vec3::Zero();
+    prm.domain_hi = Vec3::Constant(L);
+    prm.periodic = {true, true, true};
+    prm.skin = 0.5 * kRadius;
+    Simulation sim(prm, single_pair(25000, 0.5, 5250, 30), single_material());
+    random_packing(sim, 2400, L, 9);  // above the engine's threading threshold
+    sim.set_dt(0.05 * sim.time_step_limit().dt_critical);
+    sim.run(20);  // springs loaded
+    const long b0 = sim.list_builds();
+    for (int t : threads) {
+      omp_set_num_threads(t);
+      sim.run(5);
+    }
+    builds_while_switching = sim.list_builds() - b0;
+    max_ft = 0;
+    for (const auto& h : sim.pair_list().states()) max_ft = std::max(max_ft, h.ft.norm());
+    std::vector<Vec3> x(sim.particles().size());
+    for (std::size_t i = 0; i < x.size(); ++i) x[sim.particles().id[i]] = sim.particles().x[i];
+    omp_set_num_threads(saved);
+    return x;
+  };
+  long ba = 0, bb = 0;
+  double fa = 0, fb = 0;
+  const auto a = run({2, 2, 2, 2}, ba, fa), b = run({2, 1, 3, 2}, bb, fb);
+  EXPECT_EQ(ba, 0);  // the layout changed between steps, not at a rebuild
+  EXPECT_EQ(bb, 0);
+  EXPECT_GT(fa, 0.0);
+  ASSERT_EQ(a.size(), b.size());
+  double worst = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) worst = std::max(worst, (a[i] - b[i]).norm());
+  EXPECT_LT(worst, 1e-14);
+  EXPECT_NEAR(fa, fb, 1e-9 * fa);
 }

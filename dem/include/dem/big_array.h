@@ -12,6 +12,8 @@
 #include <cstddef>
 #include <cstdlib>
 #include <new>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace dem {
@@ -43,5 +45,43 @@ struct HugePageAllocator {
 /// A per-particle or per-pair array of the engine.
 template <class T>
 using BigArray = std::vector<T, HugePageAllocator<T>>;
+
+/// Storage of `capacity` T, left uninitialised (its pages are first touched where they are
+/// written, so a buffer sized for the worst case costs memory only for what is used). For plain
+/// values (structs of doubles and Eigen fixed-size vectors) that are written before they are
+/// read; nothing is constructed or destroyed. Growing discards the contents.
+template <class T>
+class RawArray {
+  static_assert(std::is_trivially_destructible_v<T>, "RawArray holds plain values");
+
+ public:
+  RawArray() = default;
+  RawArray(const RawArray&) = delete;
+  RawArray& operator=(const RawArray&) = delete;
+  RawArray(RawArray&& o) noexcept { swap(o); }
+  RawArray& operator=(RawArray&& o) noexcept { swap(o); return *this; }
+  ~RawArray() { detail::free_big(data_); }
+  /// Makes room for at least n elements (n plus an eighth when it grows); the contents are lost
+  /// when it grows.
+  void reserve_discard(std::size_t n) {
+    if (n <= cap_ && data_) return;
+    const std::size_t c = n + n / 8 + 1;
+    T* fresh = static_cast<T*>(detail::allocate_big(c * sizeof(T)));
+    detail::free_big(data_);
+    data_ = fresh;
+    cap_ = c;
+  }
+  T* data() { return data_; }
+  const T* data() const { return data_; }
+  std::size_t capacity() const { return cap_; }
+  void swap(RawArray& o) noexcept {
+    std::swap(data_, o.data_);
+    std::swap(cap_, o.cap_);
+  }
+
+ private:
+  T* data_ = nullptr;
+  std::size_t cap_ = 0;
+};
 
 }  // namespace dem

@@ -30,13 +30,55 @@ struct GhostLayer {
   void clear() { owner.clear(); shift.clear(); x.clear(); }
 };
 
-/// Half pair list in CSR form, with each entry's contact history. Entry partner j < N is a real
-/// particle, j >= N the ghost j - N.
+/// Half pair list in CSR form, with the contact histories of the entries that touch. Entry
+/// partner j < N is a real particle, j >= N the ghost j - N; bit 31 of an entry (kHistory) marks
+/// an entry that touched at the last force evaluation and so has a history.
+///
+/// The histories are stored compactly, in entry order, only for the marked entries (1.3 per bead
+/// in a dense flow, against 4.6 entries): the pair loop reads them as one sequential stream and
+/// writes the next step's as another (hist_next, swapped after the loop), instead of reading a
+/// history slot for every entry. The store is laid out in parts, one per thread of the pair
+/// loop: part s holds the histories of rows [parts[s], parts[s+1]) from hist[start[parts[s]]] on
+/// (a part never holds more histories than it has entries, so the parts never overlap).
 struct PairList {
+  static constexpr std::uint32_t kHistory = std::uint32_t(1) << 31;
   BigArray<std::size_t> start;  ///< row offsets, size N + 1
-  BigArray<std::uint32_t> j;
-  BigArray<ContactState> state;
+  BigArray<std::uint32_t> j;    ///< partner, | kHistory when the entry has a history
+  RawArray<ContactState> hist;       ///< the histories, laid out in parts (above)
+  RawArray<ContactState> hist_next;  ///< the pair loop writes the new histories here
+  std::vector<std::size_t> parts{0, 0};  ///< row boundaries of the layout's parts
+
   std::size_t rows() const { return start.empty() ? 0 : start.size() - 1; }
+  std::size_t size() const { return j.size(); }
+  std::uint32_t partner(std::size_t q) const { return j[q] & ~kHistory; }
+  bool has_history(std::size_t q) const { return (j[q] & kHistory) != 0; }
+  /// First row of part s of `count` equal row ranges, as the pair loop's threads split the rows.
+  static std::size_t part_begin(std::size_t rows, int s, int count) {
+    return rows * std::size_t(s) / std::size_t(count);
+  }
+  /// Re-lays the store out in `count` equal row ranges (nothing to do when it already is).
+  void lay_out(int count);
+  /// The histories per entry (zero where an entry has none): for checks and checkpoints.
+  std::vector<ContactState> states() const;
+  /// Marks the entries and fills the store from per-entry histories (active() ones are kept),
+  /// laid out in `count` parts.
+  void set_states(const std::vector<ContactState>& per_entry, int count);
+  /// Calls f(row, entry, history) for every entry with a history, rows in order.
+  template <class F>
+  void for_each_history(F&& f) const {
+    const ContactState* h = nullptr;
+    std::size_t s = 0;
+    for (std::size_t i = 0; i < rows(); ++i) {
+      while (s < parts.size() && parts[s] == i) h = hist.data() + start[parts[s++]];
+      for (std::size_t q = start[i]; q < start[i + 1]; ++q)
+        if (has_history(q)) f(i, q, *h++);
+    }
+  }
+  /// Sizes both stores for the current entries (their contents are lost when they grow).
+  void reserve_store() {
+    hist.reserve_discard(j.size());
+    hist_next.reserve_discard(j.size());
+  }
 };
 
 /// Wall candidates per particle in CSR form, with each entry's contact history.
@@ -62,7 +104,7 @@ std::vector<std::size_t> cell_order(const ParticleStore& p, double cell);
 /// Wraps periodic coordinates into [lo, hi) and builds the ghost layer for the cutoff.
 void build_ghosts(ParticleStore& p, const NeighbourSettings& s, double cutoff, GhostLayer& g);
 
-/// Builds the half pair list (history not transferred: see transfer_history).
+/// Builds the half pair list, no entry with a history (they are moved over by transfer).
 void build_pair_list(const ParticleStore& p, const GhostLayer& g, double skin, PairList& list);
 
 /// Builds the wall candidate lists.
@@ -79,9 +121,10 @@ struct HistorySnapshot {
 void snapshot(const PairList& l, const ParticleStore& p, const GhostLayer& g, ParticleId id_bound,
               HistorySnapshot& s);
 void snapshot(const WallList& l, const ParticleStore& p, ParticleId id_bound, HistorySnapshot& s);
-/// Copies the snapshot's states into matching entries of the new list; returns how many.
+/// Copies the snapshot's states into matching entries of the new list (the pair list's store laid
+/// out in `parts` parts); returns how many.
 std::size_t transfer(const HistorySnapshot& s, const ParticleStore& p, const GhostLayer& g,
-                     PairList& l);
+                     PairList& l, int parts);
 std::size_t transfer(const HistorySnapshot& s, const ParticleStore& p, WallList& l);
 
 }  // namespace dem
