@@ -44,17 +44,16 @@ struct CrossLoad {
 
 /// Per-thread scratch of the batched pair loop: one batch of contacts in structure-of-arrays form.
 struct ContactBatch {
-  std::vector<std::uint32_t> i, o;     ///< row particle, partner's owner
+  std::vector<std::uint32_t> h, i, o;  ///< old history's slot in the store, row particle, partner's owner
   std::vector<double> dx, dy, dz, d2;  ///< x_i - x_partner and its square
-  std::vector<double> hx, hy, hz, hd;  ///< old history: spring, signed delta_max (0: new contact)
   std::vector<double> fx, fy, fz;      ///< force on i
   std::vector<double> tx, ty, tz;      ///< -n x F (times r_i: torque on i; times r_o: on o)
   std::vector<double> delta;           ///< overlap
   std::vector<double> sx, sy, sz, sdmax;  ///< new history: spring, signed delta_max
   void reserve(std::size_t cap) {
     if (i.size() >= cap) return;
-    for (auto* a : {&i, &o}) a->resize(cap);
-    for (auto* a : {&dx, &dy, &dz, &d2, &hx, &hy, &hz, &hd, &fx, &fy, &fz, &tx, &ty, &tz, &delta,
+    for (auto* a : {&h, &i, &o}) a->resize(cap);
+    for (auto* a : {&dx, &dy, &dz, &d2, &fx, &fy, &fz, &tx, &ty, &tz, &delta,
                     &sx, &sy, &sz, &sdmax})
       a->resize(cap);
   }
@@ -108,12 +107,13 @@ struct Context {
 /// compiler runs it over SIMD lanes (`-fopt-info-vec` reports the loop vectorised; AVX2: 4
 /// contacts at once, AVX-512: 8). Selects replace the laws' ifs, with the same results: the
 /// spring's rotation rescales only when its projection is not zero, the Coulomb cap only when the
-/// trial force exceeds it. Reads the old histories from b; writes the contacts' forces, torque
-/// levers, overlaps and new histories to b (stored by the caller). Returns the sum of
-/// F_n^2 / (2 k_n^1).
+/// trial force exceeds it. Reads the old histories from the store st (slot b.h[c]); writes the
+/// contacts' forces, torque levers, overlaps and new histories to b (stored by the caller).
+/// Returns the sum of F_n^2 / (2 k_n^1).
 template <class Model>
 double evaluate_batch(ContactBatch& b, std::size_t nc, const ParticleStore& p,
-                      const PairParams* __restrict table, int nmat, double dt) {
+                      const ContactState* __restrict st, const PairParams* __restrict table,
+                      int nmat, double dt) {
   using Normal = typename Model::normal_law;
   constexpr bool hysteretic = Normal::hysteretic;
   constexpr bool friction = Model::friction;
@@ -123,10 +123,12 @@ double evaluate_batch(ContactBatch& b, std::size_t nc, const ParticleStore& p,
   const double* __restrict bdy = b.dy.data();
   const double* __restrict bdz = b.dz.data();
   const double* __restrict bd2 = b.d2.data();
-  const double* __restrict hx = b.hx.data();
-  const double* __restrict hy = b.hy.data();
-  const double* __restrict hz = b.hz.data();
-  const double* __restrict hd = b.hd.data();
+  const std::uint32_t* __restrict bh = b.h.data();
+  const double* __restrict hist = reinterpret_cast<const double*>(st);  // ft, dmax_branch
+  constexpr std::size_t kHist = sizeof(ContactState) / sizeof(double);
+  static_assert(sizeof(ContactState) % sizeof(double) == 0 && offsetof(ContactState, ft) == 0 &&
+                    offsetof(ContactState, dmax_branch) == 3 * sizeof(double),
+                "evaluate_batch reads ContactState as doubles");
   double* __restrict fx = b.fx.data();
   double* __restrict fy = b.fy.data();
   double* __restrict fz = b.fz.data();
@@ -146,7 +148,7 @@ double evaluate_batch(ContactBatch& b, std::size_t nc, const ParticleStore& p,
   double bound = 0;
 #pragma omp simd reduction(+ : bound)
   for (std::size_t c = 0; c < nc; ++c) {
-    const std::size_t i = bi[c], o = bo[c];
+    const std::size_t i = bi[c], o = bo[c], h = std::size_t(bh[c]) * kHist;
     const PairParams& pp = table[mat[i] * nmat + mat[o]];
     const double dist = std::sqrt(bd2[c]);
     const double inv = 1.0 / dist;
@@ -164,7 +166,7 @@ double evaluate_batch(ContactBatch& b, std::size_t nc, const ParticleStore& p,
     }
     const double vn = vx * nx + vy * ny + vz * nz;
     // normal law
-    const double dmax_old = std::abs(hd[c]);
+    const double dmax_old = std::abs(hist[h + 3]);
     double fn, dmax;
     bool unloading;
     if constexpr (hysteretic) {
@@ -185,9 +187,9 @@ double evaluate_batch(ContactBatch& b, std::size_t nc, const ParticleStore& p,
     if constexpr (friction) {
       const double ks = unloading ? pp.ks2 : pp.ks1;
       // the spring rotated into the tangent plane, magnitude kept
-      ftx = hx[c];
-      fty = hy[c];
-      ftz = hz[c];
+      ftx = hist[h];
+      fty = hist[h + 1];
+      ftz = hist[h + 2];
       const double mag2 = ftx * ftx + fty * fty + ftz * ftz;
       const double fdn = ftx * nx + fty * ny + ftz * nz;
       ftx -= fdn * nx;
@@ -317,7 +319,6 @@ void pair_forces_batched(Context& c) {
   const int nthreads = threads_for(n);
   const double frac = c.max_overlap_fraction;
   c.pl.lay_out(nthreads);
-  static const ContactState kNone{};
 #pragma omp parallel num_threads(nthreads)
   {
     match_store_to_team(c.pl, nthreads);
@@ -329,6 +330,8 @@ void pair_forces_batched(Context& c) {
     Violation& viol = c.buf.violation[tid];
     ContactBatch& b = c.buf.batch[tid];
     HistoryCursor hc(c.pl, lo);
+    const ContactState* store = c.pl.hist.data();
+    const std::uint32_t none = std::uint32_t(c.pl.empty_slot());  // a zero history
     const Vec3* x = p.x.data();
     const Vec3* gx = c.g.x.data();
     const std::uint32_t* gowner = c.g.owner.data();
@@ -355,7 +358,7 @@ void pair_forces_batched(Context& c) {
           const double d2 = dx * dx + dy * dy + dz * dz;
           const double rs = ri + r[o];
           const bool touch = d2 < rs * rs;
-          const ContactState& h = had ? *hc.in : kNone;
+          b.h[nc] = had ? std::uint32_t(hc.in - store) : none;
           hc.in += had;
           b.i[nc] = std::uint32_t(i);
           b.o[nc] = o;
@@ -363,15 +366,11 @@ void pair_forces_batched(Context& c) {
           b.dy[nc] = dy;
           b.dz[nc] = dz;
           b.d2[nc] = d2;
-          b.hx[nc] = h.ft.x();
-          b.hy[nc] = h.ft.y();
-          b.hz[nc] = h.ft.z();
-          b.hd[nc] = h.dmax_branch;
           nc += touch;
           if (had != touch) js[q] = e ^ PairList::kHistory;  // rare: a contact opens or ends
         }
       }
-      bound += evaluate_batch<Model>(b, nc, p, c.table, c.nmat, c.dt);
+      bound += evaluate_batch<Model>(b, nc, p, store, c.table, c.nmat, c.dt);
       for (std::size_t k = 0; k < nc; ++k) {
         const std::size_t i = b.i[k], o = b.o[k];
         ContactState& h = hc.out[k];

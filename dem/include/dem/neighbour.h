@@ -74,11 +74,16 @@ struct PairList {
         if (has_history(q)) f(i, q, *h++);
     }
   }
-  /// Sizes both stores for the current entries (their contents are lost when they grow).
+  /// Sizes both stores for the current entries (their contents are lost when they grow), each
+  /// with a zero history in its last slot, beyond every part (empty_slot()).
   void reserve_store() {
-    hist.reserve_discard(j.size());
-    hist_next.reserve_discard(j.size());
+    hist.reserve_discard(j.size() + 1);  // the same requests: the same capacities
+    hist_next.reserve_discard(j.size() + 1);
+    hist.data()[hist.capacity() - 1] = ContactState{};
+    hist_next.data()[hist_next.capacity() - 1] = ContactState{};
   }
+  /// The store slot that holds a zero history, the same in both stores.
+  std::size_t empty_slot() const { return hist.capacity() - 1; }
 };
 
 /// Wall candidates per particle in CSR form, with each entry's contact history.
