@@ -100,6 +100,7 @@ struct Context {
   double sleep_speed2 = 0;           ///< squared relative speed that wakes a sleeper
   const std::int32_t* slow_steps = nullptr;  ///< consecutive slow steps before this one
   std::int32_t settled_steps = 0;    ///< an awake grain with this many falls asleep at this check
+  bool loads_cleared = false;        ///< f and t are zero already (the fused kick pass did it)
 };
 
 /// Evaluates the contacts b.[0, nc): the same contact model as ContactModel::force<false> (see
@@ -235,7 +236,7 @@ inline int owner_thread(std::size_t o, std::size_t n, int nt) {
 }
 
 /// The loads one thread of a pair loop writes. Thread tid of nt owns the rows [n tid / nt,
-/// n (tid+1) / nt): it zeroes them and adds to them directly; a load on another thread's particle
+/// n (tid+1) / nt): it zeroes them (unless they are zero already) and adds to them directly; a load on another thread's particle
 /// is queued, and each owner adds the loads queued for it after one barrier, in thread order
 /// (apply_queued), so the sums are bitwise reproducible at a fixed thread count.
 template <bool Friction>
@@ -250,8 +251,10 @@ struct RowLoads {
       : F(c.p.f.data()), T(c.p.t.data()), r(c.p.r.data()),
         cross(c.buf.cross.data() + std::size_t(tid_) * nt_), n(c.p.size()),
         lo(n * tid_ / nt_), hi(n * (tid_ + 1) / nt_), tid(tid_), nt(nt_) {
-    std::fill(F + lo, F + hi, Vec3::Zero());
-    std::fill(T + lo, T + hi, Vec3::Zero());
+    if (!c.loads_cleared) {
+      std::fill(F + lo, F + hi, Vec3::Zero());
+      std::fill(T + lo, T + hi, Vec3::Zero());
+    }
     for (int d = 0; d < nt; ++d) cross[d].clear();
   }
   /// The reaction on partner o of a force fc on a row's particle: -fc, and the torque r_o tq.

@@ -183,6 +183,13 @@ void build_pair_list(const ParticleStore& p, const GhostLayer& gh, double skin, 
     for (std::size_t i = b; i < e; ++i) list.start[i + 1] += offset;
     offset += part[t].size();
   }
+  // the batched loop addresses history slots (up to 9/8 of the entries) with 32 bits
+  constexpr std::size_t kMaxEntries = 3'000'000'000;
+  if (offset > kMaxEntries) {
+    std::ostringstream m;
+    m << "pair list: " << offset << " entries exceed the list's limit of " << kMaxEntries;
+    throw Error(m.str());
+  }
   // grown with headroom: a list a little longer than the last one reuses its storage (a new
   // block costs a page fault on every page: 5 % of a 100-step profile at 1e6 beads)
   if (offset > list.j.capacity()) list.j.reserve(offset + offset / 8);

@@ -300,7 +300,9 @@ void Simulation::setup() {
 // One pass over the particles: the second half kick of a step (Second), the first half kick and
 // drift of the next (First), or both. Both in one pass is what run() does between two steps
 // (nothing is observed in between): the same operations in the same order as two passes, so the
-// state is bitwise the same, read and written once instead of twice.
+// state is bitwise the same, read and written once instead of twice. That pass also zeroes each
+// particle's force and torque after their last use, for the force evaluation that follows to add
+// to (instead of a separate pass that clears them).
 template <bool Second, bool First>
 void Simulation::kick_pass() {
   const std::size_t n = p_.size();
@@ -313,8 +315,8 @@ void Simulation::kick_pass() {
   Vec3* __restrict x = p_.x.data();
   Vec3* __restrict v = p_.v.data();
   Vec3* __restrict w = p_.w.data();
-  const Vec3* __restrict f = p_.f.data();
-  const Vec3* __restrict t = p_.t.data();
+  Vec3* __restrict f = p_.f.data();
+  Vec3* __restrict t = p_.t.data();
   const double* __restrict inv_m = p_.inv_m.data();
   const double* __restrict inv_I = p_.inv_I.data();
   const double* __restrict m = p_.m.data();
@@ -369,7 +371,12 @@ void Simulation::kick_pass() {
         }
       }
     }
+    if constexpr (Second && First) {
+      f[i] = Vec3::Zero();
+      t[i] = Vec3::Zero();
+    }
   }
+  if constexpr (Second && First) loads_cleared_ = true;
   if constexpr (Second) after_second_kick(kt, kr, pg, bad_v);
   if constexpr (First) after_first_kick(disp2, out, bad_x);
 }
@@ -495,6 +502,8 @@ void Simulation::compute_forces() {
   Context c{p_, ghosts_, pairs_list_, wall_list_, walls_, pairs_.data(), pairs_.size(),
             prm_.dt, prm_.max_overlap_fraction, prm_.max_wall_overlap_fraction, *buf_};
   if (masks()) c.asleep = p_.asleep.data();
+  c.loads_cleared = loads_cleared_;
+  loads_cleared_ = false;
   if (prm_.sleep_speed > 0) {
     wake_.assign(p_.size(), 0);
     c.skip_sleeping_pairs = !full_sleep_check();

@@ -177,6 +177,9 @@ class Simulation {
   double skin_ = 0;
   std::vector<std::uint8_t> wake_;  ///< set by the pair loop: a sleeper touched by a moving grain
   bool any_fixed_ = false;          ///< a fixed sphere exists (the kicks and pair loop mask then)
+  /// the fused kick pass zeroed f and t after its last use of them: the next force evaluation
+  /// adds to them without clearing them first (one pass over the loads fewer per step)
+  bool loads_cleared_ = false;
   bool masks() const { return prm_.sleep_speed > 0 || any_fixed_; }
   /// Every sleep_steps steps all contacts are evaluated and grains may fall asleep.
   bool full_sleep_check() const { return step_ % prm_.sleep_steps == 0; }
