@@ -288,15 +288,8 @@ inline void note_overlap(Violation& v, const ParticleStore& p, std::size_t i, st
   v.delta = delta;
 }
 
-/// The history-store cursors of one thread's rows [lo, hi) of the pair list: the old histories
-/// are read in entry order from the store's part for these rows, the new ones written likewise
-/// into the next store (see PairList).
-struct HistoryCursor {
-  const ContactState* in;
-  ContactState* out;
-  HistoryCursor(PairList& pl, std::size_t lo)
-      : in(pl.hist.data() + pl.start[lo]), out(pl.hist_next.data() + pl.start[lo]) {}
-};
+/// The history of an entry without one (a contact that opens).
+inline const ContactState kNoHistory{};
 
 /// Lays the history store out for the threads the pair loop got (every thread must call it; a
 /// no-op unless the team is not the size the store was laid out for).
@@ -332,7 +325,10 @@ void pair_forces_batched(Context& c) {
     Vec3* T = loads.T;
     Violation& viol = c.buf.violation[tid];
     ContactBatch& b = c.buf.batch[tid];
-    HistoryCursor hc(c.pl, lo);
+    // this thread's part of the history stores (see PairList): old ones read, new ones written,
+    // both in entry order (plain local pointers: the compiler keeps them in registers)
+    const ContactState* hin = c.pl.hist.data() + c.pl.start[lo];
+    ContactState* hout = c.pl.hist_next.data() + c.pl.start[lo];
     const ContactState* store = c.pl.hist.data();
     const std::uint32_t none = std::uint32_t(c.pl.empty_slot());  // a zero history
     const Vec3* x = p.x.data();
@@ -361,8 +357,8 @@ void pair_forces_batched(Context& c) {
           const double d2 = dx * dx + dy * dy + dz * dz;
           const double rs = ri + r[o];
           const bool touch = d2 < rs * rs;
-          b.h[nc] = had ? std::uint32_t(hc.in - store) : none;
-          hc.in += had;
+          b.h[nc] = had ? std::uint32_t(hin - store) : none;
+          hin += had;
           b.i[nc] = std::uint32_t(i);
           b.o[nc] = o;
           b.dx[nc] = dx;
@@ -376,7 +372,7 @@ void pair_forces_batched(Context& c) {
       bound += evaluate_batch<Model>(b, nc, p, store, c.table, c.nmat, c.dt);
       for (std::size_t k = 0; k < nc; ++k) {
         const std::size_t i = b.i[k], o = b.o[k];
-        ContactState& h = hc.out[k];
+        ContactState& h = hout[k];
         h.ft = Vec3(b.sx[k], b.sy[k], b.sz[k]);
         h.dmax_branch = b.sdmax[k];
         const Vec3 fc(b.fx[k], b.fy[k], b.fz[k]);
@@ -389,7 +385,7 @@ void pair_forces_batched(Context& c) {
         loads.partner(o, fc, tq);
         if (b.delta[k] > frac * std::min(r[i], r[o])) note_overlap(viol, p, i, o, b.delta[k]);
       }
-      hc.out += nc;
+      hout += nc;
       row = row_end;
     }
     ContactEnergy en;
@@ -421,7 +417,9 @@ void pair_forces(Context& c) {
     const std::size_t lo = loads.lo, hi = loads.hi;
     Vec3* F = loads.F;
     Vec3* T = loads.T;
-    HistoryCursor hc(c.pl, lo);
+    // this thread's part of the history stores, as in pair_forces_batched
+    const ContactState* hin = c.pl.hist.data() + c.pl.start[lo];
+    ContactState* hout = c.pl.hist_next.data() + c.pl.start[lo];
     ContactEnergy e;
     Violation& viol = c.buf.violation[tid];
     const Vec3* x = p.x.data();
@@ -445,14 +443,16 @@ void pair_forces(Context& c) {
         const std::size_t o = real ? k : c.g.owner[k - n];
         // frozen, as it was: two sleepers (between full checks) or two fixed spheres (always)
         if (sl && sl[i] && sl[o] && (c.skip_sleeping_pairs || (sl[i] == kFixed && sl[o] == kFixed))) {
-          if (had) *hc.out++ = *hc.in++;
+          *hout = had ? *hin : kNoHistory;  // without a branch: `had` follows no pattern
+          hout += had;
+          hin += had;
           continue;
         }
         const Vec3 d = xi - (real ? x[k] : c.g.x[k - n]);
         const double d2 = d.squaredNorm();
         const double rs = ri + r[o];
-        ContactState s;
-        if (had) s = *hc.in++;
+        ContactState s = had ? *hin : kNoHistory;
+        hin += had;
         if (d2 >= rs * rs) {
           if (had) js[q] = ek ^ PairList::kHistory;  // the contact ended: its history goes
           continue;
@@ -484,7 +484,7 @@ void pair_forces(Context& c) {
         }
         double fn;
         const Vec3 fc = Model::template force<Energy>(row[mat[o]], geo, s, c.dt, e, fn);
-        *hc.out++ = s;
+        *hout++ = s;
         fi += fc;
         Vec3 tq = Vec3::Zero();
         if constexpr (Model::friction) {

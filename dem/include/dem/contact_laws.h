@@ -43,9 +43,9 @@ struct ContactGeometry {
 };
 
 /// History of one contact, kept across steps and neighbour-list rebuilds (reset when it opens).
-/// 32 bytes: the pair loop streams 4.6 histories per bead and step, its largest memory stream
-/// (against 48 bytes with a separate branch flag and the last F_n: 8-13 % faster at 140 000
-/// beads, within the noise at 35 000; docs/performance.md).
+/// 32 bytes (against 48 with a separate branch flag and the last F_n: 8-13 % faster at 140 000
+/// beads, within the noise at 35 000; docs/performance.md); the pair list keeps one only for
+/// each touching entry, in a compact store (PairList).
 struct ContactState {
   Vec3 ft = Vec3::Zero();  ///< tangential spring force on i (N)
   /// the largest overlap so far (m), negative while the normal law was on its unloading branch
