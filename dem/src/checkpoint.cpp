@@ -70,6 +70,7 @@ void Simulation::load_checkpoint(const std::string& path) {
   r.pod(removed_total_); r.pod(inserted_total_); r.pod(removed_outflow_); r.pod(ledger_); r.pod(last_kinetic_); r.pod(reference_kinetic_); r.pod(elastic_bound_); r.pod(last_elastic_bound_);
   r.pod(energy_floor_); r.pod(skin_); r.pod(wall_disp_since_build_); r.pod(need_rebuild_);
   prm_.dt = dt;
+  loads_cleared_ = false;  // the loads come from the file (a run stopped mid-step had zeroed them)
   particles_io(r, p_);
   any_fixed_ = p_.any_fixed();
   r.vec(remove_mark_); r.vec(outflow_mark_); r.vec(x_at_build_);
