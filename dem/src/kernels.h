@@ -236,9 +236,10 @@ inline int owner_thread(std::size_t o, std::size_t n, int nt) {
 }
 
 /// The loads one thread of a pair loop writes. Thread tid of nt owns the rows [n tid / nt,
-/// n (tid+1) / nt): it zeroes them (unless they are zero already) and adds to them directly; a load on another thread's particle
-/// is queued, and each owner adds the loads queued for it after one barrier, in thread order
-/// (apply_queued), so the sums are bitwise reproducible at a fixed thread count.
+/// n (tid+1) / nt): it zeroes them (unless they are zero already) and adds to them directly; a
+/// load on another thread's particle is queued, and each owner adds the loads queued for it after
+/// one barrier, in thread order (apply_queued), so the sums are bitwise reproducible at a fixed
+/// thread count.
 template <bool Friction>
 struct RowLoads {
   Vec3* F;

@@ -313,105 +313,86 @@ void PairList::set_states(const std::vector<ContactState>& per_entry, int count)
 }
 
 namespace {
-template <class Starts, class States, class PartnerKey>
-void make_snapshot(const Starts& start, const States& state, const ParticleStore& p,
-                   ParticleId id_bound, PartnerKey key, HistorySnapshot& s) {
-  s.row_of_id.assign(id_bound, -1);
-  const std::size_t rows = start.empty() ? 0 : start.size() - 1;
-  s.start.assign(1, 0);
-  s.partner.clear();
-  s.state.clear();
-  for (std::size_t i = 0; i < rows && i < p.size(); ++i) {
-    bool any = false;
-    for (std::size_t e = start[i]; e < start[i + 1]; ++e)
-      if (state[e].active()) {
-        s.partner.push_back(key(e));
-        s.state.push_back(state[e]);
-        any = true;
-      }
-    if (any) {
-      s.row_of_id[p.id[i]] = std::int64_t(s.start.size()) - 1;
-      s.start.push_back(s.partner.size());
-    }
-  }
-}
-
-template <class Starts, class States, class PartnerKey>
-std::size_t apply_snapshot(const HistorySnapshot& s, const ParticleStore& p, const Starts& start,
-                           States& state,
-                           PartnerKey key) {
-  std::size_t moved = 0;
-  const std::size_t rows = start.empty() ? 0 : start.size() - 1;
-  for (std::size_t i = 0; i < rows; ++i) {
-    const ParticleId id = p.id[i];
-    if (id >= s.row_of_id.size() || s.row_of_id[id] < 0) continue;
-    const std::size_t r = std::size_t(s.row_of_id[id]);
-    for (std::size_t e = start[i]; e < start[i + 1]; ++e) {
-      const ParticleId k = key(e);
-      for (std::size_t q = s.start[r]; q < s.start[r + 1]; ++q)
-        if (s.partner[q] == k) {
-          state[e] = s.state[q];
-          ++moved;
-          break;
-        }
-    }
-  }
-  return moved;
-}
-}  // namespace
-
-void snapshot(const PairList& l, const ParticleStore& p, const GhostLayer& g, ParticleId id_bound,
-              HistorySnapshot& s) {
-  const std::size_t n = p.size();
+/// Fills s from visit(emit), which calls emit(row, partner key, history) for every history of
+/// the list, rows in order: the histories grouped by row, each row found by its particle's id.
+template <class Visit>
+void make_snapshot(const ParticleStore& p, ParticleId id_bound, Visit&& visit,
+                   HistorySnapshot& s) {
   s.row_of_id.assign(id_bound, -1);
   s.start.assign(1, 0);
   s.partner.clear();
   s.state.clear();
   std::size_t open = std::size_t(-1);  // the row whose histories are being appended
-  l.for_each_history([&](std::size_t i, std::size_t q, const ContactState& h) {
-    if (i >= n) return;
+  visit([&](std::size_t i, ParticleId key, const ContactState& h) {
+    if (i >= p.size()) return;
     if (i != open) {
       if (open != std::size_t(-1)) s.start.push_back(s.partner.size());
       s.row_of_id[p.id[i]] = std::int64_t(s.start.size()) - 1;
       open = i;
     }
-    const std::size_t k = l.partner(q);
-    s.partner.push_back(p.id[k < n ? k : g.owner[k - n]]);
+    s.partner.push_back(key);
     s.state.push_back(h);
   });
   if (open != std::size_t(-1)) s.start.push_back(s.partner.size());
 }
 
+/// The snapshot's history of the contact of particle `id` with partner `key`, or null.
+const ContactState* find_history(const HistorySnapshot& s, ParticleId id, ParticleId key) {
+  if (id >= s.row_of_id.size() || s.row_of_id[id] < 0) return nullptr;
+  const std::size_t r = std::size_t(s.row_of_id[id]);
+  for (std::size_t e = s.start[r]; e < s.start[r + 1]; ++e)
+    if (s.partner[e] == key) return &s.state[e];
+  return nullptr;
+}
+
+/// Partner keys that survive a rebuild: a particle's id; a wall primitive's wall * 2^32 + prim.
+ParticleId pair_key(const PairList& l, const ParticleStore& p, const GhostLayer& g,
+                    std::size_t q) {
+  const std::size_t n = p.size(), k = l.partner(q);
+  return p.id[k < n ? k : g.owner[k - n]];
+}
+ParticleId wall_key(const WallList& l, std::size_t e) {
+  return (ParticleId(l.wall[e]) << 32) | ParticleId(std::uint32_t(l.prim[e]));
+}
+}  // namespace
+
+void snapshot(const PairList& l, const ParticleStore& p, const GhostLayer& g, ParticleId id_bound,
+              HistorySnapshot& s) {
+  make_snapshot(p, id_bound, [&](auto&& emit) {
+    l.for_each_history([&](std::size_t i, std::size_t q, const ContactState& h) {
+      emit(i, pair_key(l, p, g, q), h);
+    });
+  }, s);
+}
+
 void snapshot(const WallList& l, const ParticleStore& p, ParticleId id_bound, HistorySnapshot& s) {
-  make_snapshot(l.start, l.state, p, id_bound, [&](std::size_t e) {
-    return (ParticleId(l.wall[e]) << 32) | ParticleId(std::uint32_t(l.prim[e]));
+  make_snapshot(p, id_bound, [&](auto&& emit) {
+    for (std::size_t i = 0; i + 1 < l.start.size(); ++i)
+      for (std::size_t e = l.start[i]; e < l.start[i + 1]; ++e)
+        if (l.state[e].active()) emit(i, wall_key(l, e), l.state[e]);
   }, s);
 }
 
 std::size_t transfer(const HistorySnapshot& s, const ParticleStore& p, const GhostLayer& g,
                      PairList& l, int parts) {
-  const std::size_t n = p.size();
   std::size_t moved = 0;
-  fill_store(l, parts, [&](std::size_t i, std::size_t q) -> const ContactState* {
-    const ParticleId id = p.id[i];
-    if (id >= s.row_of_id.size() || s.row_of_id[id] < 0) return nullptr;
-    const std::size_t r = std::size_t(s.row_of_id[id]);
-    const std::size_t k = l.partner(q);
-    const ParticleId key = p.id[k < n ? k : g.owner[k - n]];
-    for (std::size_t e = s.start[r]; e < s.start[r + 1]; ++e)
-      if (s.partner[e] == key) {
-        ++moved;
-        return &s.state[e];
-      }
-    return nullptr;
+  fill_store(l, parts, [&](std::size_t i, std::size_t q) {
+    const ContactState* h = find_history(s, p.id[i], pair_key(l, p, g, q));
+    moved += h != nullptr;
+    return h;
   });
   return moved;
 }
 
 std::size_t transfer(const HistorySnapshot& s, const ParticleStore& p, WallList& l) {
-  return apply_snapshot(s, p, l.start, l.state, [&](std::size_t e) {
-    return (ParticleId(l.wall[e]) << 32) | ParticleId(std::uint32_t(l.prim[e]));
-  });
+  std::size_t moved = 0;
+  for (std::size_t i = 0; i + 1 < l.start.size(); ++i)
+    for (std::size_t e = l.start[i]; e < l.start[i + 1]; ++e)
+      if (const ContactState* h = find_history(s, p.id[i], wall_key(l, e))) {
+        l.state[e] = *h;
+        ++moved;
+      }
+  return moved;
 }
 
 }  // namespace dem

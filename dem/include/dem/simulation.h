@@ -123,7 +123,7 @@ class Simulation {
   const std::vector<std::string>& removal_log() const { return removal_log_; }
   /// Number of active particle-particle contacts of each particle (fills particles().contacts).
   void update_contact_counts();
-  /// Forces used in the last step on every particle (N), walls excluded.
+  /// The half pair list and its contact histories; the wall candidate lists.
   const PairList& pair_list() const { return pairs_list_; }
   const WallList& wall_list() const { return wall_list_; }
   /// Requests a list rebuild at the next step (e.g. after moving particles by hand).
