@@ -71,6 +71,7 @@ void Simulation::load_checkpoint(const std::string& path) {
   r.pod(energy_floor_); r.pod(skin_); r.pod(wall_disp_since_build_); r.pod(need_rebuild_);
   prm_.dt = dt;
   loads_cleared_ = false;  // the loads come from the file (a run stopped mid-step had zeroed them)
+  ++list_version_;  // a list of its own
   particles_io(r, p_);
   any_fixed_ = p_.any_fixed();
   r.vec(remove_mark_); r.vec(outflow_mark_); r.vec(x_at_build_);
@@ -78,6 +79,7 @@ void Simulation::load_checkpoint(const std::string& path) {
   std::vector<ContactState> pair_states;
   r.vec(pairs_list_.start); r.vec(pairs_list_.j); r.vec(pair_states);
   pairs_list_.set_states(pair_states, 1);
+  pairs_list_.ascending = is_ascending(pairs_list_, ghosts_);  // older versions kept pairs by id
   r.vec(wall_list_.start); r.vec(wall_list_.wall); r.vec(wall_list_.prim);
   r.vec(wall_list_.state); r.vec(wall_list_.rows_with_walls);
   std::uint64_t nw = 0;

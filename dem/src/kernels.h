@@ -13,6 +13,7 @@
 #include "dem/neighbour.h"
 #include "dem/particles.h"
 #include "dem/walls.h"
+#include "kick.h"
 
 namespace dem::detail {
 
@@ -59,6 +60,14 @@ struct ContactBatch {
   }
 };
 
+/// Which particles a pair loop on several threads kicks only after every thread's rows are done:
+/// those that another thread's rows read and load. Made again when the list or the team changes.
+struct KickPlan {
+  std::vector<std::uint8_t> deferred;  ///< per particle: 1 = kicked after the barrier
+  long list_version = -1;
+  int threads = 0;
+};
+
 struct Buffers {
   /// cross[t * nt + d]: loads that thread t found for particles in thread d's rows
   std::vector<std::vector<CrossLoad>> cross;
@@ -67,7 +76,10 @@ struct Buffers {
   std::vector<std::vector<WallContactRecord>> records;
   std::vector<Violation> violation;
   std::vector<ContactBatch> batch;
+  std::vector<KickSums> kick;  ///< the fused kick's sums per thread
+  KickPlan plan;
   void resize(int threads, std::size_t walls) {
+    kick.assign(threads, KickSums{});
     cross.resize(std::size_t(threads) * threads);
     batch.resize(threads);
     energy.assign(threads, ContactEnergy{});
@@ -101,6 +113,12 @@ struct Context {
   const std::int32_t* slow_steps = nullptr;  ///< consecutive slow steps before this one
   std::int32_t settled_steps = 0;    ///< an awake grain with this many falls asleep at this check
   bool loads_cleared = false;        ///< f and t are zero already (the fused kick pass did it)
+  /// Set: the batched pair loop also does the wall contacts and then both half kicks and the
+  /// drift (kick_one<true, true>) of each particle as soon as its loads are complete, which
+  /// needs a list whose partners follow their rows (PairList::ascending); the caller then runs
+  /// neither wall_forces nor a kick pass. Null: forces only.
+  const KickArgs* kick = nullptr;
+  long list_version = 0;  ///< changes with every list build (for the kick plan)
 };
 
 /// Evaluates the contacts b.[0, nc): the same contact model as ContactModel::force<false> (see
@@ -301,6 +319,33 @@ inline void match_store_to_team(PairList& pl, int requested) {
   pl.lay_out(nt);
 }
 
+struct WallCandidate;
+template <class Model, bool Energy>
+void wall_row(Context& c, std::size_t i, std::vector<WallAccum>& acc,
+              std::vector<WallContactRecord>& rec, ContactEnergy& e, Violation& viol,
+              std::vector<WallCandidate>& cand);
+
+/// Marks, for a team of nt threads splitting the rows as RowLoads does, every particle that
+/// appears in the rows of a thread other than its own (with an ascending list, only in the rows
+/// of earlier threads). Serial: called in an omp single, once per list build.
+inline void make_kick_plan(const Context& c, int nt) {
+  KickPlan& k = c.buf.plan;
+  const std::size_t n = c.p.size();
+  k.deferred.assign(n, 0);
+  k.threads = nt;
+  k.list_version = c.list_version;
+  const std::uint32_t* js = c.pl.j.data();
+  const std::uint32_t* gowner = c.g.owner.data();
+  for (int t = 0; t < nt; ++t) {
+    const std::size_t lo = n * t / nt, hi = n * (t + 1) / nt;
+    for (std::size_t q = c.pl.start[lo]; q < c.pl.start[hi]; ++q) {
+      const std::uint32_t e = js[q] & ~PairList::kHistory;
+      const std::size_t o = e < n ? e : gowner[e - n];
+      if (o < lo || o >= hi) k.deferred[o] = 1;
+    }
+  }
+}
+
 /// Pair forces of a scene without sleeping or fixed spheres and without the energy ledger, in
 /// three passes over batches of whole rows (at most kBatchEntries list entries each): (1) the
 /// distance test of every entry, appending the touching ones and their old histories to the batch
@@ -316,11 +361,44 @@ void pair_forces_batched(Context& c) {
   const int nthreads = threads_for(n);
   const double frac = c.max_overlap_fraction;
   c.pl.lay_out(nthreads);
+  const KickArgs* kick = c.kick;
+  const bool plan_stale = kick && nthreads > 1 &&
+                          (c.buf.plan.list_version != c.list_version ||
+                           c.buf.plan.threads != nthreads);
 #pragma omp parallel num_threads(nthreads)
   {
     match_store_to_team(c.pl, nthreads);
-    const int tid = omp_get_thread_num();
-    RowLoads<Model::friction> loads(c, tid, omp_get_num_threads());
+    const int tid = omp_get_thread_num(), team = omp_get_num_threads();
+    if (kick && team > 1 && (plan_stale || team != nthreads)) {
+#pragma omp single
+      make_kick_plan(c, team);
+    }
+    // particles kicked after the barrier (several threads only)
+    const std::uint8_t* deferred = kick && team > 1 ? c.buf.plan.deferred.data() : nullptr;
+    KickSums ks;
+    ContactEnergy we;  // of the wall contacts
+    std::vector<WallCandidate> cand;
+    const std::size_t* wstart = c.wl.start.data();
+    // the wall contacts, then the kicks, of the particles [b, e) (each wall row reads only its
+    // own particle, before its kick)
+    auto walls_and_kick = [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i)
+        if (wstart[i] != wstart[i + 1])
+          wall_row<Model, false>(c, i, c.buf.wall[tid], c.buf.records[tid], we,
+                                 c.buf.violation[tid], cand);
+      kick_range<true, true>(*kick, b, e, ks);
+    };
+    // the same for the particles of [b, e) that are (want = 1) or are not (0) deferred, in runs
+    auto walls_and_kick_runs = [&](std::size_t b, std::size_t e, std::uint8_t want) {
+      for (std::size_t i = b; i < e;) {
+        while (i < e && deferred[i] != want) ++i;
+        std::size_t j = i;
+        while (j < e && deferred[j] == want) ++j;
+        if (i < j) walls_and_kick(i, j);
+        i = j;
+      }
+    };
+    RowLoads<Model::friction> loads(c, tid, team);
     const std::size_t lo = loads.lo, hi = loads.hi;
     Vec3* F = loads.F;
     Vec3* T = loads.T;
@@ -387,12 +465,21 @@ void pair_forces_batched(Context& c) {
         if (b.delta[k] > frac * std::min(r[i], r[o])) note_overlap(viol, p, i, o, b.delta[k]);
       }
       hout += nc;
+      // the rows' particles have all their pair loads now (an ascending list: no later row
+      // loads or reads them), unless another thread's rows do
+      if (deferred)
+        walls_and_kick_runs(row, row_end, 0);
+      else if (kick)
+        walls_and_kick(row, row_end);
       row = row_end;
     }
     ContactEnergy en;
     en.elastic_bound = bound;
-    c.buf.energy[tid] = en;
     loads.apply_queued(c.buf);
+    if (deferred) walls_and_kick_runs(lo, hi, 1);
+    en += we;
+    c.buf.energy[tid] = en;
+    if (kick) c.buf.kick[tid] = ks;
   }
   c.pl.hist.swap(c.pl.hist_next);
 }
@@ -588,14 +675,89 @@ inline void select_wall_contacts(const WallSet& walls, const WallList& wl, const
   }
 }
 
+/// The wall contacts of particle i (a row of the wall list): its loads, the walls' reactions in
+/// acc, recorded contacts in rec, the first overlap beyond the guard in viol.
 template <class Model, bool Energy>
-void wall_forces(Context& c) {
+void wall_row(Context& c, std::size_t i, std::vector<WallAccum>& acc,
+              std::vector<WallContactRecord>& rec, ContactEnergy& e, Violation& viol,
+              std::vector<WallCandidate>& cand) {
   ParticleStore& p = c.p;
   WallList& wl = c.wl;
-  const std::size_t nrows = wl.rows_with_walls.size();
-  const std::size_t nwalls = c.walls.size();
   const double frac = c.max_wall_overlap_fraction;
   const double dt = c.dt;
+  const std::size_t b = wl.start[i], en = wl.start[i + 1];
+  const Vec3 xi = p.x[i];
+  const double ri = p.r[i];
+  select_wall_contacts(c.walls, wl, xi, ri, b, en, cand);
+  // history hand-off between triangles of one mesh
+  for (auto& cd : cand) {
+    if (!cd.accepted || wl.state[cd.entry].active()) continue;
+    const int w = wl.wall[cd.entry];
+    if (c.walls.walls[w].kind != WallKind::Mesh) continue;
+    for (std::size_t q = b; q < en; ++q) {
+      if (q == cd.entry || wl.wall[q] != w || !wl.state[q].active()) continue;
+      bool now = false;
+      for (const auto& o : cand)
+        if (o.entry == q && o.accepted) now = true;
+      if (now) continue;
+      wl.state[cd.entry] = wl.state[q];
+      wl.state[q].reset();
+      break;
+    }
+  }
+  // contacts that ended
+  {
+    std::size_t k = 0;
+    for (std::size_t q = b; q < en; ++q) {
+      bool touching = false;
+      for (; k < cand.size() && cand[k].entry < q; ++k) {}
+      if (k < cand.size() && cand[k].entry == q && cand[k].accepted) touching = true;
+      if (!touching && wl.state[q].active()) wl.state[q].reset();
+    }
+  }
+  Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
+  for (const auto& cd : cand) {
+    if (!cd.accepted) continue;
+    const int w = wl.wall[cd.entry];
+    const Wall& wall = c.walls.walls[w];
+    ContactState& s = wl.state[cd.entry];
+    ContactGeometry geo;
+    geo.n = cd.hit.normal;
+    geo.delta = cd.delta;
+    if (geo.delta > frac * ri && !viol.set) {
+      viol.set = true;
+      viol.i = i;
+      viol.partner = "wall '" + wall.name + "'";
+      viol.delta = geo.delta;
+    }
+    geo.m_eff = p.m[i];
+    const Vec3 vw = wall_velocity_at(c.walls, w, wl.prim[cd.entry], cd.hit);
+    Vec3 vrel = p.v[i] - vw;
+    if constexpr (Model::friction) vrel -= ri * p.w[i].cross(geo.n);
+    geo.vn = vrel.dot(geo.n);
+    geo.vt = vrel - geo.vn * geo.n;
+    double fn;
+    const Vec3 fc = Model::template force<Energy>(
+        c.table[p.material[i] * c.nmat + wall.material], geo, s, dt, e, fn);
+    fi += fc;
+    if constexpr (Model::friction) ti -= ri * geo.n.cross(fc);
+    WallAccum& a = acc[w];
+    a.force -= fc;
+    a.torque += (cd.hit.point - wall.torque_ref).cross(-fc);
+    ++a.n;
+    if constexpr (Energy) a.work += fc.dot(vw) * dt;
+    if (wall.record_contacts)
+      rec.push_back({w, p.id[i], wl.prim[cd.entry], cd.hit.point, -fc, cd.hit.bary});
+  }
+  p.f[i] += fi;
+  if constexpr (Model::friction) p.t[i] += ti;
+}
+
+/// Wall forces of every particle with candidate walls (when the pair loop has not done them).
+template <class Model, bool Energy>
+void wall_forces(Context& c) {
+  const WallList& wl = c.wl;
+  const std::size_t nrows = wl.rows_with_walls.size();
 #pragma omp parallel num_threads(threads_for(nrows))
   {
     const int tid = omp_get_thread_num();
@@ -607,78 +769,10 @@ void wall_forces(Context& c) {
     Violation& viol = c.buf.violation[tid];
     std::vector<WallCandidate> cand;
 #pragma omp for schedule(static)
-    for (std::size_t rr = 0; rr < nrows; ++rr) {
-      const std::size_t i = wl.rows_with_walls[rr];
-      const std::size_t b = wl.start[i], en = wl.start[i + 1];
-      const Vec3 xi = p.x[i];
-      const double ri = p.r[i];
-      select_wall_contacts(c.walls, wl, xi, ri, b, en, cand);
-      // history hand-off between triangles of one mesh
-      for (auto& cd : cand) {
-        if (!cd.accepted || wl.state[cd.entry].active()) continue;
-        const int w = wl.wall[cd.entry];
-        if (c.walls.walls[w].kind != WallKind::Mesh) continue;
-        for (std::size_t q = b; q < en; ++q) {
-          if (q == cd.entry || wl.wall[q] != w || !wl.state[q].active()) continue;
-          bool now = false;
-          for (const auto& o : cand)
-            if (o.entry == q && o.accepted) now = true;
-          if (now) continue;
-          wl.state[cd.entry] = wl.state[q];
-          wl.state[q].reset();
-          break;
-        }
-      }
-      // contacts that ended
-      {
-        std::size_t k = 0;
-        for (std::size_t q = b; q < en; ++q) {
-          bool touching = false;
-          for (; k < cand.size() && cand[k].entry < q; ++k) {}
-          if (k < cand.size() && cand[k].entry == q && cand[k].accepted) touching = true;
-          if (!touching && wl.state[q].active()) wl.state[q].reset();
-        }
-      }
-      Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
-      for (const auto& cd : cand) {
-        if (!cd.accepted) continue;
-        const int w = wl.wall[cd.entry];
-        const Wall& wall = c.walls.walls[w];
-        ContactState& s = wl.state[cd.entry];
-        ContactGeometry geo;
-        geo.n = cd.hit.normal;
-        geo.delta = cd.delta;
-        if (geo.delta > frac * ri && !viol.set) {
-          viol.set = true;
-          viol.i = i;
-          viol.partner = "wall '" + wall.name + "'";
-          viol.delta = geo.delta;
-        }
-        geo.m_eff = p.m[i];
-        const Vec3 vw = wall_velocity_at(c.walls, w, wl.prim[cd.entry], cd.hit);
-        Vec3 vrel = p.v[i] - vw;
-        if constexpr (Model::friction) vrel -= ri * p.w[i].cross(geo.n);
-        geo.vn = vrel.dot(geo.n);
-        geo.vt = vrel - geo.vn * geo.n;
-        double fn;
-        const Vec3 fc = Model::template force<Energy>(
-            c.table[p.material[i] * c.nmat + wall.material], geo, s, dt, e, fn);
-        fi += fc;
-        if constexpr (Model::friction) ti -= ri * geo.n.cross(fc);
-        WallAccum& a = acc[w];
-        a.force -= fc;
-        a.torque += (cd.hit.point - wall.torque_ref).cross(-fc);
-        ++a.n;
-        if constexpr (Energy) a.work += fc.dot(vw) * dt;
-        if (wall.record_contacts)
-          rec.push_back({w, p.id[i], wl.prim[cd.entry], cd.hit.point, -fc, cd.hit.bary});
-      }
-      p.f[i] += fi;
-      if constexpr (Model::friction) p.t[i] += ti;
-    }
+    for (std::size_t rr = 0; rr < nrows; ++rr)
+      wall_row<Model, Energy>(c, wl.rows_with_walls[rr], acc, rec, e, viol, cand);
     c.buf.energy[tid] += e;
   }
-  (void)nwalls;
 }
 
 }  // namespace dem::detail

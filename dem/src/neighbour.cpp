@@ -143,7 +143,6 @@ void build_pair_list(const ParticleStore& p, const GhostLayer& gh, double skin, 
 
   auto visit = [&](std::size_t i, auto&& emit) {
     const Vec3& xi = p.x[i];
-    const ParticleId idi = p.id[i];
     const double ri = p.r[i];
     const int cx = g.coord(xi[0], 0), cy = g.coord(xi[1], 1), cz = g.coord(xi[2], 2);
     for (int z = std::max(cz - 1, 0); z <= std::min(cz + 1, g.n[2] - 1); ++z)
@@ -155,7 +154,7 @@ void build_pair_list(const ParticleStore& p, const GhostLayer& gh, double skin, 
         for (std::uint32_t q = b; q < e; ++q) {
           const std::size_t k = g.items[q];
           const std::size_t o = owner(k);
-          if (p.id[o] <= idi) continue;  // kept in the row of the smaller id; no self-images
+          if (o <= i) continue;  // kept in the row of the smaller storage index; no self-images
           const double rc = ri + p.r[o] + skin;
           if ((pos(k) - xi).squaredNorm() < rc * rc) emit(k);
         }
@@ -199,6 +198,17 @@ void build_pair_list(const ParticleStore& p, const GhostLayer& gh, double skin, 
               list.j.begin() + std::ptrdiff_t(t == 0 ? 0 : list.start[n * t / nt]));
   list.reserve_store();
   list.parts = {0, n};
+  list.ascending = true;
+}
+
+bool is_ascending(const PairList& l, const GhostLayer& g) {
+  const std::size_t n = l.rows();
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t q = l.start[i]; q < l.start[i + 1]; ++q) {
+      const std::size_t k = l.partner(q);
+      if ((k < n ? k : g.owner[k - n]) <= i) return false;
+    }
+  return true;
 }
 
 void build_wall_list(const ParticleStore& p, const WallSet& walls, double skin, WallList& list) {
@@ -376,10 +386,22 @@ void snapshot(const WallList& l, const ParticleStore& p, ParticleId id_bound, Hi
 std::size_t transfer(const HistorySnapshot& s, const ParticleStore& p, const GhostLayer& g,
                      PairList& l, int parts) {
   std::size_t moved = 0;
-  fill_store(l, parts, [&](std::size_t i, std::size_t q) {
-    const ContactState* h = find_history(s, p.id[i], pair_key(l, p, g, q));
-    moved += h != nullptr;
-    return h;
+  ContactState flipped;
+  fill_store(l, parts, [&](std::size_t i, std::size_t q) -> const ContactState* {
+    const ParticleId a = p.id[i], b = pair_key(l, p, g, q);
+    if (const ContactState* h = find_history(s, a, b)) {
+      ++moved;
+      return h;
+    }
+    // the pair was kept the other way round (the sort swapped the two particles' order): the
+    // spring force on the new row's particle is the reaction of the one stored
+    if (const ContactState* h = find_history(s, b, a)) {
+      ++moved;
+      flipped = *h;
+      flipped.ft = -flipped.ft;
+      return &flipped;
+    }
+    return nullptr;
   });
   return moved;
 }

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "kernels.h"
+#include "kick.h"
 
 namespace dem {
 
@@ -303,82 +304,57 @@ void Simulation::setup() {
 // state is bitwise the same, read and written once instead of twice. That pass also zeroes each
 // particle's force and torque after their last use, for the force evaluation that follows to add
 // to (instead of a separate pass that clears them).
+detail::KickArgs Simulation::kick_args() {
+  detail::KickArgs a;
+  a.x = p_.x.data();
+  a.v = p_.v.data();
+  a.w = p_.w.data();
+  a.f = p_.f.data();
+  a.t = p_.t.data();
+  a.inv_m = p_.inv_m.data();
+  a.inv_I = p_.inv_I.data();
+  a.m = p_.m.data();
+  a.x0 = x_at_build_.data();
+  a.zz = masks() ? p_.asleep.data() : nullptr;  // sleeping or fixed spheres are left alone
+  a.remove_mark = remove_mark_.data();
+  a.outflow_mark = outflow_mark_.data();
+  a.hdt = 0.5 * prm_.dt;
+  a.dt = prm_.dt;
+  a.g = prm_.gravity;
+  // periodic axes never leave: open their bounds
+  a.lo = prm_.domain_lo;
+  a.hi = prm_.domain_hi;
+  for (int k = 0; k < 3; ++k)
+    if (prm_.periodic[k]) {
+      a.lo[k] = -std::numeric_limits<double>::infinity();
+      a.hi[k] = std::numeric_limits<double>::infinity();
+    }
+  a.rot = kernels_->friction;
+  a.energy = prm_.track_energy;
+  return a;
+}
+
+// One pass over the particles: the second half kick of a step (Second), the first half kick and
+// drift of the next (First), or both. Both in one pass is what run() does between two steps
+// when the pair loop cannot do it (nothing is observed in between): the same operations in the
+// same order as two passes, so the state is bitwise the same, read and written once instead of
+// twice. That pass also zeroes each particle's force and torque after their last use, for the
+// force evaluation that follows to add to (instead of a separate pass that clears them).
 template <bool Second, bool First>
 void Simulation::kick_pass() {
   const std::size_t n = p_.size();
-  const double hdt = 0.5 * prm_.dt;
-  const double dt = prm_.dt;
-  const Vec3 g = prm_.gravity;
-  const bool rot = kernels_->friction;
-  const bool energy = prm_.track_energy;
-  // raw pointers: stores through them cannot alias the vectors' own fields, so the loops vectorise
-  Vec3* __restrict x = p_.x.data();
-  Vec3* __restrict v = p_.v.data();
-  Vec3* __restrict w = p_.w.data();
-  Vec3* __restrict f = p_.f.data();
-  Vec3* __restrict t = p_.t.data();
-  const double* __restrict inv_m = p_.inv_m.data();
-  const double* __restrict inv_I = p_.inv_I.data();
-  const double* __restrict m = p_.m.data();
-  const Vec3* __restrict x0 = x_at_build_.data();
-  // sleeping or fixed spheres: frozen ones are left alone
-  const std::uint8_t* __restrict zz = masks() ? p_.asleep.data() : nullptr;
-  // periodic axes never leave: open their bounds
-  Vec3 lo = prm_.domain_lo, hi = prm_.domain_hi;
-  for (int k = 0; k < 3; ++k)
-    if (prm_.periodic[k]) {
-      lo[k] = -std::numeric_limits<double>::infinity();
-      hi[k] = std::numeric_limits<double>::infinity();
-    }
-  double disp2 = 0, kt = 0, kr = 0, pg = 0;
-  long out = -1, bad_x = -1, bad_v = -1;
-#pragma omp parallel for schedule(static) reduction(max : disp2) reduction(+ : kt, kr, pg) \
-    if (n >= detail::kParallelMin)
-  for (std::size_t i = 0; i < n; ++i) {
-    const double h = zz ? hdt * double(zz[i] == kAwake) : hdt;  // a sleeper stays where it is
-    if constexpr (Second) {
-      v[i] += h * (f[i] * inv_m[i] + g);
-      if (rot) w[i] += h * inv_I[i] * t[i];
-      const double v2 = v[i].squaredNorm();
-      if (!(v2 < std::numeric_limits<double>::infinity())) {
-#pragma omp atomic write
-        bad_v = long(i);
-      }
-      kt += 0.5 * m[i] * v2;
-      if (energy) {
-        kr += 0.5 / inv_I[i] * w[i].squaredNorm();
-        pg -= m[i] * g.dot(x[i]);
-      }
-    }
-    if constexpr (First) {
-      v[i] += h * (f[i] * inv_m[i] + g);
-      if (rot) w[i] += h * inv_I[i] * t[i];
-      x[i] += dt * v[i];
-      const double d2 = (x[i] - x0[i]).squaredNorm();
-      disp2 = std::max(disp2, d2);
-      // one test catches both a non-finite value and a particle outside the domain
-      if (!(d2 < std::numeric_limits<double>::infinity()) || !(x[i][0] >= lo[0]) ||
-          !(x[i][0] <= hi[0]) || !(x[i][1] >= lo[1]) || !(x[i][1] <= hi[1]) ||
-          !(x[i][2] >= lo[2]) || !(x[i][2] <= hi[2])) {
-        if (!x[i].allFinite() || !v[i].allFinite()) {
-#pragma omp atomic write
-          bad_x = long(i);
-        } else {
-          remove_mark_[i] = 1;
-          outflow_mark_[i] = 1;
-#pragma omp atomic write
-          out = long(i);
-        }
-      }
-    }
-    if constexpr (Second && First) {
-      f[i] = Vec3::Zero();
-      t[i] = Vec3::Zero();
-    }
+  const detail::KickArgs a = kick_args();
+  std::vector<detail::KickSums> part(detail::threads_for(n));
+#pragma omp parallel num_threads(int(part.size()))
+  {
+    const std::size_t t = omp_get_thread_num(), nt = omp_get_num_threads();
+    detail::kick_range<Second, First>(a, n * t / nt, n * (t + 1) / nt, part[t]);
   }
+  detail::KickSums k;
+  for (const auto& s : part) k.add(s);  // in thread order
   if constexpr (Second && First) loads_cleared_ = true;
-  if constexpr (Second) after_second_kick(kt, kr, pg, bad_v);
-  if constexpr (First) after_first_kick(disp2, out, bad_x);
+  if constexpr (Second) after_second_kick(k.kt, k.kr, k.pg, k.bad_v);
+  if constexpr (First) after_first_kick(k.disp2, k.out, k.bad_x);
 }
 
 void Simulation::after_first_kick(double disp2, long out, long bad) {
@@ -493,9 +469,10 @@ void Simulation::rebuild() {
   wall_disp_since_build_ = 0;
   need_rebuild_ = false;
   ++builds_;
+  ++list_version_;
 }
 
-void Simulation::compute_forces() {
+bool Simulation::compute_forces(bool kick) {
   for (std::size_t q = 0; q < ghosts_.size(); ++q)
     ghosts_.x[q] = p_.x[ghosts_.owner[q]] + ghosts_.shift[q];
   buf_->resize(omp_get_max_threads(), walls_.size());  // sized for the most threads
@@ -504,6 +481,14 @@ void Simulation::compute_forces() {
   if (masks()) c.asleep = p_.asleep.data();
   c.loads_cleared = loads_cleared_;
   loads_cleared_ = false;
+  // the kicks in the pair loop: its batched form (no ledger, no sleeping or fixed spheres) over a
+  // list whose partners follow their rows
+  kick = kick && !prm_.track_energy && !masks() && pairs_list_.ascending;
+  const detail::KickArgs args = kick_args();
+  if (kick) {
+    c.kick = &args;
+    c.list_version = list_version_;
+  }
   if (prm_.sleep_speed > 0) {
     wake_.assign(p_.size(), 0);
     c.skip_sleeping_pairs = !full_sleep_check();
@@ -513,7 +498,7 @@ void Simulation::compute_forces() {
     c.settled_steps = prm_.sleep_steps - 1;
   }
   kernels_->pairs(c);
-  kernels_->walls(c);
+  if (!kick) kernels_->walls(c);
   for (auto& w : walls_.walls) {
     w.force = w.torque = Vec3::Zero();
     w.n_contacts = 0;
@@ -553,6 +538,14 @@ void Simulation::compute_forces() {
     ledger_.dissipated_friction += e.friction_loss;
     ledger_.stiffness_switch += e.switch_loss;
   }
+  if (kick) {  // the guards of kick_pass<true, true>, in its order
+    detail::KickSums k;
+    for (const auto& t : buf_->kick) k.add(t);
+    loads_cleared_ = true;
+    after_second_kick(k.kt, k.kr, k.pg, k.bad_v);
+    after_first_kick(k.disp2, k.out, k.bad_x);
+  }
+  return kick;
 }
 
 void Simulation::step() {
@@ -573,15 +566,17 @@ void Simulation::run(long steps) {
   }
   kick_pass<false, true>();
   for (long s = 1; s <= steps; ++s) {
-    advance_and_forces();
-    if (s < steps)
-      kick_pass<true, true>();  // this step's second half kick and the next one's first
-    else
+    // this step's second half kick and the next one's first: in the pair loop where it can
+    if (s < steps) {
+      if (!advance_and_forces(true)) kick_pass<true, true>();
+    } else {
+      advance_and_forces(false);
       kick_pass<true, false>();
+    }
   }
 }
 
-void Simulation::advance_and_forces() {
+bool Simulation::advance_and_forces(bool kick) {
   const double wall_disp = walls_.advance(prm_.dt);
   wall_disp_since_build_ += wall_disp;
   time_ += prm_.dt;
@@ -590,7 +585,7 @@ void Simulation::advance_and_forces() {
   if (walls_changed) need_rebuild_ = true;
   if (prm_.sleep_speed > 0 && (walls_changed || wall_disp > 0)) wake_all();
   if (need_rebuild_) rebuild();
-  compute_forces();
+  return compute_forces(kick);
 }
 
 void Simulation::update_sleep(bool full) {

@@ -1,16 +1,19 @@
 // Simulation::run(k) against k calls of step(). run() does the second half kick of a step and the
 // first half kick and drift of the next in one pass over the particles (dem/src/simulation.cpp,
-// kick_pass): the same floating-point operations in the same order as step()'s two passes, so
-// the state must be bitwise the same (positions, velocities, angular velocities, forces, torques,
-// contact histories, the energy ledger), not merely close. Scenes: a frictional pile poured into
-// an x-y periodic box with a floor (rebuilds, ghosts, wall contacts), with and without the energy
-// ledger, with fixed spheres (the masked kick), on 1 and 2 threads; and free flight under gravity,
-// where velocity Verlet is exact: z(t) = z0 + v0 t - g t^2 / 2 to rounding.
+// kick_pass), or in the pair loop, each particle as soon as its loads are complete (kernels.h,
+// pair_forces_batched): the same floating-point operations in the same order as step()'s two
+// passes, so the state must be bitwise the same (positions, velocities, angular velocities,
+// forces, torques, contact histories, the energy ledger), not merely close. Scenes: a frictional
+// pile poured into an x-y periodic box with a floor (rebuilds, ghosts, wall contacts), with and
+// without the energy ledger, with fixed spheres (the masked kick), on 1 and 2 threads, and a
+// larger pile on 2 and 3 threads (the pair loop's deferred kicks); and free flight under
+// gravity, where velocity Verlet is exact: z(t) = z0 + v0 t - g t^2 / 2 to rounding.
 #include <gtest/gtest.h>
 #include <omp.h>
 
 #include <cstring>
 #include <random>
+#include <vector>
 
 #include "test_util.h"
 
@@ -19,8 +22,8 @@ using namespace dem::testing;
 
 namespace {
 
-Simulation pile(bool ledger, bool fixed) {
-  const double half = 6 * 0.0055 / 2;
+Simulation pile(bool ledger, bool fixed, int side = 6, int layers = 6) {
+  const double half = side * 0.0055 / 2;
   auto prm = basic_params(1e-9, Vec3(0.3, 0.1, -9.81), half);
   prm.track_energy = ledger;
   prm.periodic = {true, true, false};
@@ -30,9 +33,9 @@ Simulation pile(bool ledger, bool fixed) {
   sim.walls().add(Plane{Vec3::Zero(), Vec3::UnitZ()}, 1, "floor");
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-1, 1);
-  for (int k = 0; k < 6; ++k)
-    for (int j = 0; j < 6; ++j)
-      for (int i = 0; i < 6; ++i)
+  for (int k = 0; k < layers; ++k)
+    for (int j = 0; j < side; ++j)
+      for (int i = 0; i < side; ++i)
         sim.add_particle(Vec3(-half + (i + 0.5) * 0.0055, -half + (j + 0.5) * 0.0055,
                               kRadius * (fixed ? 3.3 : 1.05) + k * 2.3 * kRadius) +
                              0.05 * kRadius * Vec3(u(rng), u(rng), u(rng)),
@@ -50,12 +53,16 @@ bool same_bits(const A& a, const A& b) {
          std::memcmp(a.data(), b.data(), a.size() * sizeof(typename A::value_type)) == 0;
 }
 
-void expect_run_is_steps(bool ledger, bool fixed, int threads) {
+void expect_run_is_steps(bool ledger, bool fixed, int threads, bool large = false) {
   const int before = omp_get_max_threads();
   omp_set_num_threads(threads);
-  Simulation a = pile(ledger, fixed), b = pile(ledger, fixed);
+  // large: 2 352 beads, enough for the loops to use the threads (detail::kParallelMin)
+  Simulation a = large ? pile(ledger, fixed, 14, 12) : pile(ledger, fixed);
+  Simulation b = large ? pile(ledger, fixed, 14, 12) : pile(ledger, fixed);
   // several run() calls of different lengths, so that runs start and end at arbitrary steps
-  for (long k : {1L, 7L, 4000L, 1L, 9993L}) {  // 0.1 s: the pile lands and settles
+  const std::vector<long> legs = large ? std::vector<long>{1, 7, 1500, 1, 993}
+                                       : std::vector<long>{1, 7, 4000, 1, 9993};
+  for (long k : legs) {  // small: 0.1 s, the pile lands and settles
     a.run(k);
     for (long s = 0; s < k; ++s) b.step();
   }
@@ -87,6 +94,10 @@ TEST(RunFusedKicks, BitwiseAsStepCalls) { expect_run_is_steps(false, false, 1); 
 TEST(RunFusedKicks, BitwiseWithLedger) { expect_run_is_steps(true, false, 1); }
 TEST(RunFusedKicks, BitwiseWithFixedSpheres) { expect_run_is_steps(false, true, 1); }
 TEST(RunFusedKicks, BitwiseOnTwoThreads) { expect_run_is_steps(false, false, 2); }
+// run() kicks in the pair loop; on several threads the particles that other threads' rows read
+// are kicked after the barrier (kernels.h, KickPlan)
+TEST(RunFusedKicks, BitwiseOnTwoThreadsLarge) { expect_run_is_steps(false, false, 2, true); }
+TEST(RunFusedKicks, BitwiseOnThreeThreadsLarge) { expect_run_is_steps(false, false, 3, true); }
 
 TEST(RunFusedKicks, FreeFlightIsExact) {
   // velocity Verlet integrates a constant acceleration exactly

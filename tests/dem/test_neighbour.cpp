@@ -61,15 +61,10 @@ std::vector<Vec3> brute_force(const Simulation& sim, double L, bool periodic) {
       ContactState s;
       ContactEnergy e;
       double fn;
-      // ids are the insertion order: the engine orients each pair from the smaller id
-      const bool flip = p.id[i] > p.id[j];
-      if (flip) {  // the same contact seen from j: normal and relative velocity reversed
-        g.n = -g.n;
-        g.vt = -g.vt;
-      }
+      // the engine keeps each pair in the row of the smaller storage index: i here
       const Vec3 fc = Model::force<false>(pp, g, s, sim.params().dt, e, fn);
-      f[i] += flip ? Vec3(-fc) : fc;
-      f[j] -= flip ? Vec3(-fc) : fc;
+      f[i] += fc;
+      f[j] -= fc;
     }
   return f;
 }

@@ -1,11 +1,13 @@
 #pragma once
 // Broad phase: a cell grid and Verlet lists with a skin, plus periodic ghosts.
 //
-// Pairs are kept once (half list), in the row of the particle with the smaller global id, so a
-// pair's orientation (and the sign of its stored tangential spring) never depends on storage
-// order. A pair enters the list when |x_i - x_j| < r_i + r_j + skin; the lists stay valid until
-// the largest particle displacement since the build exceeds skin/2 (particle pairs) or the sum of
-// particle and wall displacements exceeds the skin (wall candidates).
+// Pairs are kept once (half list), in the row of the particle with the smaller storage index
+// (for a ghost: its owner's index), so every contact on particle i comes from rows <= i: its
+// loads are complete once the pair loop has passed row i, and row i reads no particle before it.
+// When a sort swaps two particles' order, the rebuild turns their stored tangential spring round
+// (transfer). A pair enters the list when |x_i - x_j| < r_i + r_j + skin; the lists stay valid
+// until the largest particle displacement since the build exceeds skin/2 (particle pairs) or the
+// sum of particle and wall displacements exceeds the skin (wall candidates).
 //
 // Periodic boundaries: at each build, particles within the cutoff of a periodic face get a ghost
 // copy shifted by the box length (sequentially per axis, so edges and corners get theirs too).
@@ -47,6 +49,9 @@ struct PairList {
   RawArray<ContactState> hist;       ///< the histories, laid out in parts (above)
   RawArray<ContactState> hist_next;  ///< the pair loop writes the new histories here
   std::vector<std::size_t> parts{0, 0};  ///< row boundaries of the layout's parts
+  /// every entry's partner (a ghost's owner) has a larger storage index than its row: true for a
+  /// list of build_pair_list; a list read from a checkpoint of an older version may not be
+  bool ascending = false;
 
   std::size_t rows() const { return start.empty() ? 0 : start.size() - 1; }
   std::size_t size() const { return j.size(); }
@@ -112,6 +117,9 @@ void build_ghosts(ParticleStore& p, const NeighbourSettings& s, double cutoff, G
 /// Builds the half pair list, no entry with a history (they are moved over by transfer).
 void build_pair_list(const ParticleStore& p, const GhostLayer& g, double skin, PairList& list);
 
+/// Whether every entry's partner (a ghost's owner) has a larger storage index than its row.
+bool is_ascending(const PairList& l, const GhostLayer& g);
+
 /// Builds the wall candidate lists.
 void build_wall_list(const ParticleStore& p, const WallSet& walls, double skin, WallList& list);
 
@@ -127,7 +135,8 @@ void snapshot(const PairList& l, const ParticleStore& p, const GhostLayer& g, Pa
               HistorySnapshot& s);
 void snapshot(const WallList& l, const ParticleStore& p, ParticleId id_bound, HistorySnapshot& s);
 /// Copies the snapshot's states into matching entries of the new list (the pair list's store laid
-/// out in `parts` parts); returns how many.
+/// out in `parts` parts; a pair kept the other way round in the snapshot gets its tangential
+/// spring turned round); returns how many.
 std::size_t transfer(const HistorySnapshot& s, const ParticleStore& p, const GhostLayer& g,
                      PairList& l, int parts);
 std::size_t transfer(const HistorySnapshot& s, const ParticleStore& p, WallList& l);

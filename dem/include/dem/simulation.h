@@ -29,6 +29,10 @@
 
 namespace dem {
 
+namespace detail {
+struct KickArgs;
+}
+
 struct SimulationParams {
   double dt = 1e-6;                       ///< time step (s)
   Vec3 gravity = Vec3(0, 0, -9.81);       ///< m/s^2
@@ -136,12 +140,15 @@ class Simulation {
 
  private:
   void rebuild();
-  void compute_forces();
-  /// Steps 2-4 of step(): walls, rebuild when due, forces.
-  void advance_and_forces();
+  /// Step 4; with kick, also step 5 and the next step's step 1 where the pair loop can do them
+  /// (returns whether it did).
+  bool compute_forces(bool kick = false);
+  /// Steps 2-4 of step(): walls, rebuild when due, forces (kick: as compute_forces).
+  bool advance_and_forces(bool kick = false);
   /// Step 5 (Second) and/or step 1 (First) in one pass over the particles; then their guards.
   template <bool Second, bool First>
   void kick_pass();
+  detail::KickArgs kick_args();
   void after_first_kick(double disp2, long out, long bad);
   void after_second_kick(double kt, double kr, double pg, long bad);
   void update_sleep(bool full);
@@ -164,6 +171,7 @@ class Simulation {
   double time_ = 0;
   long step_ = 0;
   long builds_ = 0;
+  long list_version_ = 0;  ///< changes with every list (built or read), never saved
   ParticleId next_id_ = 0;
   std::vector<char> remove_mark_;
   std::size_t removed_total_ = 0, inserted_total_ = 0, removed_outflow_ = 0;
