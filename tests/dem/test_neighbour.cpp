@@ -289,3 +289,47 @@ TEST(NeighbourList, ThreadCountChangeKeepsHistories) {
   EXPECT_LT(worst, 1e-14);
   EXPECT_NEAR(fa, fb, 1e-9 * fa);
 }
+
+// Pairs are kept in the row of the smaller storage index, so a sort that swaps two touching
+// particles' order keeps their pair the other way round. The stored tangential spring is the
+// force on the row's particle: after the swap the rebuild must hand over its reaction (-ft), the
+// same physical spring; the normal history (delta_max, branch) is the pair's and stays.
+TEST(NeighbourList, SwappedPairGetsItsSpringTurnedRound) {
+  ParticleStore p;
+  p.add(10, Vec3(0, 0, 0), Vec3::Zero(), kRadius, 2500, 0);
+  p.add(20, Vec3(1.9 * kRadius, 0, 0.3 * kRadius), Vec3::Zero(), kRadius, 2500, 0);
+  p.add(30, Vec3(5 * kRadius, 0, 0), Vec3::Zero(), kRadius, 2500, 0);  // not in contact
+  const double skin = 0.2 * kRadius;
+  GhostLayer g;
+  PairList l;
+  build_pair_list(p, g, skin, l);
+  ASSERT_EQ(l.start[1] - l.start[0], 1u);  // the pair (10, 20) in row 0
+  ASSERT_EQ(l.partner(l.start[0]), 1u);
+  std::vector<ContactState> per_entry(l.size());
+  const Vec3 ft(0.25, -1.5, 0.75);
+  per_entry[l.start[0]].ft = ft;
+  per_entry[l.start[0]].set_normal(1e-5, true);
+  l.set_states(per_entry, 1);
+  HistorySnapshot s;
+  snapshot(l, p, g, 31, s);
+  for (const std::vector<std::size_t>& perm :
+       {std::vector<std::size_t>{0, 1, 2}, {1, 0, 2}, {2, 1, 0}}) {
+    ParticleStore q = p;
+    q.permute(perm);
+    PairList nl;
+    build_pair_list(q, g, skin, nl);
+    EXPECT_EQ(transfer(s, q, g, nl, 1), 1u);
+    const auto st = nl.states();
+    // the new row of the pair: the one of (10, 20) with the smaller index now
+    std::size_t i10 = 0, i20 = 0;
+    for (std::size_t k = 0; k < 3; ++k) {
+      if (q.id[k] == 10) i10 = k;
+      if (q.id[k] == 20) i20 = k;
+    }
+    const std::size_t row = std::min(i10, i20);
+    ASSERT_EQ(nl.start[row + 1] - nl.start[row], 1u);
+    const ContactState& h = st[nl.start[row]];
+    EXPECT_EQ(h.ft, i10 < i20 ? ft : Vec3(-ft)) << "row particle id " << q.id[row];
+    EXPECT_EQ(h.dmax_branch, -1e-5);
+  }
+}
