@@ -245,31 +245,24 @@ double evaluate_batch(ContactBatch& b, std::size_t nc, const ParticleStore& p,
   return bound;
 }
 
-/// Which thread owns storage index o when n rows are split into nt ranges [n t/nt, n (t+1)/nt).
-inline int owner_thread(std::size_t o, std::size_t n, int nt) {
-  int d = int(o * nt / n);
-  while (d + 1 < nt && n * (d + 1) / nt <= o) ++d;
-  while (d > 0 && n * d / nt > o) --d;
-  return d;
-}
-
-/// The loads one thread of a pair loop writes. Thread tid of nt owns the rows [n tid / nt,
-/// n (tid+1) / nt): it zeroes them (unless they are zero already) and adds to them directly; a
-/// load on another thread's particle is queued, and each owner adds the loads queued for it after
-/// one barrier, in thread order (apply_queued), so the sums are bitwise reproducible at a fixed
-/// thread count.
+/// The loads one thread of a pair loop writes. Thread tid of nt owns the rows of part tid of the
+/// pair list's layout (PairList::parts, laid out for nt): it zeroes them (unless they are zero
+/// already) and adds to them directly; a load on another thread's particle is queued, and each
+/// owner adds the loads queued for it after one barrier, in thread order (apply_queued), so the
+/// sums are bitwise reproducible at a fixed thread count.
 template <bool Friction>
 struct RowLoads {
   Vec3* F;
   Vec3* T;
   const double* r;
   std::vector<CrossLoad>* cross;  ///< this thread's queues, one per destination thread
-  std::size_t n, lo, hi;
+  const PairList& pl;
+  std::size_t lo, hi;
   int tid, nt;
   RowLoads(Context& c, int tid_, int nt_)
       : F(c.p.f.data()), T(c.p.t.data()), r(c.p.r.data()),
-        cross(c.buf.cross.data() + std::size_t(tid_) * nt_), n(c.p.size()),
-        lo(n * tid_ / nt_), hi(n * (tid_ + 1) / nt_), tid(tid_), nt(nt_) {
+        cross(c.buf.cross.data() + std::size_t(tid_) * nt_), pl(c.pl),
+        lo(c.pl.parts[tid_]), hi(c.pl.parts[tid_ + 1]), tid(tid_), nt(nt_) {
     if (!c.loads_cleared) {
       std::fill(F + lo, F + hi, Vec3::Zero());
       std::fill(T + lo, T + hi, Vec3::Zero());
@@ -282,7 +275,7 @@ struct RowLoads {
       F[o] -= fc;
       if constexpr (Friction) T[o] += r[o] * tq;
     } else {
-      cross[owner_thread(o, n, nt)].push_back({std::uint32_t(o), -fc, r[o] * tq});
+      cross[pl.part_of(o)].push_back({std::uint32_t(o), -fc, r[o] * tq});
     }
   }
   /// Adds the loads the other threads queued for this thread's rows (every thread must call it).
@@ -325,24 +318,31 @@ void wall_row(Context& c, std::size_t i, std::vector<WallAccum>& acc,
               std::vector<WallContactRecord>& rec, ContactEnergy& e, Violation& viol,
               std::vector<WallCandidate>& cand);
 
-/// Marks, for a team of nt threads splitting the rows as RowLoads does, every particle that
+/// Marks, for a team of nt threads splitting the rows as RowLoads does (the list laid out for
+/// nt), every particle that
 /// appears in the rows of a thread other than its own (with an ascending list, only in the rows
-/// of earlier threads). Serial: called in an omp single, once per list build.
-inline void make_kick_plan(const Context& c, int nt) {
+/// of earlier threads). Every thread of the team calls it; plan.deferred has one byte a particle.
+inline void make_kick_plan(const Context& c, int tid, int nt) {
   KickPlan& k = c.buf.plan;
-  const std::size_t n = c.p.size();
-  k.deferred.assign(n, 0);
-  k.threads = nt;
-  k.list_version = c.list_version;
+  const std::size_t n = c.p.size(), lo = c.pl.parts[tid], hi = c.pl.parts[tid + 1];
+  std::uint8_t* d = k.deferred.data();
+  std::fill(d + lo, d + hi, std::uint8_t(0));
+#pragma omp barrier
   const std::uint32_t* js = c.pl.j.data();
   const std::uint32_t* gowner = c.g.owner.data();
-  for (int t = 0; t < nt; ++t) {
-    const std::size_t lo = n * t / nt, hi = n * (t + 1) / nt;
-    for (std::size_t q = c.pl.start[lo]; q < c.pl.start[hi]; ++q) {
-      const std::uint32_t e = js[q] & ~PairList::kHistory;
-      const std::size_t o = e < n ? e : gowner[e - n];
-      if (o < lo || o >= hi) k.deferred[o] = 1;
+  for (std::size_t q = c.pl.start[lo]; q < c.pl.start[hi]; ++q) {
+    const std::uint32_t e = js[q] & ~PairList::kHistory;
+    const std::size_t o = e < n ? e : gowner[e - n];
+    if (o < lo || o >= hi) {
+#pragma omp atomic write
+      d[o] = 1;
     }
+  }
+#pragma omp barrier
+#pragma omp master
+  {
+    k.threads = nt;
+    k.list_version = c.list_version;
   }
 }
 
@@ -365,14 +365,12 @@ void pair_forces_batched(Context& c) {
   const bool plan_stale = kick && nthreads > 1 &&
                           (c.buf.plan.list_version != c.list_version ||
                            c.buf.plan.threads != nthreads);
+  if (kick && nthreads > 1) c.buf.plan.deferred.resize(n);
 #pragma omp parallel num_threads(nthreads)
   {
     match_store_to_team(c.pl, nthreads);
     const int tid = omp_get_thread_num(), team = omp_get_num_threads();
-    if (kick && team > 1 && (plan_stale || team != nthreads)) {
-#pragma omp single
-      make_kick_plan(c, team);
-    }
+    if (kick && team > 1 && (plan_stale || team != nthreads)) make_kick_plan(c, tid, team);
     // particles kicked after the barrier (several threads only)
     const std::uint8_t* deferred = kick && team > 1 ? c.buf.plan.deferred.data() : nullptr;
     KickSums ks;

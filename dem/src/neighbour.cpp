@@ -266,36 +266,39 @@ void build_wall_list(const ParticleStore& p, const WallSet& walls, double skin, 
 }
 
 namespace {
-/// Rewrites l's marks and store from get(row, entry) (the entry's history, or null for none),
-/// laid out in `count` parts.
+/// Rewrites l's marks and store from get(row, entry, history), which fills the entry's history
+/// and returns true, or returns false for none; laid out in `count` parts, filled in parallel
+/// (get must be safe to call from several threads); returns how many entries got one.
 template <class Get>
-void fill_store(PairList& l, int count, Get&& get) {
+std::size_t fill_store(PairList& l, int count, Get&& get) {
   l.reserve_store();
-  const std::size_t n = l.rows();
   l.parts.resize(std::size_t(count) + 1);
-  for (int s = 0; s <= count; ++s) l.parts[s] = PairList::part_begin(n, s, count);
-  ContactState* out = nullptr;
-  std::size_t t = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    while (t < l.parts.size() && l.parts[t] == i) out = l.hist.data() + l.start[l.parts[t++]];
-    for (std::size_t q = l.start[i]; q < l.start[i + 1]; ++q) {
-      l.j[q] &= ~PairList::kHistory;
-      if (const ContactState* h = get(i, q)) {
-        l.j[q] |= PairList::kHistory;
-        *out++ = *h;
+  for (int s = 0; s <= count; ++s) l.parts[s] = l.part_begin(s, count);
+  std::size_t filled = 0;
+#pragma omp parallel for schedule(static, 1) reduction(+ : filled) if (count > 1)
+  for (int s = 0; s < count; ++s) {
+    ContactState* out = l.hist.data() + l.start[l.parts[s]];
+    const ContactState* first = out;
+    for (std::size_t i = l.parts[s]; i < l.parts[s + 1]; ++i)
+      for (std::size_t q = l.start[i]; q < l.start[i + 1]; ++q) {
+        l.j[q] &= ~PairList::kHistory;
+        if (get(i, q, *out)) {
+          l.j[q] |= PairList::kHistory;
+          ++out;
+        }
       }
-    }
+    filled += std::size_t(out - first);
   }
+  return filled;
 }
 }  // namespace
 
 void PairList::lay_out(int count) {
-  const std::size_t n = rows();
   bool same = parts.size() == std::size_t(count) + 1;
-  for (int s = 0; same && s <= count; ++s) same = parts[s] == part_begin(n, s, count);
+  for (int s = 0; same && s <= count; ++s) same = parts[s] == part_begin(s, count);
   if (same) return;
   std::vector<std::size_t> np(std::size_t(count) + 1);
-  for (int s = 0; s <= count; ++s) np[s] = part_begin(n, s, count);
+  for (int s = 0; s <= count; ++s) np[s] = part_begin(s, count);
   ContactState* out = nullptr;
   std::size_t t = 0;
   // a part's first history is written only once the walk reached the part's rows
@@ -317,8 +320,9 @@ void PairList::set_states(const std::vector<ContactState>& per_entry, int count)
   if (per_entry.size() != size())
     throw Error("pair list: " + std::to_string(per_entry.size()) + " histories for " +
                 std::to_string(size()) + " entries");
-  fill_store(*this, count, [&](std::size_t, std::size_t q) -> const ContactState* {
-    return per_entry[q].active() ? &per_entry[q] : nullptr;
+  fill_store(*this, count, [&](std::size_t, std::size_t q, ContactState& h) {
+    h = per_entry[q];
+    return h.active();
   });
 }
 
@@ -385,25 +389,21 @@ void snapshot(const WallList& l, const ParticleStore& p, ParticleId id_bound, Hi
 
 std::size_t transfer(const HistorySnapshot& s, const ParticleStore& p, const GhostLayer& g,
                      PairList& l, int parts) {
-  std::size_t moved = 0;
-  ContactState flipped;
-  fill_store(l, parts, [&](std::size_t i, std::size_t q) -> const ContactState* {
+  return fill_store(l, parts, [&](std::size_t i, std::size_t q, ContactState& h) {
     const ParticleId a = p.id[i], b = pair_key(l, p, g, q);
-    if (const ContactState* h = find_history(s, a, b)) {
-      ++moved;
-      return h;
+    if (const ContactState* old = find_history(s, a, b)) {
+      h = *old;
+      return true;
     }
     // the pair was kept the other way round (the sort swapped the two particles' order): the
     // spring force on the new row's particle is the reaction of the one stored
-    if (const ContactState* h = find_history(s, b, a)) {
-      ++moved;
-      flipped = *h;
-      flipped.ft = -flipped.ft;
-      return &flipped;
+    if (const ContactState* old = find_history(s, b, a)) {
+      h = *old;
+      h.ft = -h.ft;
+      return true;
     }
-    return nullptr;
+    return false;
   });
-  return moved;
 }
 
 std::size_t transfer(const HistorySnapshot& s, const ParticleStore& p, WallList& l) {

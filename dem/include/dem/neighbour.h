@@ -57,11 +57,27 @@ struct PairList {
   std::size_t size() const { return j.size(); }
   std::uint32_t partner(std::size_t q) const { return j[q] & ~kHistory; }
   bool has_history(std::size_t q) const { return (j[q] & kHistory) != 0; }
-  /// First row of part s of `count` equal row ranges, as the pair loop's threads split the rows.
-  static std::size_t part_begin(std::size_t rows, int s, int count) {
-    return rows * std::size_t(s) / std::size_t(count);
+  /// First row of part s of `count` row ranges of about equal work, counted as entries plus rows
+  /// (a row's particle is also kicked): the pair loop's threads split the rows so. (Equal row
+  /// counts left the thread with the periodic seam's pairs 10 % more to do.) The first row r with
+  /// start[r] + r at or after s / count of the total; the last part ends at rows().
+  std::size_t part_begin(int s, int count) const {
+    if (s >= count) return rows();
+    const std::size_t target = (size() + rows()) * std::size_t(s) / std::size_t(count);
+    std::size_t a = 0, b = rows();  // start[r] + r grows with r: bisect
+    while (a < b) {
+      const std::size_t m = a + (b - a) / 2;
+      if (start[m] + m < target) a = m + 1; else b = m;
+    }
+    return a;
   }
-  /// Re-lays the store out in `count` equal row ranges (nothing to do when it already is).
+  /// The part of `parts` that holds row i.
+  int part_of(std::size_t i) const {
+    int s = 0;
+    while (parts[s + 1] <= i) ++s;
+    return s;
+  }
+  /// Re-lays the store out in `count` parts (nothing to do when it already is).
   void lay_out(int count);
   /// The histories per entry (zero where an entry has none): for checks and checkpoints.
   std::vector<ContactState> states() const;
