@@ -114,7 +114,7 @@ struct Context {
   std::int32_t settled_steps = 0;    ///< an awake grain with this many falls asleep at this check
   bool loads_cleared = false;        ///< f and t are zero already (the fused kick pass did it)
   /// Set: the batched pair loop also does the wall contacts and then both half kicks and the
-  /// drift (kick_one<true, true>) of each particle as soon as its loads are complete, which
+  /// drift (kick_range<true, true>) of each particle as soon as its loads are complete, which
   /// needs a list whose partners follow their rows (PairList::ascending); the caller then runs
   /// neither wall_forces nor a kick pass. Null: forces only.
   const KickArgs* kick = nullptr;
@@ -319,9 +319,9 @@ void wall_row(Context& c, std::size_t i, std::vector<WallAccum>& acc,
               std::vector<WallCandidate>& cand);
 
 /// Marks, for a team of nt threads splitting the rows as RowLoads does (the list laid out for
-/// nt), every particle that
-/// appears in the rows of a thread other than its own (with an ascending list, only in the rows
-/// of earlier threads). Every thread of the team calls it; plan.deferred has one byte a particle.
+/// nt), every particle that appears in the rows of a thread other than its own (with an ascending
+/// list, only in the rows of earlier threads). Every thread of the team calls it; plan.deferred
+/// has one byte a particle.
 inline void make_kick_plan(const Context& c, int tid, int nt) {
   KickPlan& k = c.buf.plan;
   const std::size_t n = c.p.size(), lo = c.pl.parts[tid], hi = c.pl.parts[tid + 1];

@@ -11,7 +11,9 @@
 //   4. forward ghost exchange; contact forces: particle pairs, then walls
 //   5. kick:  v += dt/2 (f/m + g),  w += dt/2 t/I;   energy ledger; stability guards
 // run(k) does k such steps, with step 5 of one and step 1 of the next in one pass over the
-// particles (the same operations, bitwise the same state; tests/dem/test_integrator.cpp).
+// particles, done by the pair loop itself where it can (each particle as soon as its loads are
+// complete; dem/src/kernels.h): the same operations, bitwise the same state
+// (tests/dem/test_integrator.cpp).
 // Forces use the half-step velocities, so the tangential spring increment v_t dt is the actual
 // relative displacement of the step. Contact laws are chosen once at setup (NormalLawKind and
 // whether any pair has friction): the pair loop is a template instantiation, with no virtual call.
