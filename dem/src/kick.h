@@ -98,15 +98,20 @@ void kick_lanes(const KickArgs& a, std::size_t b, std::size_t e, KickSums& s) {
     }
     const double im = inv_m[i];
     const double hI = h * inv_I[i];
-    if constexpr (Second) {
-      v0 = madd(h, madd(f[k], im, g0), v0);
-      v1 = madd(h, madd(f[k + 1], im, g1), v1);
-      v2 = madd(h, madd(f[k + 2], im, g2), v2);
+    // v += dt/2 (F/m + g), w += dt/2 T/I: the same in both half kicks
+    const double a0 = madd(f[k], im, g0), a1 = madd(f[k + 1], im, g1), a2 = madd(f[k + 2], im, g2);
+    auto half_kick = [&] {
+      v0 = madd(h, a0, v0);
+      v1 = madd(h, a1, v1);
+      v2 = madd(h, a2, v2);
       if constexpr (Rot) {
         w0 = madd(hI, t[k], w0);
         w1 = madd(hI, t[k + 1], w1);
         w2 = madd(hI, t[k + 2], w2);
       }
+    };
+    if constexpr (Second) {
+      half_kick();
       const double vv = v0 * v0 + v1 * v1 + v2 * v2;
       flag_v = vv < inf ? flag_v : long(i);
       kt += 0.5 * m[i] * vv;
@@ -116,14 +121,7 @@ void kick_lanes(const KickArgs& a, std::size_t b, std::size_t e, KickSums& s) {
       }
     }
     if constexpr (First) {
-      v0 = madd(h, madd(f[k], im, g0), v0);
-      v1 = madd(h, madd(f[k + 1], im, g1), v1);
-      v2 = madd(h, madd(f[k + 2], im, g2), v2);
-      if constexpr (Rot) {
-        w0 = madd(hI, t[k], w0);
-        w1 = madd(hI, t[k + 1], w1);
-        w2 = madd(hI, t[k + 2], w2);
-      }
+      half_kick();
       const double y0 = madd(dt, v0, x[k]), y1 = madd(dt, v1, x[k + 1]),
                    y2 = madd(dt, v2, x[k + 2]);
       x[k] = y0;
