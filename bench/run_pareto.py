@@ -8,10 +8,11 @@ each quantity is its relative difference from the reference run (the smallest ti
 docs/results/bench/pareto_<scene>.json and pareto_<scene>.png (error against wall time).
 
 usage: bench/run_pareto.py --scene drag|chute [--threads 1] [--state FILE (chute)]
-A run already in the JSON (same scene, same knob values) is not repeated: the script can be
-interrupted and started again.
+A run already in the JSON (same scene, same knob values, same executable) is not repeated: the
+script can be interrupted and started again. A JSON written with another executable (another
+build) is moved aside to <name>.json.prev and the runs start afresh.
 """
-import argparse, json, math, os, statistics, sys, tempfile, time
+import argparse, hashlib, json, math, os, statistics, sys, tempfile, time
 
 from benchlib import ROOT, chute_dt_critical, sh
 
@@ -83,8 +84,17 @@ def main():
         sweep += [dict(default, skin=s) for s in (0.05, 0.1, 0.4, 0.8)]
         case, quantities = chute_case, CHUTE_QUANTITIES
     seeds = [dict(default, seed=s) for s in range(2, a.seeds + 1)]
+    exe = os.path.join(a.build, "apps", "drag_study", "drag_study") if a.scene == "drag" else \
+        os.path.join(a.build, "bench", "bench_chute")
+    with open(exe, "rb") as f:
+        exe_hash = hashlib.sha256(f.read()).hexdigest()
     res = json.load(open(a.out)) if os.path.exists(a.out) else {"scene": a.scene, "runs": []}
-    res.update(threads=a.threads, machine=os.uname().nodename, default=default, reference=reference)
+    if res["runs"] and res.get("executable_sha256") != exe_hash:
+        os.replace(a.out, a.out + ".prev")  # another build's runs: not mixed with this one's
+        print("runs of another executable moved to %s.prev" % a.out, flush=True)
+        res = {"scene": a.scene, "runs": []}
+    res.update(threads=a.threads, machine=os.uname().nodename, default=default, reference=reference,
+               executable_sha256=exe_hash)
     work = tempfile.mkdtemp(prefix=f"pareto_{a.scene}_")
     for knobs in [reference, default] + seeds + sweep:
         if any(r["knobs"] == knobs for r in res["runs"]):
