@@ -113,11 +113,12 @@ struct Context {
   const std::int32_t* slow_steps = nullptr;  ///< consecutive slow steps before this one
   std::int32_t settled_steps = 0;    ///< an awake grain with this many falls asleep at this check
   bool loads_cleared = false;        ///< f and t are zero already (the fused kick pass did it)
-  /// Set: the batched pair loop also does the wall contacts and then both half kicks and the
-  /// drift (kick_range<true, true>) of each particle as soon as its loads are complete, which
-  /// needs a list whose partners follow their rows (PairList::ascending); the caller then runs
-  /// neither wall_forces nor a kick pass. Null: forces only.
+  /// Set: the pair loop may also do the wall contacts and then both half kicks and the drift
+  /// (kick_range<true, true>) of each particle as soon as its loads are complete. The batched
+  /// loop does, over a list whose partners follow their rows (PairList::ascending), and says so
+  /// in `kicked`; the caller then runs neither wall_forces nor a kick pass. Null: forces only.
   const KickArgs* kick = nullptr;
+  bool kicked = false;    ///< set by the pair loop when it did the kicks and the wall contacts
   long list_version = 0;  ///< changes with every list build (for the kick plan)
 };
 
@@ -322,7 +323,7 @@ void wall_row(Context& c, std::size_t i, std::vector<WallAccum>& acc,
 /// nt), every particle that appears in the rows of a thread other than its own (with an ascending
 /// list, only in the rows of earlier threads). Every thread of the team calls it; plan.deferred
 /// has one byte a particle.
-inline void make_kick_plan(const Context& c, int tid, int nt) {
+inline void make_kick_plan(Context& c, int tid, int nt) {
   KickPlan& k = c.buf.plan;
   const std::size_t n = c.p.size(), lo = c.pl.parts[tid], hi = c.pl.parts[tid + 1];
   std::uint8_t* d = k.deferred.data();
@@ -361,7 +362,8 @@ void pair_forces_batched(Context& c) {
   const int nthreads = threads_for(n);
   const double frac = c.max_overlap_fraction;
   c.pl.lay_out(nthreads);
-  const KickArgs* kick = c.kick;
+  const KickArgs* kick = c.pl.ascending ? c.kick : nullptr;
+  c.kicked = kick != nullptr;
   const bool plan_stale = kick && nthreads > 1 &&
                           (c.buf.plan.list_version != c.list_version ||
                            c.buf.plan.threads != nthreads);

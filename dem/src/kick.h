@@ -1,5 +1,5 @@
 #pragma once
-// Internal: the velocity Verlet update of one particle (simulation.h, steps 1 and 5),
+// Internal: the velocity Verlet update of the particles (simulation.h, steps 1 and 5),
 //   Second (step 5 of a step):  v += dt/2 (F/m + g),  w += dt/2 T/I
 //   First  (step 1 of the next): v += dt/2 (F/m + g),  w += dt/2 T/I,  x += dt v
 // with the guards' per-particle tests. Simulation::kick_pass runs it over all particles; the pair
@@ -82,6 +82,10 @@ void kick_lanes(const KickArgs& a, std::size_t b, std::size_t e, KickSums& s) {
   const double hdt = a.hdt, dt = a.dt, g0 = a.g[0], g1 = a.g[1], g2 = a.g[2];
   const double lo0 = a.lo[0], lo1 = a.lo[1], lo2 = a.lo[2];
   const double hi0 = a.hi[0], hi1 = a.hi[1], hi2 = a.hi[2];
+  // one test catches both a non-finite value and a particle outside the domain
+  auto inside = [&](double y0, double y1, double y2, double d2) {
+    return d2 < inf && y0 >= lo0 && y0 <= hi0 && y1 >= lo1 && y1 <= hi1 && y2 >= lo2 && y2 <= hi2;
+  };
   double disp2 = s.disp2, kt = 0, kr = 0, pg = 0;
   long flag_v = -1, flag_x = -1;
 #pragma omp simd reduction(max : disp2, flag_v, flag_x) reduction(+ : kt, kr, pg)
@@ -130,9 +134,7 @@ void kick_lanes(const KickArgs& a, std::size_t b, std::size_t e, KickSums& s) {
       const double d0 = y0 - x0[k], d1 = y1 - x0[k + 1], dd = y2 - x0[k + 2];
       const double d2 = d0 * d0 + d1 * d1 + dd * dd;
       disp2 = disp2 < d2 ? d2 : disp2;
-      const bool inside = d2 < inf && y0 >= lo0 && y0 <= hi0 && y1 >= lo1 && y1 <= hi1 &&
-                          y2 >= lo2 && y2 <= hi2;
-      flag_x = inside ? flag_x : long(i);
+      flag_x = inside(y0, y1, y2, d2) ? flag_x : long(i);
     }
     v[k] = v0;
     v[k + 1] = v1;
@@ -155,10 +157,7 @@ void kick_lanes(const KickArgs& a, std::size_t b, std::size_t e, KickSums& s) {
   if (flag_x >= 0)  // rare: a particle left the domain or went non-finite
     for (std::size_t i = b; i < e; ++i) {
       const Vec3 xi = a.x[i];
-      const double d2 = (xi - a.x0[i]).squaredNorm();
-      if (d2 < inf && xi[0] >= lo0 && xi[0] <= hi0 && xi[1] >= lo1 && xi[1] <= hi1 &&
-          xi[2] >= lo2 && xi[2] <= hi2)
-        continue;
+      if (inside(xi[0], xi[1], xi[2], (xi - a.x0[i]).squaredNorm())) continue;
       if (!xi.allFinite() || !a.v[i].allFinite()) {
         s.bad_x = s.bad_x > long(i) ? s.bad_x : long(i);
       } else {

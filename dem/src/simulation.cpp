@@ -298,12 +298,7 @@ void Simulation::setup() {
   throw Error(s.str());
 }
 
-// One pass over the particles: the second half kick of a step (Second), the first half kick and
-// drift of the next (First), or both. Both in one pass is what run() does between two steps
-// (nothing is observed in between): the same operations in the same order as two passes, so the
-// state is bitwise the same, read and written once instead of twice. That pass also zeroes each
-// particle's force and torque after their last use, for the force evaluation that follows to add
-// to (instead of a separate pass that clears them).
+// What the kicks read and write: the particle arrays, the step, gravity and the domain.
 detail::KickArgs Simulation::kick_args() {
   detail::KickArgs a;
   a.x = p_.x.data();
@@ -350,6 +345,11 @@ void Simulation::kick_pass() {
     const std::size_t t = omp_get_thread_num(), nt = omp_get_num_threads();
     detail::kick_range<Second, First>(a, n * t / nt, n * (t + 1) / nt, part[t]);
   }
+  after_kicks<Second, First>(part);
+}
+
+template <bool Second, bool First>
+void Simulation::after_kicks(const std::vector<detail::KickSums>& part) {
   detail::KickSums k;
   for (const auto& s : part) k.add(s);  // in thread order
   if constexpr (Second && First) loads_cleared_ = true;
@@ -481,10 +481,8 @@ bool Simulation::compute_forces(bool kick) {
   if (masks()) c.asleep = p_.asleep.data();
   c.loads_cleared = loads_cleared_;
   loads_cleared_ = false;
-  // the kicks in the pair loop: its batched form (no ledger, no sleeping or fixed spheres) over a
-  // list whose partners follow their rows
-  kick = kick && !prm_.track_energy && !masks() && pairs_list_.ascending;
-  const detail::KickArgs args = kick_args();
+  // the kicks in the pair loop where it can do them (Context::kick)
+  const detail::KickArgs args = kick ? kick_args() : detail::KickArgs{};
   if (kick) {
     c.kick = &args;
     c.list_version = list_version_;
@@ -498,6 +496,7 @@ bool Simulation::compute_forces(bool kick) {
     c.settled_steps = prm_.sleep_steps - 1;
   }
   kernels_->pairs(c);
+  kick = c.kicked;
   if (!kick) kernels_->walls(c);
   for (auto& w : walls_.walls) {
     w.force = w.torque = Vec3::Zero();
@@ -538,13 +537,7 @@ bool Simulation::compute_forces(bool kick) {
     ledger_.dissipated_friction += e.friction_loss;
     ledger_.stiffness_switch += e.switch_loss;
   }
-  if (kick) {  // the guards of kick_pass<true, true>, in its order
-    detail::KickSums k;
-    for (const auto& t : buf_->kick) k.add(t);
-    loads_cleared_ = true;
-    after_second_kick(k.kt, k.kr, k.pg, k.bad_v);
-    after_first_kick(k.disp2, k.out, k.bad_x);
-  }
+  if (kick) after_kicks<true, true>(buf_->kick);  // the guards of kick_pass<true, true>
   return kick;
 }
 

@@ -33,6 +33,7 @@ namespace dem {
 
 namespace detail {
 struct KickArgs;
+struct KickSums;
 }
 
 struct SimulationParams {
@@ -151,6 +152,9 @@ class Simulation {
   template <bool Second, bool First>
   void kick_pass();
   detail::KickArgs kick_args();
+  /// The sums of a kick's threads, in thread order, to the guards (after_*_kick).
+  template <bool Second, bool First>
+  void after_kicks(const std::vector<detail::KickSums>& part);
   void after_first_kick(double disp2, long out, long bad);
   void after_second_kick(double kt, double kr, double pg, long bad);
   void update_sleep(bool full);
