@@ -125,6 +125,27 @@ void build_ghosts(ParticleStore& p, const NeighbourSettings& s, double cutoff, G
   }
 }
 
+namespace {
+/// The pair-list build's candidates (particles and ghosts) in the grid's item order, as plain
+/// arrays: the distance tests of a run of three cells read them contiguously.
+struct Candidates {
+  std::vector<double> x, y, z, r;   ///< position; radius (of the owner)
+  std::vector<std::uint32_t> owner;  ///< storage index of the particle (a ghost's owner)
+  std::vector<std::uint32_t> item;   ///< list entry: particle index, or n + ghost index
+  void resize(std::size_t m) {
+    for (auto* a : {&x, &y, &z, &r}) a->resize(m);
+    owner.resize(m);
+    item.resize(m);
+  }
+};
+/// Scratch of build_pair_list kept across builds, one per thread (the grid and candidates of the
+/// calling thread, each thread's entries of its rows): once grown, a build allocates nothing and
+/// touches no fresh page (fresh pages cost page faults, serialised between threads).
+thread_local Grid tl_grid;
+thread_local Candidates tl_candidates;
+thread_local std::vector<std::uint32_t> tl_entries;
+}  // namespace
+
 void build_pair_list(const ParticleStore& p, const GhostLayer& gh, double skin, PairList& list) {
   const std::size_t n = p.size(), total = n + gh.size();
   if (total >= PairList::kHistory) {
@@ -137,65 +158,90 @@ void build_pair_list(const ParticleStore& p, const GhostLayer& gh, double skin, 
   for (double r : p.r) rmax = std::max(rmax, r);
   const double cell = 2 * rmax + skin;
   auto pos = [&](std::size_t k) -> const Vec3& { return k < n ? p.x[k] : gh.x[k - n]; };
-  auto owner = [&](std::size_t k) -> std::size_t { return k < n ? k : gh.owner[k - n]; };
-  Grid g;
+  Grid& g = tl_grid;
   g.build(total, cell > 0 ? cell : 1.0, pos);
-
-  auto visit = [&](std::size_t i, auto&& emit) {
-    const Vec3& xi = p.x[i];
-    const double ri = p.r[i];
-    const int cx = g.coord(xi[0], 0), cy = g.coord(xi[1], 1), cz = g.coord(xi[2], 2);
-    for (int z = std::max(cz - 1, 0); z <= std::min(cz + 1, g.n[2] - 1); ++z)
-      for (int y = std::max(cy - 1, 0); y <= std::min(cy + 1, g.n[1] - 1); ++y) {
-        // the three cells along x are contiguous in the sorted item array
-        const std::size_t row = (std::size_t(z) * g.n[1] + y) * g.n[0];
-        const std::uint32_t b = g.cell_start[row + std::max(cx - 1, 0)];
-        const std::uint32_t e = g.cell_start[row + std::min(cx + 1, g.n[0] - 1) + 1];
-        for (std::uint32_t q = b; q < e; ++q) {
-          const std::size_t k = g.items[q];
-          const std::size_t o = owner(k);
-          if (o <= i) continue;  // kept in the row of the smaller storage index; no self-images
-          const double rc = ri + p.r[o] + skin;
-          if ((pos(k) - xi).squaredNorm() < rc * rc) emit(k);
-        }
-      }
-  };
-  // one pass: each thread fills its own contiguous rows, then the pieces are concatenated
   const int nt = n >= 2000 ? omp_get_max_threads() : 1;
-  std::vector<std::vector<std::uint32_t>> part(nt);
+  Candidates& cd = tl_candidates;
+  cd.resize(total);
+#pragma omp parallel for num_threads(nt)
+  for (std::size_t q = 0; q < total; ++q) {
+    const std::size_t k = g.items[q];
+    const std::size_t o = k < n ? k : gh.owner[k - n];
+    const Vec3& xk = pos(k);
+    cd.x[q] = xk.x();
+    cd.y[q] = xk.y();
+    cd.z[q] = xk.z();
+    cd.r[q] = p.r[o];
+    cd.owner[q] = std::uint32_t(o);
+    cd.item[q] = std::uint32_t(k);
+  }
+  const double* __restrict cx = cd.x.data();
+  const double* __restrict cy = cd.y.data();
+  const double* __restrict cz = cd.z.data();
+  const double* __restrict cr = cd.r.data();
+  const std::uint32_t* __restrict cowner = cd.owner.data();
+  const std::uint32_t* __restrict citem = cd.item.data();
+
+  // one pass: each thread fills its own contiguous rows, then the pieces are concatenated
+  // the batched loop addresses history slots (up to 9/8 of the entries) with 32 bits
+  constexpr std::size_t kMaxEntries = 3'000'000'000;
+  std::vector<std::size_t> piece(std::size_t(nt) + 1, 0);  // entries before each thread's rows
+  bool too_many = false;
   list.start.assign(n + 1, 0);
 #pragma omp parallel num_threads(nt)
   {
     const int t = omp_get_thread_num();
     const std::size_t b = n * t / nt, e = n * (t + 1) / nt;
-    auto& out = part[t];
-    out.clear();
-    out.reserve((e - b) * 8);
+    std::vector<std::uint32_t>& out = tl_entries;  // this thread's
+    std::size_t len = 0;
     for (std::size_t i = b; i < e; ++i) {
-      visit(i, [&](std::size_t k) { out.push_back(std::uint32_t(k)); });
-      list.start[i + 1] = out.size();  // offset within the piece, fixed below
+      const Vec3& xi = p.x[i];
+      const double ri = p.r[i] + skin;
+      const int gx = g.coord(xi[0], 0), gy = g.coord(xi[1], 1), gz = g.coord(xi[2], 2);
+      for (int z = std::max(gz - 1, 0); z <= std::min(gz + 1, g.n[2] - 1); ++z)
+        for (int y = std::max(gy - 1, 0); y <= std::min(gy + 1, g.n[1] - 1); ++y) {
+          // the three cells along x are contiguous in the sorted item array
+          const std::size_t row = (std::size_t(z) * g.n[1] + y) * g.n[0];
+          const std::uint32_t qb = g.cell_start[row + std::max(gx - 1, 0)];
+          const std::uint32_t qe = g.cell_start[row + std::min(gx + 1, g.n[0] - 1) + 1];
+          if (out.size() < len + (qe - qb)) out.resize(2 * (len + (qe - qb)));
+          std::uint32_t* __restrict o = out.data() + len;
+          std::size_t m = 0;
+          // kept in the row of the smaller storage index (no self-images): without a branch
+          for (std::uint32_t q = qb; q < qe; ++q) {
+            const double dx = cx[q] - xi.x(), dy = cy[q] - xi.y(), dz = cz[q] - xi.z();
+            const double rc = ri + cr[q];
+            const bool keep = (cowner[q] > i) & (dx * dx + dy * dy + dz * dz < rc * rc);
+            o[m] = citem[q];
+            m += keep;
+          }
+          len += m;
+        }
+      list.start[i + 1] = len;  // offset within the piece, fixed below
+    }
+    piece[t + 1] = len;
+#pragma omp barrier
+#pragma omp single
+    {
+      for (int s = 0; s < nt; ++s) piece[s + 1] += piece[s];
+      too_many = piece[nt] > kMaxEntries;
+      // grown with headroom: a list a little longer than the last one reuses its storage (a
+      // new block costs a page fault on every page: 5 % of a 100-step profile at 1e6 beads)
+      if (!too_many) {
+        if (piece[nt] > list.j.capacity()) list.j.reserve(piece[nt] + piece[nt] / 8);
+        list.j.resize(piece[nt]);
+      }
+    }
+    if (!too_many) {
+      for (std::size_t i = b; i < e; ++i) list.start[i + 1] += piece[t];
+      std::copy(out.begin(), out.begin() + std::ptrdiff_t(len), list.j.begin() + std::ptrdiff_t(piece[t]));
     }
   }
-  std::size_t offset = 0;
-  for (int t = 0; t < nt; ++t) {
-    const std::size_t b = n * t / nt, e = n * (t + 1) / nt;
-    for (std::size_t i = b; i < e; ++i) list.start[i + 1] += offset;
-    offset += part[t].size();
-  }
-  // the batched loop addresses history slots (up to 9/8 of the entries) with 32 bits
-  constexpr std::size_t kMaxEntries = 3'000'000'000;
-  if (offset > kMaxEntries) {
+  if (too_many) {
     std::ostringstream m;
-    m << "pair list: " << offset << " entries exceed the list's limit of " << kMaxEntries;
+    m << "pair list: " << piece[nt] << " entries exceed the list's limit of " << kMaxEntries;
     throw Error(m.str());
   }
-  // grown with headroom: a list a little longer than the last one reuses its storage (a new
-  // block costs a page fault on every page: 5 % of a 100-step profile at 1e6 beads)
-  if (offset > list.j.capacity()) list.j.reserve(offset + offset / 8);
-  list.j.resize(offset);
-  for (int t = 0; t < nt; ++t)
-    std::copy(part[t].begin(), part[t].end(),
-              list.j.begin() + std::ptrdiff_t(t == 0 ? 0 : list.start[n * t / nt]));
   list.reserve_store();
   list.parts = {0, n};
   list.ascending = true;
