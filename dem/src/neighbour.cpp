@@ -423,6 +423,11 @@ void snapshot(const PairList& l, const ParticleStore& p, const GhostLayer& g, Pa
       emit(i, pair_key(l, p, g, q), h);
     });
   }, s);
+  s.by_index = l.ascending && l.rows() == p.size();
+  if (s.by_index) {
+    s.index_of_id.assign(id_bound, std::uint32_t(-1));
+    for (std::size_t i = 0; i < p.size(); ++i) s.index_of_id[p.id[i]] = std::uint32_t(i);
+  }
 }
 
 void snapshot(const WallList& l, const ParticleStore& p, ParticleId id_bound, HistorySnapshot& s) {
@@ -437,6 +442,19 @@ std::size_t transfer(const HistorySnapshot& s, const ParticleStore& p, const Gho
                      PairList& l, int parts) {
   return fill_store(l, parts, [&](std::size_t i, std::size_t q, ContactState& h) {
     const ParticleId a = p.id[i], b = pair_key(l, p, g, q);
+    if (s.by_index) {
+      // the old list kept the pair in the row of the particle stored first then; when a sort
+      // swapped the two, the spring force on the new row's particle is the reaction of the one
+      // stored
+      const bool swapped = a < s.index_of_id.size() && b < s.index_of_id.size() &&
+                           s.index_of_id[b] < s.index_of_id[a];
+      const ContactState* old = swapped ? find_history(s, b, a) : find_history(s, a, b);
+      if (!old) return false;
+      h = *old;
+      if (swapped) h.ft = -h.ft;
+      return true;
+    }
+    // an old list of unknown orientation (read from an older checkpoint): both rows
     if (const ContactState* old = find_history(s, a, b)) {
       h = *old;
       return true;

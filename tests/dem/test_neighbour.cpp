@@ -310,10 +310,17 @@ TEST(NeighbourList, SwappedPairGetsItsSpringTurnedRound) {
   per_entry[l.start[0]].ft = ft;
   per_entry[l.start[0]].set_normal(1e-5, true);
   l.set_states(per_entry, 1);
-  HistorySnapshot s;
-  snapshot(l, p, g, 31, s);
+  HistorySnapshot s0;
+  snapshot(l, p, g, 31, s0);
+  ASSERT_TRUE(s0.by_index);
+  // looked up in the one row the old list kept it in, and (an old list of unknown orientation,
+  // as from an older checkpoint) in both rows
+  for (const bool by_index : {true, false})
   for (const std::vector<std::size_t>& perm :
        {std::vector<std::size_t>{0, 1, 2}, {1, 0, 2}, {2, 1, 0}}) {
+    SCOPED_TRACE(by_index ? "looked up by index" : "looked up in both rows");
+    HistorySnapshot s = s0;
+    s.by_index = by_index;
     ParticleStore q = p;
     q.permute(perm);
     PairList nl;

@@ -145,6 +145,11 @@ struct HistorySnapshot {
   std::vector<std::size_t> start;
   std::vector<ParticleId> partner;      ///< pair lists: partner id; wall lists: wall*2^32+prim
   std::vector<ContactState> state;
+  /// pair lists: the list kept each pair in the row of the smaller storage index (an ascending
+  /// list), and index_of_id[id] is the particle's storage index then: transfer looks a pair up in
+  /// the one row it can be in
+  bool by_index = false;
+  std::vector<std::uint32_t> index_of_id;
 };
 /// Fills s (its storage is reused: a snapshot kept across rebuilds allocates nothing once grown).
 void snapshot(const PairList& l, const ParticleStore& p, const GhostLayer& g, ParticleId id_bound,
