@@ -51,9 +51,11 @@ struct ContactBatch {
   std::vector<double> tx, ty, tz;      ///< -n x F (times r_i: torque on i; times r_o: on o)
   std::vector<double> delta;           ///< overlap
   std::vector<double> sx, sy, sz, sdmax;  ///< new history: spring, signed delta_max
+  std::vector<std::uint32_t> fixed;       ///< 1: i is a fixed sphere, 2: the partner is (Fixed)
   void reserve(std::size_t cap) {
     if (i.size() >= cap) return;
     for (auto* a : {&h, &i, &o}) a->resize(cap);
+    fixed.resize(cap);
     for (auto* a : {&dx, &dy, &dz, &d2, &fx, &fy, &fz, &tx, &ty, &tz, &delta,
                     &sx, &sy, &sz, &sdmax})
       a->resize(cap);
@@ -129,8 +131,10 @@ struct Context {
 /// spring's rotation rescales only when its projection is not zero, the Coulomb cap only when the
 /// trial force exceeds it. Reads the old histories from the store st (slot b.h[c]); writes the
 /// contacts' forces, torque levers, overlaps and new histories to b (stored by the caller).
-/// Returns the sum of F_n^2 / (2 k_n^1).
-template <class Model>
+/// Returns the sum of F_n^2 / (2 k_n^1). Fixed: a scene with fixed spheres; b.fixed marks
+/// the contacts with one, whose reduced mass is then the other sphere's (an infinite mass, as in
+/// pair_forces).
+template <class Model, bool Fixed>
 double evaluate_batch(ContactBatch& b, std::size_t nc, const ParticleStore& p,
                       const ContactState* __restrict st, const PairParams* __restrict table,
                       int nmat, double dt) {
@@ -144,6 +148,7 @@ double evaluate_batch(ContactBatch& b, std::size_t nc, const ParticleStore& p,
   const double* __restrict bdz = b.dz.data();
   const double* __restrict bd2 = b.d2.data();
   const std::uint32_t* __restrict bh = b.h.data();
+  const std::uint32_t* __restrict bfix = b.fixed.data();
   const double* __restrict hist = reinterpret_cast<const double*>(st);  // ft, dmax_branch
   constexpr std::size_t kHist = sizeof(ContactState) / sizeof(double);
   static_assert(sizeof(ContactState) % sizeof(double) == 0 && offsetof(ContactState, ft) == 0 &&
@@ -196,7 +201,11 @@ double evaluate_batch(ContactBatch& b, std::size_t nc, const ParticleStore& p,
       dmax = loading ? delta : dmax_old;
       unloading = !loading;
     } else {
-      const double meff = m[i] * m[o] / (m[i] + m[o]);
+      double meff = m[i] * m[o] / (m[i] + m[o]);
+      if constexpr (Fixed) {  // (selects: the loop stays vectorised)
+        meff = (bfix[c] & 2) != 0 ? m[i] : meff;
+        meff = (bfix[c] & 1) != 0 ? m[o] : meff;
+      }
       fn = pp.kn1 * delta - 2.0 * pp.damping_ratio * std::sqrt(meff * pp.kn1) * vn;
       dmax = delta > dmax_old ? delta : dmax_old;
       unloading = false;
@@ -347,14 +356,14 @@ inline void make_kick_plan(Context& c, int tid, int nt) {
   }
 }
 
-/// Pair forces of a scene without sleeping or fixed spheres and without the energy ledger, in
-/// three passes over batches of whole rows (at most kBatchEntries list entries each): (1) the
+/// Pair forces of a scene without sleeping grains and without the energy ledger (Fixed: with
+/// fixed spheres; the list holds no pair of two), in three passes over batches of whole rows (at most kBatchEntries list entries each): (1) the
 /// distance test of every entry, appending the touching ones and their old histories to the batch
 /// without a branch (an entry's history mark follows whether it touches); (2) evaluate_batch, the
 /// contact law over SIMD lanes; (3) the new histories appended to the next store and the loads
 /// added to both particles, as in pair_forces. The sums differ from pair_forces' only in rounding
 /// (the loads on i are added contact by contact).
-template <class Model>
+template <class Model, bool Fixed>
 void pair_forces_batched(Context& c) {
   constexpr std::size_t kBatchEntries = 512;
   ParticleStore& p = c.p;
@@ -416,6 +425,7 @@ void pair_forces_batched(Context& c) {
     const double* r = p.r.data();
     const std::size_t* start = c.pl.start.data();
     std::uint32_t* js = c.pl.j.data();
+    const std::uint8_t* marks = c.asleep;  // Fixed: kFixed or kAwake
     double bound = 0;
     for (std::size_t row = lo; row < hi;) {
       std::size_t row_end = row + 1;
@@ -444,11 +454,13 @@ void pair_forces_batched(Context& c) {
           b.dy[nc] = dy;
           b.dz[nc] = dz;
           b.d2[nc] = d2;
+          if constexpr (Fixed)
+            b.fixed[nc] = std::uint32_t(marks[i] == kFixed) | (std::uint32_t(marks[o] == kFixed) << 1);
           nc += touch;
           if (had != touch) js[q] = e ^ PairList::kHistory;  // rare: a contact opens or ends
         }
       }
-      bound += evaluate_batch<Model>(b, nc, p, store, c.table, c.nmat, c.dt);
+      bound += evaluate_batch<Model, Fixed>(b, nc, p, store, c.table, c.nmat, c.dt);
       for (std::size_t k = 0; k < nc; ++k) {
         const std::size_t i = b.i[k], o = b.o[k];
         ContactState& h = hout[k];
@@ -484,14 +496,15 @@ void pair_forces_batched(Context& c) {
   c.pl.hist.swap(c.pl.hist_next);
 }
 
-/// Pair forces: the batched loop where it applies, else the per-pair loop (sleeping, fixed spheres
-/// or the energy ledger on), one list entry after the other. In both, each thread owns a range of
+/// Pair forces: the batched loop where it applies, else the per-pair loop (sleeping or the energy
+/// ledger on), one list entry after the other. In both, each thread owns a range of
 /// rows (particles are stored in cell order, so a row's partners are mostly in the same range) and
 /// writes its loads through RowLoads: no per-thread copy of the force arrays is filled or reduced.
 template <class Model, bool Energy>
 void pair_forces(Context& c) {
   if constexpr (!Energy)
-    if (!c.asleep) return pair_forces_batched<Model>(c);
+    if (!c.wake)
+      return c.asleep ? pair_forces_batched<Model, true>(c) : pair_forces_batched<Model, false>(c);
   ParticleStore& p = c.p;
   const std::size_t n = p.size();
   const int nthreads = threads_for(n);

@@ -132,10 +132,12 @@ struct Candidates {
   std::vector<double> x, y, z, r;   ///< position; radius (of the owner)
   std::vector<std::uint32_t> owner;  ///< storage index of the particle (a ghost's owner)
   std::vector<std::uint32_t> item;   ///< list entry: particle index, or n + ghost index
+  std::vector<std::uint8_t> fixed;   ///< 1 for a fixed sphere
   void resize(std::size_t m) {
     for (auto* a : {&x, &y, &z, &r}) a->resize(m);
     owner.resize(m);
     item.resize(m);
+    fixed.resize(m);
   }
 };
 /// Scratch of build_pair_list kept across builds, one per thread (the grid and candidates of the
@@ -174,6 +176,7 @@ void build_pair_list(const ParticleStore& p, const GhostLayer& gh, double skin, 
     cd.r[q] = p.r[o];
     cd.owner[q] = std::uint32_t(o);
     cd.item[q] = std::uint32_t(k);
+    cd.fixed[q] = p.asleep[o] == kFixed;
   }
   const double* __restrict cx = cd.x.data();
   const double* __restrict cy = cd.y.data();
@@ -181,6 +184,7 @@ void build_pair_list(const ParticleStore& p, const GhostLayer& gh, double skin, 
   const double* __restrict cr = cd.r.data();
   const std::uint32_t* __restrict cowner = cd.owner.data();
   const std::uint32_t* __restrict citem = cd.item.data();
+  const std::uint8_t* __restrict cfixed = cd.fixed.data();
 
   // one pass: each thread fills its own contiguous rows, then the pieces are concatenated
   // the batched loop addresses history slots (up to 9/8 of the entries) with 32 bits
@@ -197,6 +201,7 @@ void build_pair_list(const ParticleStore& p, const GhostLayer& gh, double skin, 
     for (std::size_t i = b; i < e; ++i) {
       const Vec3& xi = p.x[i];
       const double ri = p.r[i] + skin;
+      const std::uint8_t fixed_i = p.asleep[i] == kFixed;
       const int gx = g.coord(xi[0], 0), gy = g.coord(xi[1], 1), gz = g.coord(xi[2], 2);
       for (int z = std::max(gz - 1, 0); z <= std::min(gz + 1, g.n[2] - 1); ++z)
         for (int y = std::max(gy - 1, 0); y <= std::min(gy + 1, g.n[1] - 1); ++y) {
@@ -207,11 +212,13 @@ void build_pair_list(const ParticleStore& p, const GhostLayer& gh, double skin, 
           if (out.size() < len + (qe - qb)) out.resize(2 * (len + (qe - qb)));
           std::uint32_t* __restrict o = out.data() + len;
           std::size_t m = 0;
-          // kept in the row of the smaller storage index (no self-images): without a branch
+          // kept in the row of the smaller storage index (no self-images), and not at all for
+          // two fixed spheres (nothing moves them): without a branch
           for (std::uint32_t q = qb; q < qe; ++q) {
             const double dx = cx[q] - xi.x(), dy = cy[q] - xi.y(), dz = cz[q] - xi.z();
             const double rc = ri + cr[q];
-            const bool keep = (cowner[q] > i) & (dx * dx + dy * dy + dz * dz < rc * rc);
+            const bool keep = (cowner[q] > i) & !(fixed_i & cfixed[q]) &
+                              (dx * dx + dy * dy + dz * dz < rc * rc);
             o[m] = citem[q];
             m += keep;
           }

@@ -1,6 +1,6 @@
-// The batched pair loop (scenes without sleeping, fixed spheres or the energy ledger: the
-// contact law over SIMD lanes) against the per-pair loop (taken when the ledger is on): the same
-// physics, so the same results up to rounding. A pile is poured and settles (per-pair loop) into a
+// The batched pair loop (scenes without sleeping or the energy ledger: the contact law over SIMD
+// lanes) against the per-pair loop (taken when the ledger or sleeping is on): the same physics,
+// so the same results up to rounding. Also on a rough base of fixed spheres. A pile is poured and settles (per-pair loop) into a
 // dense bed creeping under a sideways gravity in an x-y periodic box (ghosts); from its
 // checkpoint each loop continues, for both normal laws, with and without friction, on 1 and 2
 // threads (2048 beads). After one step every bead's force and torque / r agree within 1e-9 of the
@@ -27,25 +27,39 @@ namespace {
 constexpr int kSettle = 15000, kSteps = 200;
 constexpr double kSpeed = 0.2;  // initial random velocities (m/s)
 
-/// nx * nx * 8 beads poured onto a floor in an x-y periodic box, with a sideways gravity.
-Simulation pour(NormalLawKind law, bool friction, bool ledger, int nx, double eps = 0) {
+/// nx * nx * 8 beads poured onto a floor in an x-y periodic box, with a sideways gravity. Rough:
+/// onto a layer of fixed spheres on the floor instead, 1.9 r apart (so that neighbours overlap:
+/// pairs of two fixed spheres, which neither loop evaluates). per_pair: the run takes the
+/// per-pair loop, through the energy ledger, or (rough: the ledger refuses fixed spheres) through
+/// sleeping on with a speed no moving grain is slower than (none ever sleeps).
+Simulation pour(NormalLawKind law, bool friction, bool per_pair, int nx, bool rough = false) {
   const double half = nx * 0.0055 / 2;
   auto prm = basic_params(1e-9, Vec3(0.3, 0.1, -9.81), half);
   prm.normal_law = law;
-  prm.track_energy = ledger;
+  prm.track_energy = per_pair && !rough;
+  if (per_pair && rough) {
+    prm.sleep_speed = 1e-30;
+    prm.sleep_steps = 1 << 30;
+  }
   prm.periodic = {true, true, false};
   prm.domain_lo = Vec3(-half, -half, -0.001);
   prm.domain_hi = Vec3(half, half, 0.1);
   PairTable t = paper_pairs(friction);
   Simulation sim(prm, t, paper_materials());
   sim.walls().add(Plane{Vec3::Zero(), Vec3::UnitZ()}, 1, "floor");
+  const int nb = rough ? int(2 * half / (1.9 * kRadius)) : 0;  // fixed spheres per row
+  for (int j = 0; j < nb; ++j)
+    for (int i = 0; i < nb; ++i)
+      sim.add_fixed_particle(Vec3(-half + (i + 0.5) * 2 * half / nb,
+                                  -half + (j + 0.5) * 2 * half / nb, kRadius), kRadius, 0);
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1, 1);
-  const double h = 2.3 * kRadius;
+  const double h = 2.3 * kRadius, z0 = rough ? 2 * kRadius : 0.0;
   for (int k = 0; k < 8; ++k)
     for (int j = 0; j < nx; ++j)
       for (int i = 0; i < nx; ++i)
-        sim.add_particle(Vec3(-half + (i + 0.5) * 0.0055 + (i + j + k == 0 ? eps : 0.0), -half + (j + 0.5) * 0.0055, kRadius * 1.05 + k * h) +
+        sim.add_particle(Vec3(-half + (i + 0.5) * 0.0055, -half + (j + 0.5) * 0.0055,
+                              z0 + kRadius * 1.05 + k * h) +
                              0.05 * kRadius * Vec3(u(rng), u(rng), u(rng)),
                          kSpeed * Vec3(u(rng), u(rng), u(rng)), kRadius * (1 + 0.05 * u(rng)), 0);
   sim.set_dt(0.3 * sim.time_step_limit().dt_critical);
@@ -54,17 +68,19 @@ Simulation pour(NormalLawKind law, bool friction, bool ledger, int nx, double ep
 
 /// Pours the pile (per-pair loop), lets it settle into a dense bed creeping under the sideways
 /// gravity, then continues it kSteps steps with each loop from the same checkpoint.
-void expect_same_run(NormalLawKind law, bool friction, int threads, int nx = 8) {
+void expect_same_run(NormalLawKind law, bool friction, int threads, int nx = 8,
+                     bool rough = false) {
   const int before = omp_get_max_threads();
   omp_set_num_threads(threads);
   const std::string path = ::testing::TempDir() + "batched_" + std::to_string(int(law)) +
-                           std::to_string(friction) + std::to_string(threads) + ".ckpt";
+                           std::to_string(friction) + std::to_string(threads) +
+                           std::to_string(rough) + ".ckpt";
   {
-    Simulation s = pour(law, friction, true, nx);
+    Simulation s = pour(law, friction, true, nx, rough);
     s.run(kSettle);
     s.save_checkpoint(path);
   }
-  Simulation a = pour(law, friction, false, nx), b = pour(law, friction, true, nx);
+  Simulation a = pour(law, friction, false, nx, rough), b = pour(law, friction, true, nx, rough);
   a.load_checkpoint(path);
   b.load_checkpoint(path);
   std::remove(path.c_str());
@@ -112,3 +128,13 @@ TEST(Batched, SpringDashpotCoulombMatchesThePairLoop) { expect_same_run(NormalLa
 TEST(Batched, SpringDashpotFrictionlessMatchesThePairLoop) { expect_same_run(NormalLawKind::LinearSpringDashpot, false, 1); }
 // 2048 beads: above the size at which the loops go parallel
 TEST(Batched, TwoThreadsMatchThePairLoop) { expect_same_run(NormalLawKind::WaltonBraun, true, 2, 16); }
+// on a rough base of fixed spheres (the reduced mass of a contact with one is the other's mass)
+TEST(Batched, RoughBaseSpringDashpotMatchesThePairLoop) {
+  expect_same_run(NormalLawKind::LinearSpringDashpot, true, 1, 8, true);
+}
+TEST(Batched, RoughBaseWaltonBraunMatchesThePairLoop) {
+  expect_same_run(NormalLawKind::WaltonBraun, true, 1, 8, true);
+}
+TEST(Batched, RoughBaseTwoThreadsMatchThePairLoop) {
+  expect_same_run(NormalLawKind::LinearSpringDashpot, true, 2, 16, true);
+}

@@ -340,3 +340,24 @@ TEST(NeighbourList, SwappedPairGetsItsSpringTurnedRound) {
     EXPECT_EQ(h.dmax_branch, -1e-5);
   }
 }
+
+// Two fixed spheres never move, so their pair is never listed (neither loop would evaluate it);
+// a free sphere touching both is listed with each.
+TEST(NeighbourList, NoPairOfTwoFixedSpheres) {
+  ParticleStore p;
+  p.add(1, Vec3(0, 0, 0), Vec3::Zero(), kRadius, 2500, 0);
+  p.add(2, Vec3(1.9 * kRadius, 0, 0), Vec3::Zero(), kRadius, 2500, 0);  // overlaps sphere 1
+  p.add(3, Vec3(0.95 * kRadius, 0, 1.9 * kRadius), Vec3::Zero(), kRadius, 2500, 0);
+  p.asleep[0] = p.asleep[1] = kFixed;
+  GhostLayer g;
+  PairList l;
+  build_pair_list(p, g, 0.2 * kRadius, l);
+  ASSERT_EQ(l.size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    ASSERT_EQ(l.start[i + 1] - l.start[i], 1u) << "row " << i;
+    EXPECT_EQ(l.partner(l.start[i]), 2u);
+  }
+  p.asleep[1] = kAwake;  // one of them free: their pair is listed again
+  build_pair_list(p, g, 0.2 * kRadius, l);
+  EXPECT_EQ(l.size(), 3u);
+}

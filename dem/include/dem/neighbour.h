@@ -5,7 +5,8 @@
 // (for a ghost: its owner's index), so every contact on particle i comes from rows <= i: its
 // loads are complete once the pair loop has passed row i, and row i reads no particle before it.
 // When a sort swaps two particles' order, the rebuild turns their stored tangential spring round
-// (transfer). A pair enters the list when |x_i - x_j| < r_i + r_j + skin; the lists stay valid
+// (transfer). A pair enters the list when |x_i - x_j| < r_i + r_j + skin, unless both are fixed
+// spheres (ParticleStore::asleep == kFixed: nothing moves them); the lists stay valid
 // until the largest particle displacement since the build exceeds skin/2 (particle pairs) or the
 // sum of particle and wall displacements exceeds the skin (wall candidates).
 //
