@@ -380,33 +380,43 @@ void PairList::set_states(const std::vector<ContactState>& per_entry, int count)
 }
 
 namespace {
-/// Fills s from visit(emit), which calls emit(row, partner key, history) for every history of
-/// the list, rows in order: the histories grouped by row, each row found by its particle's id.
-template <class Visit>
-void make_snapshot(const ParticleStore& p, ParticleId id_bound, Visit&& visit,
-                   HistorySnapshot& s) {
-  s.row_of_id.assign(id_bound, -1);
-  s.start.assign(1, 0);
-  s.partner.clear();
-  s.state.clear();
-  std::size_t open = std::size_t(-1);  // the row whose histories are being appended
-  visit([&](std::size_t i, ParticleId key, const ContactState& h) {
-    if (i >= p.size()) return;
-    if (i != open) {
-      if (open != std::size_t(-1)) s.start.push_back(s.partner.size());
-      s.row_of_id[p.id[i]] = std::int64_t(s.start.size()) - 1;
-      open = i;
-    }
-    s.partner.push_back(key);
-    s.state.push_back(h);
-  });
-  if (open != std::size_t(-1)) s.start.push_back(s.partner.size());
+/// Fills s from visit(part, emit), which calls emit(row, partner key, history) for every history
+/// in the rows [rows(part).first, rows(part).second) of part `part` of `parts`, rows in order (the
+/// parts cover the list's rows in order); count(part) is how many histories that makes. Each pass
+/// over the parts runs in parallel.
+template <class Rows, class Count, class Visit>
+void make_snapshot(const ParticleStore& p, ParticleId id_bound, int parts, Rows&& rows,
+                   Count&& count, Visit&& visit, HistorySnapshot& s) {
+  const std::size_t n = p.size();
+  s.index_of_id.assign(id_bound, std::uint32_t(-1));
+#pragma omp parallel for if (n >= 2000)
+  for (std::size_t i = 0; i < n; ++i) s.index_of_id[p.id[i]] = std::uint32_t(i);
+  std::vector<std::size_t> before(std::size_t(parts) + 1, 0);  // histories before each part
+#pragma omp parallel for schedule(static, 1) if (parts > 1)
+  for (int t = 0; t < parts; ++t) before[t + 1] = count(t);
+  for (int t = 0; t < parts; ++t) before[t + 1] += before[t];
+  s.start.assign(n + 1, before[parts]);  // rows the list does not have (particles added since)
+  s.partner.resize(before[parts]);
+  s.state.resize(before[parts]);
+#pragma omp parallel for schedule(static, 1) if (parts > 1)
+  for (int t = 0; t < parts; ++t) {
+    const auto [b, e] = rows(t);
+    std::size_t next = b, k = before[t];  // the next row to start; the next history's place
+    visit(t, [&](std::size_t i, ParticleId key, const ContactState& h) {
+      if (i >= n) return;  // (a row of no particle: none)
+      while (next <= i) s.start[next++] = k;
+      s.partner[k] = key;
+      s.state[k] = h;
+      ++k;
+    });
+    while (next < std::min(e, n)) s.start[next++] = k;
+  }
 }
 
 /// The snapshot's history of the contact of particle `id` with partner `key`, or null.
 const ContactState* find_history(const HistorySnapshot& s, ParticleId id, ParticleId key) {
-  if (id >= s.row_of_id.size() || s.row_of_id[id] < 0) return nullptr;
-  const std::size_t r = std::size_t(s.row_of_id[id]);
+  if (id >= s.index_of_id.size() || s.index_of_id[id] == std::uint32_t(-1)) return nullptr;
+  const std::size_t r = s.index_of_id[id];
   for (std::size_t e = s.start[r]; e < s.start[r + 1]; ++e)
     if (s.partner[e] == key) return &s.state[e];
   return nullptr;
@@ -425,24 +435,41 @@ ParticleId wall_key(const WallList& l, std::size_t e) {
 
 void snapshot(const PairList& l, const ParticleStore& p, const GhostLayer& g, ParticleId id_bound,
               HistorySnapshot& s) {
-  make_snapshot(p, id_bound, [&](auto&& emit) {
-    l.for_each_history([&](std::size_t i, std::size_t q, const ContactState& h) {
-      emit(i, pair_key(l, p, g, q), h);
-    });
-  }, s);
+  const int parts = l.rows() == 0 ? 0 : int(l.parts.size()) - 1;
+  make_snapshot(
+      p, id_bound, parts,
+      [&](int t) { return std::pair(l.parts[t], l.parts[t + 1]); },
+      [&](int t) {
+        std::size_t c = 0;
+        for (std::size_t q = l.start[l.parts[t]]; q < l.start[l.parts[t + 1]]; ++q)
+          c += l.has_history(q);
+        return c;
+      },
+      [&](int t, auto&& emit) {
+        l.for_each_history_in_part(std::size_t(t), [&](std::size_t i, std::size_t q,
+                                                       const ContactState& h) {
+          emit(i, pair_key(l, p, g, q), h);
+        });
+      },
+      s);
   s.by_index = l.ascending && l.rows() == p.size();
-  if (s.by_index) {
-    s.index_of_id.assign(id_bound, std::uint32_t(-1));
-    for (std::size_t i = 0; i < p.size(); ++i) s.index_of_id[p.id[i]] = std::uint32_t(i);
-  }
 }
 
 void snapshot(const WallList& l, const ParticleStore& p, ParticleId id_bound, HistorySnapshot& s) {
-  make_snapshot(p, id_bound, [&](auto&& emit) {
-    for (std::size_t i = 0; i + 1 < l.start.size(); ++i)
-      for (std::size_t e = l.start[i]; e < l.start[i + 1]; ++e)
-        if (l.state[e].active()) emit(i, wall_key(l, e), l.state[e]);
-  }, s);
+  const std::size_t rows = l.start.empty() ? 0 : std::min(l.start.size() - 1, p.size());
+  make_snapshot(
+      p, id_bound, rows == 0 ? 0 : 1, [&](int) { return std::pair(std::size_t(0), rows); },
+      [&](int) {
+        std::size_t c = 0;
+        for (std::size_t e = 0; e < l.start[rows]; ++e) c += l.state[e].active();
+        return c;
+      },
+      [&](int, auto&& emit) {
+        for (std::size_t i = 0; i < rows; ++i)
+          for (std::size_t e = l.start[i]; e < l.start[i + 1]; ++e)
+            if (l.state[e].active()) emit(i, wall_key(l, e), l.state[e]);
+      },
+      s);
 }
 
 std::size_t transfer(const HistorySnapshot& s, const ParticleStore& p, const GhostLayer& g,

@@ -85,16 +85,19 @@ struct PairList {
   /// Marks the entries and fills the store from per-entry histories (active() ones are kept),
   /// laid out in `count` parts.
   void set_states(const std::vector<ContactState>& per_entry, int count);
+  /// Calls f(row, entry, history) for every entry with a history in the rows of part s, in order.
+  template <class F>
+  void for_each_history_in_part(std::size_t s, F&& f) const {
+    if (parts[s] >= parts[s + 1]) return;  // (an empty list has no start[0])
+    const ContactState* h = hist.data() + start[parts[s]];
+    for (std::size_t i = parts[s]; i < parts[s + 1]; ++i)
+      for (std::size_t q = start[i]; q < start[i + 1]; ++q)
+        if (has_history(q)) f(i, q, *h++);
+  }
   /// Calls f(row, entry, history) for every entry with a history, rows in order.
   template <class F>
   void for_each_history(F&& f) const {
-    const ContactState* h = nullptr;
-    std::size_t s = 0;
-    for (std::size_t i = 0; i < rows(); ++i) {
-      while (s < parts.size() && parts[s] == i) h = hist.data() + start[parts[s++]];
-      for (std::size_t q = start[i]; q < start[i + 1]; ++q)
-        if (has_history(q)) f(i, q, *h++);
-    }
+    for (std::size_t s = 0; s + 1 < parts.size(); ++s) for_each_history_in_part(s, f);
   }
   /// Sizes both stores for the current entries (their contents are lost when they grow), each
   /// with a zero history in its last slot, beyond every part (empty_slot()).
@@ -142,15 +145,13 @@ void build_wall_list(const ParticleStore& p, const WallSet& walls, double skin, 
 
 /// Active contact histories of a list, keyed by global ids, for transfer across a rebuild.
 struct HistorySnapshot {
-  std::vector<std::int64_t> row_of_id;  ///< id -> row in `start` (-1: none)
-  std::vector<std::size_t> start;
+  std::vector<std::uint32_t> index_of_id;  ///< id -> storage index then, the row in `start` (-1: none)
+  std::vector<std::size_t> start;          ///< the histories of row i: [start[i], start[i + 1])
   std::vector<ParticleId> partner;      ///< pair lists: partner id; wall lists: wall*2^32+prim
   std::vector<ContactState> state;
   /// pair lists: the list kept each pair in the row of the smaller storage index (an ascending
-  /// list), and index_of_id[id] is the particle's storage index then: transfer looks a pair up in
-  /// the one row it can be in
+  /// list), so transfer looks a pair up in the one row it can be in
   bool by_index = false;
-  std::vector<std::uint32_t> index_of_id;
 };
 /// Fills s (its storage is reused: a snapshot kept across rebuilds allocates nothing once grown).
 void snapshot(const PairList& l, const ParticleStore& p, const GhostLayer& g, ParticleId id_bound,
