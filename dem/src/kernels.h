@@ -357,10 +357,10 @@ inline void make_kick_plan(Context& c, int tid, int nt) {
 }
 
 /// Pair forces of a scene without sleeping grains and without the energy ledger (Fixed: with
-/// fixed spheres; the list holds no pair of two), in three passes over batches of whole rows (at most kBatchEntries list entries each): (1) the
-/// distance test of every entry, appending the touching ones and their old histories to the batch
-/// without a branch (an entry's history mark follows whether it touches); (2) evaluate_batch, the
-/// contact law over SIMD lanes; (3) the new histories appended to the next store and the loads
+/// fixed spheres; the list holds no pair of two), in three passes over batches of whole rows (at
+/// most kBatchEntries list entries each): (1) the distance test of every entry, appending the
+/// touching ones and their old histories to the batch without a branch (an entry's history mark
+/// follows whether it touches); (2) evaluate_batch, the contact law over SIMD lanes; (3) the new histories appended to the next store and the loads
 /// added to both particles, as in pair_forces. The sums differ from pair_forces' only in rounding
 /// (the loads on i are added contact by contact).
 template <class Model, bool Fixed>
@@ -445,7 +445,13 @@ void pair_forces_batched(Context& c) {
           const double dx = xi.x() - xk.x(), dy = xi.y() - xk.y(), dz = xi.z() - xk.z();
           const double d2 = dx * dx + dy * dy + dz * dz;
           const double rs = ri + r[o];
-          const bool touch = d2 < rs * rs;
+          bool touch = d2 < rs * rs;
+          if constexpr (Fixed) {
+            const std::uint32_t fixed =
+                std::uint32_t(marks[i] == kFixed) | (std::uint32_t(marks[o] == kFixed) << 1);
+            b.fixed[nc] = fixed;
+            touch = touch && fixed != 3;  // two fixed spheres (a list of an older checkpoint)
+          }
           b.h[nc] = had ? std::uint32_t(hin - store) : none;
           hin += had;
           b.i[nc] = std::uint32_t(i);
@@ -454,8 +460,6 @@ void pair_forces_batched(Context& c) {
           b.dy[nc] = dy;
           b.dz[nc] = dz;
           b.d2[nc] = d2;
-          if constexpr (Fixed)
-            b.fixed[nc] = std::uint32_t(marks[i] == kFixed) | (std::uint32_t(marks[o] == kFixed) << 1);
           nc += touch;
           if (had != touch) js[q] = e ^ PairList::kHistory;  // rare: a contact opens or ends
         }

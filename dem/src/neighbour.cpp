@@ -186,12 +186,13 @@ void build_pair_list(const ParticleStore& p, const GhostLayer& gh, double skin, 
   const std::uint32_t* __restrict citem = cd.item.data();
   const std::uint8_t* __restrict cfixed = cd.fixed.data();
 
-  // one pass: each thread fills its own contiguous rows, then the pieces are concatenated
   // the batched loop addresses history slots (up to 9/8 of the entries) with 32 bits
   constexpr std::size_t kMaxEntries = 3'000'000'000;
   std::vector<std::size_t> piece(std::size_t(nt) + 1, 0);  // entries before each thread's rows
   bool too_many = false;
   list.start.assign(n + 1, 0);
+  // one pass: each thread fills its own contiguous rows into its scratch, then, after a barrier,
+  // copies them to their place in the list
 #pragma omp parallel num_threads(nt)
   {
     const int t = omp_get_thread_num();
