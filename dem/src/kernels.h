@@ -360,9 +360,10 @@ inline void make_kick_plan(Context& c, int tid, int nt) {
 /// fixed spheres; the list holds no pair of two), in three passes over batches of whole rows (at
 /// most kBatchEntries list entries each): (1) the distance test of every entry, appending the
 /// touching ones and their old histories to the batch without a branch (an entry's history mark
-/// follows whether it touches); (2) evaluate_batch, the contact law over SIMD lanes; (3) the new histories appended to the next store and the loads
-/// added to both particles, as in pair_forces. The sums differ from pair_forces' only in rounding
-/// (the loads on i are added contact by contact).
+/// follows whether it touches); (2) evaluate_batch, the contact law over SIMD lanes; (3) the new
+/// histories appended to the next store and the loads added to both particles, as in pair_forces.
+/// The sums differ from pair_forces' only in rounding (the loads on i are added contact by
+/// contact).
 template <class Model, bool Fixed>
 void pair_forces_batched(Context& c) {
   constexpr std::size_t kBatchEntries = 512;
@@ -435,6 +436,7 @@ void pair_forces_batched(Context& c) {
       for (std::size_t i = row; i < row_end; ++i) {
         const Vec3 xi = x[i];
         const double ri = r[i];
+        const std::uint32_t fixed_i = Fixed && marks[i] == kFixed;
         for (std::size_t q = start[i]; q < start[i + 1]; ++q) {
           const std::uint32_t e = js[q];
           const std::uint32_t k = e & ~PairList::kHistory;
@@ -447,8 +449,7 @@ void pair_forces_batched(Context& c) {
           const double rs = ri + r[o];
           bool touch = d2 < rs * rs;
           if constexpr (Fixed) {
-            const std::uint32_t fixed =
-                std::uint32_t(marks[i] == kFixed) | (std::uint32_t(marks[o] == kFixed) << 1);
+            const std::uint32_t fixed = fixed_i | (std::uint32_t(marks[o] == kFixed) << 1);
             b.fixed[nc] = fixed;
             touch = touch && fixed != 3;  // two fixed spheres (a list of an older checkpoint)
           }

@@ -477,31 +477,24 @@ std::size_t transfer(const HistorySnapshot& s, const ParticleStore& p, const Gho
                      PairList& l, int parts) {
   return fill_store(l, parts, [&](std::size_t i, std::size_t q, ContactState& h) {
     const ParticleId a = p.id[i], b = pair_key(l, p, g, q);
+    // The old list kept the pair in the row of the particle stored first then (by_index), or, a
+    // list of unknown orientation read from an older checkpoint, in either row. Found in the
+    // partner's row (a sort swapped the two), the spring force on the new row's particle is the
+    // reaction of the one stored.
+    bool swapped = false;
+    const ContactState* old = nullptr;
     if (s.by_index) {
-      // the old list kept the pair in the row of the particle stored first then; when a sort
-      // swapped the two, the spring force on the new row's particle is the reaction of the one
-      // stored
-      const bool swapped = a < s.index_of_id.size() && b < s.index_of_id.size() &&
-                           s.index_of_id[b] < s.index_of_id[a];
-      const ContactState* old = swapped ? find_history(s, b, a) : find_history(s, a, b);
-      if (!old) return false;
-      h = *old;
-      if (swapped) h.ft = -h.ft;
-      return true;
+      swapped = a < s.index_of_id.size() && b < s.index_of_id.size() &&
+                s.index_of_id[b] < s.index_of_id[a];
+      old = swapped ? find_history(s, b, a) : find_history(s, a, b);
+    } else if (!(old = find_history(s, a, b))) {
+      old = find_history(s, b, a);
+      swapped = true;
     }
-    // an old list of unknown orientation (read from an older checkpoint): both rows
-    if (const ContactState* old = find_history(s, a, b)) {
-      h = *old;
-      return true;
-    }
-    // the pair was kept the other way round (the sort swapped the two particles' order): the
-    // spring force on the new row's particle is the reaction of the one stored
-    if (const ContactState* old = find_history(s, b, a)) {
-      h = *old;
-      h.ft = -h.ft;
-      return true;
-    }
-    return false;
+    if (!old) return false;
+    h = *old;
+    if (swapped) h.ft = -h.ft;
+    return true;
   });
 }
 
