@@ -427,6 +427,8 @@ void pair_forces_batched(Context& c) {
     const std::size_t* start = c.pl.start.data();
     std::uint32_t* js = c.pl.j.data();
     const std::uint8_t* marks = c.asleep;  // Fixed: kFixed or kAwake
+    const Vec3* vp = p.v.data();
+    const Vec3* wp = p.w.data();
     double bound = 0;
     for (std::size_t row = lo; row < hi;) {
       std::size_t row_end = row + 1;
@@ -437,6 +439,13 @@ void pair_forces_batched(Context& c) {
         const Vec3 xi = x[i];
         const double ri = r[i];
         const std::uint32_t fixed_i = Fixed && marks[i] == kFixed;
+        // prefetches (they change no result): the machine waits on memory more than it computes
+        // here. The old histories are read and the new ones written in entry order, a few
+        // entries ahead; a partner's loads and velocities are fetched at its distance test, for
+        // the contact law and the loads that follow it (the lines of the row particles are
+        // already near)
+        __builtin_prefetch(hin + 8);
+        __builtin_prefetch(hout + nc + 8, 1);
         for (std::size_t q = start[i]; q < start[i + 1]; ++q) {
           const std::uint32_t e = js[q];
           const std::uint32_t k = e & ~PairList::kHistory;
@@ -461,6 +470,12 @@ void pair_forces_batched(Context& c) {
           b.dy[nc] = dy;
           b.dz[nc] = dz;
           b.d2[nc] = d2;
+          __builtin_prefetch(F + o, 1);
+          __builtin_prefetch(vp + o);
+          if constexpr (Model::friction) {
+            __builtin_prefetch(T + o, 1);
+            __builtin_prefetch(wp + o);
+          }
           nc += touch;
           if (had != touch) js[q] = e ^ PairList::kHistory;  // rare: a contact opens or ends
         }
