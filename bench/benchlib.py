@@ -51,3 +51,14 @@ def sh(cmd, env=None, cwd=None):
     if out.returncode != 0:
         sys.exit(f"failed: {' '.join(cmd)}\n{out.stdout[-3000:]}\n{out.stderr[-3000:]}")
     return out.stdout, out.stderr
+
+
+def cpu_model():
+    """The processor as /proc/cpuinfo names it, with its family and model numbers (the VM's
+    host can change between sessions; speeds of different hosts are not comparable)."""
+    try:
+        info = open("/proc/cpuinfo").read()
+    except OSError:
+        return "unknown"
+    field = lambda k: (re.findall(rf"^{k}\s*:\s*(.*)$", info, re.M) or ["?"])[0].strip()
+    return f"{field('model name')} (family {field('cpu family')}, model {field('model')})"

@@ -20,7 +20,7 @@ usage: bench/run_chute.py [--repeats 3] [--steps 1000] [--warm 200] [--scaling |
 """
 import argparse, json, os, re, statistics, tempfile, time
 
-from benchlib import ROOT, peer_command, peer_speed, sh
+from benchlib import ROOT, cpu_model, peer_command, peer_speed, sh
 PATCH = 8748
 
 
@@ -107,6 +107,12 @@ def stats(v):
     return {"median": statistics.median(v), "min": min(v), "max": max(v), "runs": v}
 
 
+def paired_ratio(codes):
+    """The median over the repeats of ours / LAMMPS within a repeat (the codes run back to back in
+    each repeat, so a slow phase of the shared machine that outlasts a repeat cancels out)."""
+    return statistics.median(o / l for o, l in zip(codes["ours"]["runs"], codes["lammps"]["runs"]))
+
+
 def main():
     global WORK, BENCH, HUGEPAGES
     ap = argparse.ArgumentParser()
@@ -140,7 +146,7 @@ def main():
     meta = {"scene": "periodic chute, monodisperse R = 2.466 mm, rho 2500, hooke kn 25000 N/m e_n 0.5 "
                      "kt 5250 N/m mu tan30, dt 5e-6 s, incline %.1f deg, 20 d deep, from the developed state "
                      "(2 x 0.5 s from a lattice: packing 0.60, mean v_x 2 m/s) tiled k x k" % a.angle,
-            "machine": os.uname().nodename, "cores": os.cpu_count(), "started": time.ctime(),
+            "machine": os.uname().nodename, "cpu": cpu_model(), "cores": os.cpu_count(), "started": time.ctime(),
             "steps_timed": a.steps, "warmup_steps": a.warm, "repeats": a.repeats,
             "omp_wait_policy_ours": a.omp_wait_policy or "unset (OpenMP's default: spin, then sleep); "
                                     "2 threads also with PASSIVE (ours_passive)",
@@ -168,6 +174,7 @@ def main():
                 res[f"{threads}_thread"] = {c: stats(v) for c, v in runs.items()}
             o1, l1 = res["1_thread"]["ours"]["median"], res["1_thread"]["lammps"]["median"]
             res["ratio_vs_lammps_1thread"] = o1 / l1
+            res["ratio_vs_lammps_1thread_paired"] = paired_ratio(res["1_thread"])
             res["ratio_vs_liggghts_1thread"] = o1 / res["1_thread"]["liggghts"]["median"]
             res["speedup_2threads"] = res["2_thread"]["ours"]["median"] / o1
             res["speedup_2threads_passive"] = res["2_thread"]["ours_passive"]["median"] / o1

@@ -16,7 +16,7 @@ usage: bench/run_features.py --state FILE [--repeats 5] [--without-sleep BINARY]
 """
 import argparse, json, os, statistics, tempfile, time
 
-from benchlib import ROOT, sh
+from benchlib import ROOT, cpu_model, sh
 
 
 def main():
@@ -57,7 +57,7 @@ def main():
         print(r, {k: "%.3e" % v[-1] for k, v in runs.items()}, flush=True)
     base = statistics.median(runs["baseline (all off)"])
     res = {"state": os.path.basename(a.state) + " tiled 2 x 2 (34 992 beads)", "threads": 1, "steps": a.steps,
-           "warmup": a.warm, "repeats": a.repeats, "started": time.ctime(), "machine": os.uname().nodename,
+           "warmup": a.warm, "repeats": a.repeats, "started": time.ctime(), "machine": os.uname().nodename, "cpu": cpu_model(),
            "variants": {k: {"median": statistics.median(v), "min": min(v), "max": max(v), "runs": v,
                             "ratio_to_baseline": statistics.median(v) / base} for k, v in runs.items()},
            "bed_asleep_fraction": asleep.get("bed at rest, sleeping on", 0)}

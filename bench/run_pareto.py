@@ -14,7 +14,7 @@ build) is moved aside to <name>.json.prev and the runs start afresh.
 """
 import argparse, hashlib, json, math, os, statistics, sys, tempfile, time
 
-from benchlib import ROOT, chute_dt_critical, sh
+from benchlib import ROOT, chute_dt_critical, cpu_model, sh
 
 DRAG_QUANTITIES = ["steady_force_N", "h_top_m", "U_mean_m_s", "phi_mean", "Cd"]
 CHUTE_QUANTITIES = ["mean_vx_m_s", "packing"]
@@ -93,7 +93,7 @@ def main():
         os.replace(a.out, a.out + ".prev")  # another build's runs: not mixed with this one's
         print("runs of another executable moved to %s.prev" % a.out, flush=True)
         res = {"scene": a.scene, "runs": []}
-    res.update(threads=a.threads, machine=os.uname().nodename, default=default, reference=reference,
+    res.update(threads=a.threads, machine=os.uname().nodename, cpu=cpu_model(), default=default, reference=reference,
                executable_sha256=exe_hash)
     work = tempfile.mkdtemp(prefix=f"pareto_{a.scene}_")
     for knobs in [reference, default] + seeds + sweep:
