@@ -206,6 +206,7 @@ int main(int argc, char** argv) {
       ("record", "per-contact records of the base on")
       ("far-walls", po::value<int>()->default_value(0), "extra walls far above the flow")
       ("frictionless", "mu = 0 (no tangential law, no rotation)")
+      ("sort-every", po::value<int>()->default_value(20), "spatial re-sort every this many list builds (0: never)")
       ("at-rest", "start with every bead at rest (v = w = 0)")
       ("sleep-speed", po::value<double>()->default_value(0), "sleeping grains: speed (m/s; 0: off)")
       ("sleep-steps", po::value<int>()->default_value(1000), "sleeping grains: steps below the speed")
@@ -257,6 +258,7 @@ int main(int argc, char** argv) {
   prm.track_energy = vm.count("energy") > 0;
   prm.sleep_speed = vm["sleep-speed"].as<double>();
   prm.sleep_steps = vm["sleep-steps"].as<int>();
+  prm.sort_every = vm["sort-every"].as<int>();
   const bool frictionless = vm.count("frictionless") > 0;
   PairTable t(1);
   t.set(0, 0, make_pair_params(25000, 0.5, frictionless ? 0 : 5250, frictionless ? 0 : 30));

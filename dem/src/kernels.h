@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -43,23 +44,21 @@ struct CrossLoad {
   Vec3 f, t;        ///< force and torque to add
 };
 
-/// Per-thread scratch of the batched pair loop: one batch of contacts in structure-of-arrays form.
+/// Per-thread scratch of the batched pair loop: one batch of at most kCap list entries' contacts
+/// in structure-of-arrays form. Fixed-size arrays: each is at a constant offset from the batch,
+/// so the distance test's stores all go through one register (with a pointer per array the loop
+/// ran out of registers and spilled them).
 struct ContactBatch {
-  std::vector<std::uint32_t> h, i, o;  ///< old history's slot in the store, row particle, partner's owner
-  std::vector<double> dx, dy, dz, d2;  ///< x_i - x_partner and its square
-  std::vector<double> fx, fy, fz;      ///< force on i
-  std::vector<double> tx, ty, tz;      ///< -n x F (times r_i: torque on i; times r_o: on o)
-  std::vector<double> delta;           ///< overlap
-  std::vector<double> sx, sy, sz, sdmax;  ///< new history: spring, signed delta_max
-  std::vector<std::uint32_t> fixed;       ///< 1: i is a fixed sphere, 2: the partner is (Fixed)
-  void reserve(std::size_t cap) {
-    if (i.size() >= cap) return;
-    for (auto* a : {&h, &i, &o}) a->resize(cap);
-    fixed.resize(cap);
-    for (auto* a : {&dx, &dy, &dz, &d2, &fx, &fy, &fz, &tx, &ty, &tz, &delta,
-                    &sx, &sy, &sz, &sdmax})
-      a->resize(cap);
-  }
+  static constexpr std::size_t kCap = 512;
+  alignas(64) std::uint32_t h[kCap];  ///< old history's slot in the store
+  alignas(64) std::uint32_t i[kCap];  ///< row particle
+  alignas(64) std::uint32_t o[kCap];  ///< partner's owner
+  alignas(64) std::uint32_t fixed[kCap];  ///< 1: i is a fixed sphere, 2: the partner is (Fixed)
+  alignas(64) double dx[kCap], dy[kCap], dz[kCap], d2[kCap];  ///< x_i - x_partner, its square
+  alignas(64) double fx[kCap], fy[kCap], fz[kCap];  ///< force on i
+  alignas(64) double tx[kCap], ty[kCap], tz[kCap];  ///< -n x F (times r_i: torque on i; r_o: on o)
+  alignas(64) double delta[kCap];                   ///< overlap
+  alignas(64) double sx[kCap], sy[kCap], sz[kCap], sdmax[kCap];  ///< new history
 };
 
 /// Which particles a pair loop on several threads kicks only after every thread's rows are done:
@@ -77,13 +76,13 @@ struct Buffers {
   std::vector<std::vector<WallAccum>> wall;
   std::vector<std::vector<WallContactRecord>> records;
   std::vector<Violation> violation;
-  std::vector<ContactBatch> batch;
+  std::vector<std::unique_ptr<ContactBatch>> batch;
   std::vector<KickSums> kick;  ///< the fused kick's sums per thread
   KickPlan plan;
   void resize(int threads, std::size_t walls) {
     kick.assign(threads, KickSums{});
     cross.resize(std::size_t(threads) * threads);
-    batch.resize(threads);
+    while (batch.size() < std::size_t(threads)) batch.push_back(std::make_unique<ContactBatch>());
     energy.assign(threads, ContactEnergy{});
     wall.resize(threads);
     records.resize(threads);
@@ -133,38 +132,40 @@ struct Context {
 /// contacts' forces, torque levers, overlaps and new histories to b (stored by the caller).
 /// Returns the sum of F_n^2 / (2 k_n^1). Fixed: a scene with fixed spheres; b.fixed marks
 /// the contacts with one, whose reduced mass is then the other sphere's (an infinite mass, as in
-/// pair_forces).
-template <class Model, bool Fixed>
-double evaluate_batch(ContactBatch& b, std::size_t nc, const ParticleStore& p,
+/// pair_forces). Uniform: one material (one pair of parameters for every contact, read once
+/// rather than gathered per lane). Not inlined: in the pair loop's body it costs that loop
+/// registers (measured: 15 % slower).
+template <class Model, bool Fixed, bool Uniform>
+[[gnu::noinline]] double evaluate_batch(ContactBatch& b, std::size_t nc, const ParticleStore& p,
                       const ContactState* __restrict st, const PairParams* __restrict table,
                       int nmat, double dt) {
   using Normal = typename Model::normal_law;
   constexpr bool hysteretic = Normal::hysteretic;
   constexpr bool friction = Model::friction;
-  const std::uint32_t* __restrict bi = b.i.data();
-  const std::uint32_t* __restrict bo = b.o.data();
-  const double* __restrict bdx = b.dx.data();
-  const double* __restrict bdy = b.dy.data();
-  const double* __restrict bdz = b.dz.data();
-  const double* __restrict bd2 = b.d2.data();
-  const std::uint32_t* __restrict bh = b.h.data();
-  const std::uint32_t* __restrict bfix = b.fixed.data();
+  const std::uint32_t* __restrict bi = b.i;
+  const std::uint32_t* __restrict bo = b.o;
+  const double* __restrict bdx = b.dx;
+  const double* __restrict bdy = b.dy;
+  const double* __restrict bdz = b.dz;
+  const double* __restrict bd2 = b.d2;
+  const std::uint32_t* __restrict bh = b.h;
+  const std::uint32_t* __restrict bfix = b.fixed;
   const double* __restrict hist = reinterpret_cast<const double*>(st);  // ft, dmax_branch
   constexpr std::size_t kHist = sizeof(ContactState) / sizeof(double);
   static_assert(sizeof(ContactState) % sizeof(double) == 0 && offsetof(ContactState, ft) == 0 &&
                     offsetof(ContactState, dmax_branch) == 3 * sizeof(double),
                 "evaluate_batch reads ContactState as doubles");
-  double* __restrict fx = b.fx.data();
-  double* __restrict fy = b.fy.data();
-  double* __restrict fz = b.fz.data();
-  double* __restrict tx = b.tx.data();
-  double* __restrict ty = b.ty.data();
-  double* __restrict tz = b.tz.data();
-  double* __restrict bdelta = b.delta.data();
-  double* __restrict sx = b.sx.data();
-  double* __restrict sy = b.sy.data();
-  double* __restrict sz = b.sz.data();
-  double* __restrict sdmax = b.sdmax.data();
+  double* __restrict fx = b.fx;
+  double* __restrict fy = b.fy;
+  double* __restrict fz = b.fz;
+  double* __restrict tx = b.tx;
+  double* __restrict ty = b.ty;
+  double* __restrict tz = b.tz;
+  double* __restrict bdelta = b.delta;
+  double* __restrict sx = b.sx;
+  double* __restrict sy = b.sy;
+  double* __restrict sz = b.sz;
+  double* __restrict sdmax = b.sdmax;
   const double* __restrict v = p.v.data()->data();
   const double* __restrict w = p.w.data()->data();
   const double* __restrict r = p.r.data();
@@ -174,7 +175,7 @@ double evaluate_batch(ContactBatch& b, std::size_t nc, const ParticleStore& p,
 #pragma omp simd reduction(+ : bound)
   for (std::size_t c = 0; c < nc; ++c) {
     const std::size_t i = bi[c], o = bo[c], h = std::size_t(bh[c]) * kHist;
-    const PairParams& pp = table[mat[i] * nmat + mat[o]];
+    const PairParams& pp = Uniform ? table[0] : table[mat[i] * nmat + mat[o]];
     const double dist = std::sqrt(bd2[c]);
     const double inv = 1.0 / dist;
     const double nx = bdx[c] * inv, ny = bdy[c] * inv, nz = bdz[c] * inv;
@@ -300,6 +301,16 @@ struct RowLoads {
   }
 };
 
+/// Prefetches the line `bytes` past p (to read, or with `write` to write). The address is made
+/// as an integer: it may lie past the end of p's array, where pointer arithmetic is undefined.
+inline void prefetch_at(const void* p, std::size_t bytes, bool write = false) {
+  const void* a = reinterpret_cast<const void*>(reinterpret_cast<std::uintptr_t>(p) + bytes);
+  if (write)
+    __builtin_prefetch(a, 1);
+  else
+    __builtin_prefetch(a);
+}
+
 /// Records the first particle-particle overlap of a thread beyond the guard's limit.
 inline void note_overlap(Violation& v, const ParticleStore& p, std::size_t i, std::size_t o,
                          double delta) {
@@ -358,7 +369,8 @@ inline void make_kick_plan(Context& c, int tid, int nt) {
 
 /// Pair forces of a scene without sleeping grains and without the energy ledger (Fixed: with
 /// fixed spheres; the list holds no pair of two), in three passes over batches of whole rows (at
-/// most kBatchEntries list entries each): (1) the distance test of every entry, appending the
+/// most ContactBatch::kCap list entries each; a longer row goes over several batches, and its
+/// particle is kicked after the last): (1) the distance test of every entry, appending the
 /// touching ones and their old histories to the batch without a branch (an entry's history mark
 /// follows whether it touches); (2) evaluate_batch, the contact law over SIMD lanes; (3) the new
 /// histories appended to the next store and the loads added to both particles, as in pair_forces.
@@ -366,7 +378,6 @@ inline void make_kick_plan(Context& c, int tid, int nt) {
 /// contact).
 template <class Model, bool Fixed>
 void pair_forces_batched(Context& c) {
-  constexpr std::size_t kBatchEntries = 512;
   ParticleStore& p = c.p;
   const std::size_t n = p.size();
   const int nthreads = threads_for(n);
@@ -413,12 +424,12 @@ void pair_forces_batched(Context& c) {
     Vec3* F = loads.F;
     Vec3* T = loads.T;
     Violation& viol = c.buf.violation[tid];
-    ContactBatch& b = c.buf.batch[tid];
+    ContactBatch& b = *c.buf.batch[tid];
     // this thread's part of the history stores (see PairList): old ones read, new ones written,
-    // both in entry order (plain local pointers: the compiler keeps them in registers)
-    const ContactState* hin = c.pl.hist.data() + c.pl.start[lo];
-    ContactState* hout = c.pl.hist_next.data() + c.pl.start[lo];
+    // both in entry order. slot: the store index of the next old history
     const ContactState* store = c.pl.hist.data();
+    std::uint32_t slot = std::uint32_t(c.pl.start[lo]);
+    ContactState* hout = c.pl.hist_next.data() + c.pl.start[lo];
     const std::uint32_t none = std::uint32_t(c.pl.empty_slot());  // a zero history
     const Vec3* x = p.x.data();
     const Vec3* gx = c.g.x.data();
@@ -430,12 +441,19 @@ void pair_forces_batched(Context& c) {
     const Vec3* vp = p.v.data();
     const Vec3* wp = p.w.data();
     double bound = 0;
-    for (std::size_t row = lo; row < hi;) {
-      std::size_t row_end = row + 1;
-      while (row_end < hi && start[row_end + 1] - start[row] <= kBatchEntries) ++row_end;
-      b.reserve(start[row_end] - start[row]);
+    // batches of at most kCap list entries: whole rows, or a part of a row longer than that
+    std::size_t i = lo, q = start[lo];
+    while (i < hi) {
+      const std::size_t row = i;  // the batch's first row (it may have begun in the last batch)
+      std::size_t qend = std::min(q + ContactBatch::kCap, start[hi]);
+      if (q == start[i] && start[i + 1] <= qend) {  // end at the last whole row that fits
+        std::size_t e = i + 1;
+        while (e < hi && start[e + 1] <= qend) ++e;
+        qend = start[e];
+      }
       std::size_t nc = 0;
-      for (std::size_t i = row; i < row_end; ++i) {
+      while (i < hi && (q < qend || start[i + 1] == q)) {
+        const std::size_t qrow = std::min(start[i + 1], qend);  // this batch's part of row i
         const Vec3 xi = x[i];
         const double ri = r[i];
         const std::uint32_t fixed_i = Fixed && marks[i] == kFixed;
@@ -444,9 +462,9 @@ void pair_forces_batched(Context& c) {
         // entries ahead; a partner's loads and velocities are fetched at its distance test, for
         // the contact law and the loads that follow it (the lines of the row particles are
         // already near)
-        __builtin_prefetch(hin + 8);
-        __builtin_prefetch(hout + nc + 8, 1);
-        for (std::size_t q = start[i]; q < start[i + 1]; ++q) {
+        prefetch_at(store + slot, 8 * sizeof(ContactState));
+        prefetch_at(hout + nc, 8 * sizeof(ContactState), true);
+        for (; q < qrow; ++q) {
           const std::uint32_t e = js[q];
           const std::uint32_t k = e & ~PairList::kHistory;
           const bool had = (e & PairList::kHistory) != 0;
@@ -462,8 +480,8 @@ void pair_forces_batched(Context& c) {
             b.fixed[nc] = fixed;
             touch = touch && fixed != 3;  // two fixed spheres (a list of an older checkpoint)
           }
-          b.h[nc] = had ? std::uint32_t(hin - store) : none;
-          hin += had;
+          b.h[nc] = had ? slot : none;
+          slot += had;
           b.i[nc] = std::uint32_t(i);
           b.o[nc] = o;
           b.dx[nc] = dx;
@@ -479,31 +497,33 @@ void pair_forces_batched(Context& c) {
           nc += touch;
           if (had != touch) js[q] = e ^ PairList::kHistory;  // rare: a contact opens or ends
         }
+        if (q == start[i + 1]) ++i;  // row i is done (else it goes on in the next batch)
       }
-      bound += evaluate_batch<Model, Fixed>(b, nc, p, store, c.table, c.nmat, c.dt);
+      bound += c.nmat == 1
+                   ? evaluate_batch<Model, Fixed, true>(b, nc, p, store, c.table, 1, c.dt)
+                   : evaluate_batch<Model, Fixed, false>(b, nc, p, store, c.table, c.nmat, c.dt);
       for (std::size_t k = 0; k < nc; ++k) {
-        const std::size_t i = b.i[k], o = b.o[k];
+        const std::size_t ci = b.i[k], o = b.o[k];
         ContactState& h = hout[k];
         h.ft = Vec3(b.sx[k], b.sy[k], b.sz[k]);
         h.dmax_branch = b.sdmax[k];
         const Vec3 fc(b.fx[k], b.fy[k], b.fz[k]);
-        F[i] += fc;
+        F[ci] += fc;
         Vec3 tq = Vec3::Zero();
         if constexpr (Model::friction) {
           tq = Vec3(b.tx[k], b.ty[k], b.tz[k]);
-          T[i] += r[i] * tq;
+          T[ci] += r[ci] * tq;
         }
         loads.partner(o, fc, tq);
-        if (b.delta[k] > frac * std::min(r[i], r[o])) note_overlap(viol, p, i, o, b.delta[k]);
+        if (b.delta[k] > frac * std::min(r[ci], r[o])) note_overlap(viol, p, ci, o, b.delta[k]);
       }
       hout += nc;
-      // the rows' particles have all their pair loads now (an ascending list: no later row
-      // loads or reads them), unless another thread's rows do
+      // the rows done in this batch, [row, i), have all their pair loads now (an ascending list:
+      // no later row loads or reads them), unless another thread's rows do
       if (deferred)
-        walls_and_kick_runs(row, row_end, 0);
+        walls_and_kick_runs(row, i, 0);
       else if (kick)
-        walls_and_kick(row, row_end);
-      row = row_end;
+        walls_and_kick(row, i);
     }
     ContactEnergy en;
     en.elastic_bound = bound;

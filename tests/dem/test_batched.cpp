@@ -32,7 +32,8 @@ constexpr double kSpeed = 0.2;  // initial random velocities (m/s)
 /// pairs of two fixed spheres, which neither loop evaluates). per_pair: the run takes the
 /// per-pair loop, through the energy ledger, or (rough: the ledger refuses fixed spheres) through
 /// sleeping on with a speed no moving grain is slower than (none ever sleeps).
-Simulation pour(NormalLawKind law, bool friction, bool per_pair, int nx, bool rough = false) {
+Simulation pour(NormalLawKind law, bool friction, bool per_pair, int nx, bool rough = false,
+                bool one_material = false) {
   const double half = nx * 0.0055 / 2;
   auto prm = basic_params(1e-9, Vec3(0.3, 0.1, -9.81), half);
   prm.normal_law = law;
@@ -44,9 +45,11 @@ Simulation pour(NormalLawKind law, bool friction, bool per_pair, int nx, bool ro
   prm.periodic = {true, true, false};
   prm.domain_lo = Vec3(-half, -half, -0.001);
   prm.domain_hi = Vec3(half, half, 0.1);
-  PairTable t = paper_pairs(friction);
-  Simulation sim(prm, t, paper_materials());
-  sim.walls().add(Plane{Vec3::Zero(), Vec3::UnitZ()}, 1, "floor");
+  // one material: the batched loop reads the one pair of parameters once, not per contact
+  PairTable t = one_material ? single_pair(25000, 0.5, friction ? 5250 : 0, friction ? 30 : 0)
+                             : paper_pairs(friction);
+  Simulation sim(prm, t, one_material ? single_material() : paper_materials());
+  sim.walls().add(Plane{Vec3::Zero(), Vec3::UnitZ()}, one_material ? 0 : 1, "floor");
   const int nb = rough ? int(2 * half / (1.9 * kRadius)) : 0;  // fixed spheres per row
   for (int j = 0; j < nb; ++j)
     for (int i = 0; i < nb; ++i)
@@ -69,18 +72,19 @@ Simulation pour(NormalLawKind law, bool friction, bool per_pair, int nx, bool ro
 /// Pours the pile (per-pair loop), lets it settle into a dense bed creeping under the sideways
 /// gravity, then continues it kSteps steps with each loop from the same checkpoint.
 void expect_same_run(NormalLawKind law, bool friction, int threads, int nx = 8,
-                     bool rough = false) {
+                     bool rough = false, bool one_material = false) {
   const int before = omp_get_max_threads();
   omp_set_num_threads(threads);
   const std::string path = ::testing::TempDir() + "batched_" + std::to_string(int(law)) +
                            std::to_string(friction) + std::to_string(threads) +
-                           std::to_string(rough) + ".ckpt";
+                           std::to_string(rough) + std::to_string(one_material) + ".ckpt";
   {
-    Simulation s = pour(law, friction, true, nx, rough);
+    Simulation s = pour(law, friction, true, nx, rough, one_material);
     s.run(kSettle);
     s.save_checkpoint(path);
   }
-  Simulation a = pour(law, friction, false, nx, rough), b = pour(law, friction, true, nx, rough);
+  Simulation a = pour(law, friction, false, nx, rough, one_material),
+             b = pour(law, friction, true, nx, rough, one_material);
   a.load_checkpoint(path);
   b.load_checkpoint(path);
   std::remove(path.c_str());
@@ -137,4 +141,68 @@ TEST(Batched, RoughBaseWaltonBraunMatchesThePairLoop) {
 }
 TEST(Batched, RoughBaseTwoThreadsMatchThePairLoop) {
   expect_same_run(NormalLawKind::LinearSpringDashpot, true, 2, 16, true);
+}
+// one material (the batched loop's uniform parameters)
+TEST(Batched, OneMaterialSpringDashpotMatchesThePairLoop) {
+  expect_same_run(NormalLawKind::LinearSpringDashpot, true, 1, 8, false, true);
+}
+TEST(Batched, OneMaterialWaltonBraunTwoThreadsMatchThePairLoop) {
+  expect_same_run(NormalLawKind::WaltonBraun, true, 2, 16, false, true);
+}
+
+namespace {
+/// A sphere of radius 15 r, particle 0, with a shell of 600 beads of radius r around it, each
+/// overlapping it by 0.005 r and moving in on it: the big sphere's row of the list (the list is
+/// not re-sorted, so its row holds every pair with it) is longer than one batch of the batched
+/// loop (512 entries) and goes over two, with contacts in both.
+Simulation big_sphere(bool per_pair) {
+  auto prm = basic_params(1e-9, Vec3::Zero(), 0.2);
+  prm.normal_law = NormalLawKind::LinearSpringDashpot;
+  prm.track_energy = per_pair;
+  prm.sort_every = 0;
+  Simulation sim(prm, paper_pairs(true), paper_materials());
+  const double R = 15 * kRadius, rho = R + 0.995 * kRadius;
+  sim.add_particle(Vec3::Zero(), Vec3::Zero(), R, 0);
+  constexpr int kShell = 600;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int k = 0; k < kShell; ++k) {  // a Fibonacci lattice: about 2.3 r apart
+    const double z = 1 - (k + 0.5) * 2.0 / kShell, s = std::sqrt(1 - z * z);
+    const double phi = k * M_PI * (3 - std::sqrt(5.0));
+    const Vec3 n(s * std::cos(phi), s * std::sin(phi), z);
+    sim.add_particle(rho * n, -0.3 * n + 0.05 * Vec3(u(rng), u(rng), u(rng)), kRadius, 0);
+  }
+  sim.set_dt(0.3 * sim.time_step_limit().dt_critical);
+  return sim;
+}
+}  // namespace
+
+TEST(Batched, RowLongerThanABatchMatchesThePairLoop) {
+  Simulation a = big_sphere(false), b = big_sphere(true);
+  a.step();
+  b.step();
+  a.update_contact_counts();
+  const int touching = a.particles().contacts[0];
+  EXPECT_GT(touching, 512);  // the contacts of the second batch too
+  const std::size_t row = a.pair_list().start[1] - a.pair_list().start[0];
+  ASSERT_EQ(a.particles().r[0], 15 * kRadius);  // storage order as added (no sort)
+  EXPECT_GT(row, 512u);                         // the big sphere's row: over one batch
+  double df = 0, fmax = 0;
+  for (std::size_t i = 0; i < a.particles().size(); ++i) {
+    df = std::max({df, (a.particles().f[i] - b.particles().f[i]).norm(),
+                   (a.particles().t[i] - b.particles().t[i]).norm() / a.particles().r[i]});
+    fmax = std::max(fmax, b.particles().f[i].norm());
+  }
+  a.run(300);
+  b.run(300);
+  double dx = 0;
+  for (std::size_t i = 0; i < a.particles().size(); ++i)
+    dx = std::max(dx, (a.particles().x[i] - b.particles().x[i]).norm());
+  EXPECT_GT(fmax, 0);
+  EXPECT_LT(df, 1e-9 * fmax);
+  EXPECT_LT(dx, 1e-9 * kRadius);
+  std::printf("row of the big sphere %zu entries, %d contacts on it at the first step; largest differences: loads "
+              "%.2g of the largest, after 301 steps %.2g r\n",
+              row, touching, df / fmax,
+              dx / kRadius);
 }
