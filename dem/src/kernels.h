@@ -120,6 +120,8 @@ struct Context {
   /// in `kicked`; the caller then runs neither wall_forces nor a kick pass. Null: forces only.
   const KickArgs* kick = nullptr;
   bool kicked = false;    ///< set by the pair loop when it did the kicks and the wall contacts
+  /// Every particle of one material m: the index m * nmat + m of their pair in table; else -1.
+  int uniform_pair = -1;
   long list_version = 0;  ///< changes with every list build (for the kick plan)
 };
 
@@ -132,8 +134,8 @@ struct Context {
 /// contacts' forces, torque levers, overlaps and new histories to b (stored by the caller).
 /// Returns the sum of F_n^2 / (2 k_n^1). Fixed: a scene with fixed spheres; b.fixed marks
 /// the contacts with one, whose reduced mass is then the other sphere's (an infinite mass, as in
-/// pair_forces). Uniform: one material (one pair of parameters for every contact, read once
-/// rather than gathered per lane). Not inlined: in the pair loop's body it costs that loop
+/// pair_forces). Uniform: every particle of one material, table[0] the pair of parameters of
+/// every contact (read once rather than gathered per lane). Not inlined: in the pair loop's body it costs that loop
 /// registers (measured: 15 % slower).
 template <class Model, bool Fixed, bool Uniform>
 [[gnu::noinline]] double evaluate_batch(ContactBatch& b, std::size_t nc, const ParticleStore& p,
@@ -499,8 +501,9 @@ void pair_forces_batched(Context& c) {
         }
         if (q == start[i + 1]) ++i;  // row i is done (else it goes on in the next batch)
       }
-      bound += c.nmat == 1
-                   ? evaluate_batch<Model, Fixed, true>(b, nc, p, store, c.table, 1, c.dt)
+      bound += c.uniform_pair >= 0
+                   ? evaluate_batch<Model, Fixed, true>(b, nc, p, store, c.table + c.uniform_pair,
+                                                        1, c.dt)
                    : evaluate_batch<Model, Fixed, false>(b, nc, p, store, c.table, c.nmat, c.dt);
       for (std::size_t k = 0; k < nc; ++k) {
         const std::size_t ci = b.i[k], o = b.o[k];

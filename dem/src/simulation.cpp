@@ -450,6 +450,10 @@ void Simulation::rebuild() {
   double rmax = 0;
   for (double r : p_.r) rmax = std::max(rmax, r);
   const double cutoff = 2 * rmax + skin_;
+  uniform_pair_ = -1;
+  if (!p_.empty() && std::all_of(p_.material.begin(), p_.material.end(),
+                                 [&](int m) { return m == p_.material[0]; }))
+    uniform_pair_ = p_.material[0] * int(pairs_.size()) + p_.material[0];
   if (prm_.sort_every > 0 && builds_ % prm_.sort_every == 0 && !p_.empty())
     p_.permute(cell_order(p_, cutoff));
   NeighbourSettings ns;
@@ -479,6 +483,7 @@ bool Simulation::compute_forces(bool kick) {
   Context c{p_, ghosts_, pairs_list_, wall_list_, walls_, pairs_.data(), pairs_.size(),
             prm_.dt, prm_.max_overlap_fraction, prm_.max_wall_overlap_fraction, *buf_};
   if (masks()) c.asleep = p_.asleep.data();
+  c.uniform_pair = uniform_pair_;
   c.loads_cleared = loads_cleared_;
   loads_cleared_ = false;
   // the kicks in the pair loop where it can do them (Context::kick)

@@ -1,6 +1,9 @@
 // The batched pair loop (scenes without sleeping or the energy ledger: the contact law over SIMD
 // lanes) against the per-pair loop (taken when the ledger or sleeping is on): the same physics,
-// so the same results up to rounding. Also on a rough base of fixed spheres. A pile is poured and settles (per-pair loop) into a
+// so the same results up to rounding. Also on a rough base of fixed spheres, with beads of one
+// material and of two (the batched loop reads one material's pair parameters once, and gathers
+// them per contact otherwise), and with a row of the list longer than one batch (a big sphere in
+// a shell of small ones). A pile is poured and settles (per-pair loop) into a
 // dense bed creeping under a sideways gravity in an x-y periodic box (ghosts); from its
 // checkpoint each loop continues, for both normal laws, with and without friction, on 1 and 2
 // threads (2048 beads). After one step every bead's force and torque / r agree within 1e-9 of the
@@ -27,13 +30,18 @@ namespace {
 constexpr int kSettle = 15000, kSteps = 200;
 constexpr double kSpeed = 0.2;  // initial random velocities (m/s)
 
+/// The beads' materials: all grains of the paper's table; all of its obstacle material (its pair
+/// with itself is not the table's first); the one material of a one-pair table; grains and
+/// obstacle material alternating (grain-obstacle pairs are stiffer in shear, 18 deg).
+enum class Mix { kGrains, kObstacle, kOneMaterial, kGrainsAndObstacle };
+
 /// nx * nx * 8 beads poured onto a floor in an x-y periodic box, with a sideways gravity. Rough:
 /// onto a layer of fixed spheres on the floor instead, 1.9 r apart (so that neighbours overlap:
 /// pairs of two fixed spheres, which neither loop evaluates). per_pair: the run takes the
 /// per-pair loop, through the energy ledger, or (rough: the ledger refuses fixed spheres) through
 /// sleeping on with a speed no moving grain is slower than (none ever sleeps).
 Simulation pour(NormalLawKind law, bool friction, bool per_pair, int nx, bool rough = false,
-                bool one_material = false) {
+                Mix mix = Mix::kGrains) {
   const double half = nx * 0.0055 / 2;
   auto prm = basic_params(1e-9, Vec3(0.3, 0.1, -9.81), half);
   prm.normal_law = law;
@@ -45,7 +53,7 @@ Simulation pour(NormalLawKind law, bool friction, bool per_pair, int nx, bool ro
   prm.periodic = {true, true, false};
   prm.domain_lo = Vec3(-half, -half, -0.001);
   prm.domain_hi = Vec3(half, half, 0.1);
-  // one material: the batched loop reads the one pair of parameters once, not per contact
+  const bool one_material = mix == Mix::kOneMaterial;
   PairTable t = one_material ? single_pair(25000, 0.5, friction ? 5250 : 0, friction ? 30 : 0)
                              : paper_pairs(friction);
   Simulation sim(prm, t, one_material ? single_material() : paper_materials());
@@ -64,7 +72,10 @@ Simulation pour(NormalLawKind law, bool friction, bool per_pair, int nx, bool ro
         sim.add_particle(Vec3(-half + (i + 0.5) * 0.0055, -half + (j + 0.5) * 0.0055,
                               z0 + kRadius * 1.05 + k * h) +
                              0.05 * kRadius * Vec3(u(rng), u(rng), u(rng)),
-                         kSpeed * Vec3(u(rng), u(rng), u(rng)), kRadius * (1 + 0.05 * u(rng)), 0);
+                         kSpeed * Vec3(u(rng), u(rng), u(rng)), kRadius * (1 + 0.05 * u(rng)),
+                         mix == Mix::kObstacle || (mix == Mix::kGrainsAndObstacle && (i + j + k) % 2)
+                             ? 2
+                             : 0);
   sim.set_dt(0.3 * sim.time_step_limit().dt_critical);
   return sim;
 }
@@ -72,19 +83,19 @@ Simulation pour(NormalLawKind law, bool friction, bool per_pair, int nx, bool ro
 /// Pours the pile (per-pair loop), lets it settle into a dense bed creeping under the sideways
 /// gravity, then continues it kSteps steps with each loop from the same checkpoint.
 void expect_same_run(NormalLawKind law, bool friction, int threads, int nx = 8,
-                     bool rough = false, bool one_material = false) {
+                     bool rough = false, Mix mix = Mix::kGrains) {
   const int before = omp_get_max_threads();
   omp_set_num_threads(threads);
   const std::string path = ::testing::TempDir() + "batched_" + std::to_string(int(law)) +
                            std::to_string(friction) + std::to_string(threads) +
-                           std::to_string(rough) + std::to_string(one_material) + ".ckpt";
+                           std::to_string(rough) + std::to_string(int(mix)) + ".ckpt";
   {
-    Simulation s = pour(law, friction, true, nx, rough, one_material);
+    Simulation s = pour(law, friction, true, nx, rough, mix);
     s.run(kSettle);
     s.save_checkpoint(path);
   }
-  Simulation a = pour(law, friction, false, nx, rough, one_material),
-             b = pour(law, friction, true, nx, rough, one_material);
+  Simulation a = pour(law, friction, false, nx, rough, mix),
+             b = pour(law, friction, true, nx, rough, mix);
   a.load_checkpoint(path);
   b.load_checkpoint(path);
   std::remove(path.c_str());
@@ -142,12 +153,20 @@ TEST(Batched, RoughBaseWaltonBraunMatchesThePairLoop) {
 TEST(Batched, RoughBaseTwoThreadsMatchThePairLoop) {
   expect_same_run(NormalLawKind::LinearSpringDashpot, true, 2, 16, true);
 }
-// one material (the batched loop's uniform parameters)
+// a table of one material; beads of two materials (the batched loop then gathers each contact's
+// parameters; with one, it reads them once)
 TEST(Batched, OneMaterialSpringDashpotMatchesThePairLoop) {
-  expect_same_run(NormalLawKind::LinearSpringDashpot, true, 1, 8, false, true);
+  expect_same_run(NormalLawKind::LinearSpringDashpot, true, 1, 8, false, Mix::kOneMaterial);
 }
-TEST(Batched, OneMaterialWaltonBraunTwoThreadsMatchThePairLoop) {
-  expect_same_run(NormalLawKind::WaltonBraun, true, 2, 16, false, true);
+TEST(Batched, ObstacleMaterialWaltonBraunMatchesThePairLoop) {
+  expect_same_run(NormalLawKind::WaltonBraun, true, 1, 8, false, Mix::kObstacle);
+}
+TEST(Batched, TwoMaterialsWaltonBraunMatchesThePairLoop) {
+  expect_same_run(NormalLawKind::WaltonBraun, true, 1, 8, false, Mix::kGrainsAndObstacle);
+}
+TEST(Batched, TwoMaterialsSpringDashpotTwoThreadsMatchThePairLoop) {
+  expect_same_run(NormalLawKind::LinearSpringDashpot, true, 2, 16, false,
+                  Mix::kGrainsAndObstacle);
 }
 
 namespace {

@@ -190,6 +190,7 @@ class Simulation {
   double energy_floor_ = 0;  ///< N m g r: scale below which KE jumps are not checked
   double skin_ = 0;
   std::vector<std::uint8_t> wake_;  ///< set by the pair loop: a sleeper touched by a moving grain
+  int uniform_pair_ = -1;  ///< every particle of one material m: m * materials + m (at the last build)
   bool any_fixed_ = false;          ///< a fixed sphere exists (the kicks and pair loop mask then)
   /// the fused kick pass zeroed f and t after its last use of them: the next force evaluation
   /// adds to them without clearing them first (one pass over the loads fewer per step)
