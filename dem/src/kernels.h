@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -135,8 +136,8 @@ struct Context {
 /// Returns the sum of F_n^2 / (2 k_n^1). Fixed: a scene with fixed spheres; b.fixed marks
 /// the contacts with one, whose reduced mass is then the other sphere's (an infinite mass, as in
 /// pair_forces). Uniform: every particle of one material, table[0] the pair of parameters of
-/// every contact (read once rather than gathered per lane). Not inlined: in the pair loop's body it costs that loop
-/// registers (measured: 15 % slower).
+/// every contact (read once rather than gathered per lane). Not inlined: in the pair loop's body
+/// it cost that loop registers (measured: 15 % slower).
 template <class Model, bool Fixed, bool Uniform>
 [[gnu::noinline]] double evaluate_batch(ContactBatch& b, std::size_t nc, const ParticleStore& p,
                       const ContactState* __restrict st, const PairParams* __restrict table,

@@ -30,10 +30,10 @@ namespace {
 constexpr int kSettle = 15000, kSteps = 200;
 constexpr double kSpeed = 0.2;  // initial random velocities (m/s)
 
-/// The beads' materials: all grains of the paper's table; all of its obstacle material (its pair
-/// with itself is not the table's first); the one material of a one-pair table; grains and
-/// obstacle material alternating (grain-obstacle pairs are stiffer in shear, 18 deg).
-enum class Mix { kGrains, kObstacle, kOneMaterial, kGrainsAndObstacle };
+/// The beads' materials, of the paper's table: all grains (one material, whose pair is the table's
+/// first); all of the obstacle material (one material, whose pair with itself is not the first);
+/// grains and obstacle material alternating (grain-obstacle pairs are stiffer in shear, 18 deg).
+enum class Mix { kGrains, kObstacle, kGrainsAndObstacle };
 
 /// nx * nx * 8 beads poured onto a floor in an x-y periodic box, with a sideways gravity. Rough:
 /// onto a layer of fixed spheres on the floor instead, 1.9 r apart (so that neighbours overlap:
@@ -53,11 +53,9 @@ Simulation pour(NormalLawKind law, bool friction, bool per_pair, int nx, bool ro
   prm.periodic = {true, true, false};
   prm.domain_lo = Vec3(-half, -half, -0.001);
   prm.domain_hi = Vec3(half, half, 0.1);
-  const bool one_material = mix == Mix::kOneMaterial;
-  PairTable t = one_material ? single_pair(25000, 0.5, friction ? 5250 : 0, friction ? 30 : 0)
-                             : paper_pairs(friction);
-  Simulation sim(prm, t, one_material ? single_material() : paper_materials());
-  sim.walls().add(Plane{Vec3::Zero(), Vec3::UnitZ()}, one_material ? 0 : 1, "floor");
+  PairTable t = paper_pairs(friction);
+  Simulation sim(prm, t, paper_materials());
+  sim.walls().add(Plane{Vec3::Zero(), Vec3::UnitZ()}, 1, "floor");
   const int nb = rough ? int(2 * half / (1.9 * kRadius)) : 0;  // fixed spheres per row
   for (int j = 0; j < nb; ++j)
     for (int i = 0; i < nb; ++i)
@@ -153,11 +151,8 @@ TEST(Batched, RoughBaseWaltonBraunMatchesThePairLoop) {
 TEST(Batched, RoughBaseTwoThreadsMatchThePairLoop) {
   expect_same_run(NormalLawKind::LinearSpringDashpot, true, 2, 16, true);
 }
-// a table of one material; beads of two materials (the batched loop then gathers each contact's
-// parameters; with one, it reads them once)
-TEST(Batched, OneMaterialSpringDashpotMatchesThePairLoop) {
-  expect_same_run(NormalLawKind::LinearSpringDashpot, true, 1, 8, false, Mix::kOneMaterial);
-}
+// the beads of one material other than the first (the batched loop reads that pair's parameters
+// once), and of two (it gathers each contact's); the tests above: all of the first material
 TEST(Batched, ObstacleMaterialWaltonBraunMatchesThePairLoop) {
   expect_same_run(NormalLawKind::WaltonBraun, true, 1, 8, false, Mix::kObstacle);
 }
