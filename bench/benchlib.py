@@ -24,9 +24,9 @@ def peer_gammas():
 
 
 def peer_command(exe, data, angle_deg, warm, steps, ranks=1, sample=100000, seed=1, perturb=0.0,
-                 script="in.lammps"):
+                 script="in.lammps", skin_d=0.2):
     """The command line running bench/peers/<script> with `exe` on `ranks` MPI ranks; the packing
-    slab is 5 d < z < 12 d, as bench_chute's default."""
+    slab is 5 d < z < 12 d, as bench_chute's default; the neighbour skin skin_d diameters."""
     th = math.radians(angle_deg)
     g, gw = peer_gammas()
     cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(ranks), exe] if ranks > 1 else [exe]
@@ -35,7 +35,8 @@ def peer_command(exe, data, angle_deg, warm, steps, ranks=1, sample=100000, seed
                   "-var", "WARM", str(warm), "-var", "STEPS", str(steps), "-var", "GAMMA", f"{g:.10f}",
                   "-var", "GAMMA_WALL", f"{gw:.10f}", "-var", "SAMPLE", str(sample),
                   "-var", "ZLO", f"{5 * D:.10g}", "-var", "ZHI", f"{12 * D:.10g}",
-                  "-var", "SEED", str(seed), "-var", "PERTURB", str(perturb)]
+                  "-var", "SEED", str(seed), "-var", "PERTURB", str(perturb),
+                  "-var", "SKIN", f"{skin_d * D:.10g}"]
 
 
 def peer_speed(log):

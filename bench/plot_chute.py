@@ -21,15 +21,19 @@ def speeds_plot(path, out):
     d = json.load(open(path))
     sizes = list(d["sizes"])
     fig, axes = plt.subplots(1, len(sizes), figsize=(5 * len(sizes), 4), squeeze=False)
-    codes = [("ours", "C0"), ("ours_passive", "C9"), ("lammps", "C3"), ("liggghts", "C2")]
+    codes = [("ours", "C0"), ("ours_skin0.2", "C1"), ("ours_passive", "C9"), ("lammps", "C3"),
+             ("lammps_skin0.1", "C6"), ("liggghts", "C2")]
+    names = {"ours": "ours (skin 0.1 d)", "ours_skin0.2": "ours, skin 0.2 d", "lammps": "LAMMPS (0.2 d)",
+             "lammps_skin0.1": "LAMMPS, skin 0.1 d", "liggghts": "LIGGGHTS (0.2 d)", "ours_passive": "ours, PASSIVE"}
     for ax, n in zip(axes[0], sizes):
         r = d["sizes"][n]
         for t, threads in enumerate(("1_thread", "2_thread")):
             present = [(c, col) for c, col in codes if c in r[threads]]
             for k, (c, col) in enumerate(present):
                 s = r[threads][c]
-                x = t + (k - (len(present) - 1) / 2) * 0.2
-                ax.bar(x, s["median"], width=0.18, color=col, label=c if t == 1 or c != "ours_passive" else None)
+                w = 0.8 / max(len(present), 4)
+                x = t + (k - (len(present) - 1) / 2) * w
+                ax.bar(x, s["median"], width=0.9 * w, color=col, label=names.get(c, c))
                 ax.plot([x, x], [s["min"], s["max"]], color="k", lw=1)
         ax.set_xticks([0, 1], ["1 thread / rank", "2 threads / ranks"])
         ax.set_ylabel("bead-steps per second")

@@ -8,7 +8,10 @@
    box): k = 2 (34 992 beads) and 4 (139 968), each code on the same file with the same physics
    (peers/in.lammps, peers/in.liggghts), 1 and 2 threads (ours: OpenMP) or MPI ranks (the Debian
    packages have no OpenMP styles), --repeats times each, interleaved; the median and spread of
-   particle-steps per second, and the ratios, go to docs/results/bench/chute.json.
+   particle-steps per second, and the ratios, go to docs/results/bench/chute.json. Each code runs
+   at its script's skin (ours 0.1 d, bench_chute's default; the peers 0.2 d) and, on 1 thread,
+   also at the other's (ours at 0.2 d, LAMMPS at 0.1 d): ratio_vs_lammps_1thread is against
+   LAMMPS at the faster of its two.
 3. Scaling (--scaling; --scaling-only skips step 2): ours and LAMMPS (unless --no-peers),
    1 thread, k = 1, 2, 4, 11 (8 748 to 1 058 508 beads), the sizes in turn in each of --repeats
    rounds (1e6: 300 timed steps after 50): cost per particle-step, memory per bead and how much
@@ -99,8 +102,9 @@ def peer_data(state, k):
     return data
 
 
-def peer(exe, script, ranks, data, a):
-    return peer_speed(run(peer_command(exe, data, a.angle, a.warm, a.steps, ranks=ranks, script=script)))
+def peer(exe, script, ranks, data, a, skin_d=0.2):
+    return peer_speed(run(peer_command(exe, data, a.angle, a.warm, a.steps, ranks=ranks, script=script,
+                                       skin_d=skin_d)))
 
 
 def stats(v):
@@ -109,8 +113,10 @@ def stats(v):
 
 def paired_ratio(codes):
     """The median over the repeats of ours / LAMMPS within a repeat (the codes run back to back in
-    each repeat, so a slow phase of the shared machine that outlasts a repeat cancels out)."""
-    return statistics.median(o / l for o, l in zip(codes["ours"]["runs"], codes["lammps"]["runs"]))
+    each repeat, so a slow phase of the shared machine that outlasts a repeat cancels out), LAMMPS at
+    its faster skin of the repeat."""
+    return statistics.median(o / max(l, ls) for o, l, ls in
+                             zip(codes["ours"]["runs"], codes["lammps"]["runs"], codes["lammps_skin0.1"]["runs"]))
 
 
 def main():
@@ -164,17 +170,26 @@ def main():
                 runs = {"ours": [], "lammps": [], "liggghts": []}
                 if threads > 1:
                     runs["ours_passive"] = []
+                else:  # each code also at the other's skin: ours at 0.2 d, LAMMPS at 0.1 d
+                    runs["ours_skin0.2"], runs["lammps_skin0.1"] = [], []
                 for r in range(a.repeats):
                     runs["ours"].append(ours(state, k, threads, a)[0])
                     if threads > 1:  # sleeping threads at every barrier: the cost on a shared machine
                         runs["ours_passive"].append(ours(state, k, threads, a, wait_policy="PASSIVE")[0])
+                    else:
+                        runs["ours_skin0.2"].append(ours(state, k, threads, a, extra=("--skin", "0.2"))[0])
+                        runs["lammps_skin0.1"].append(peer("lmp", "in.lammps", threads, data, a, skin_d=0.1))
                     runs["lammps"].append(peer("lmp", "in.lammps", threads, data, a))
                     runs["liggghts"].append(peer("liggghts", "in.liggghts", threads, data, a))
                     print(n, threads, r, {c: "%.3e" % v[-1] for c, v in runs.items()}, flush=True)
                 res[f"{threads}_thread"] = {c: stats(v) for c, v in runs.items()}
             o1, l1 = res["1_thread"]["ours"]["median"], res["1_thread"]["lammps"]["median"]
-            res["ratio_vs_lammps_1thread"] = o1 / l1
+            l1s = res["1_thread"]["lammps_skin0.1"]["median"]
+            # against LAMMPS at its faster skin of the two (0.2 d: its script's; 0.1 d: ours)
+            res["ratio_vs_lammps_1thread"] = o1 / max(l1, l1s)
             res["ratio_vs_lammps_1thread_paired"] = paired_ratio(res["1_thread"])
+            res["ratio_vs_lammps_1thread_both_skin0.2"] = res["1_thread"]["ours_skin0.2"]["median"] / l1
+            res["lammps_skin0.1_vs_0.2"] = l1s / l1
             res["ratio_vs_liggghts_1thread"] = o1 / res["1_thread"]["liggghts"]["median"]
             res["speedup_2threads"] = res["2_thread"]["ours"]["median"] / o1
             res["speedup_2threads_passive"] = res["2_thread"]["ours_passive"]["median"] / o1

@@ -78,10 +78,11 @@ def main():
             sys.exit("--scene chute needs --state (a developed chute state written by bench_chute)")
         a.chute_dt_critical = chute_dt_critical()
         a.chute_time = 0.1
-        default = {"dt_fraction": round(5e-6 / a.chute_dt_critical, 4), "skin": 0.2, "seed": 1}
+        # bench_chute's defaults: dt 5e-6 s, skin 0.1 d (0.2 d before session 12)
+        default = {"dt_fraction": round(5e-6 / a.chute_dt_critical, 4), "skin": 0.1, "seed": 1}
         reference = dict(default, dt_fraction=0.01)
         sweep = [dict(default, dt_fraction=f) for f in (0.03, 0.15, 0.3, 0.45)]
-        sweep += [dict(default, skin=s) for s in (0.05, 0.1, 0.4, 0.8)]
+        sweep += [dict(default, skin=s) for s in (0.05, 0.2, 0.4, 0.8)]
         case, quantities = chute_case, CHUTE_QUANTITIES
     seeds = [dict(default, seed=s) for s in range(2, a.seeds + 1)]
     exe = os.path.join(a.build, "apps", "drag_study", "drag_study") if a.scene == "drag" else \

@@ -163,8 +163,10 @@ Parameters::Parameters() {
         "the engine refuses more than 0.5).");
   entry("Verlet skin", "0", Patterns::Double(0, 2),
         "Neighbour-list skin in mean diameters; 0: the engine's default (0.2 d). The lists are "
-        "rebuilt when a bead moved more than half the skin: a larger skin means fewer rebuilds "
-        "in a fast flow but longer lists. Changes only the cost, not the result beyond round-off.");
+        "rebuilt when two beads may have closed by the skin (from the spread of their "
+        "displacements since the build: a flow that moves as a whole keeps its lists) or a bead "
+        "on a wall: a larger skin means fewer rebuilds but longer lists. Changes only the cost, "
+        "not the result beyond round-off.");
   entry("Sleep speed", "0", Patterns::Double(0, 10),
         "Sleeping grains (m/s; 0: off): a bead slower than this (and its rim speed r|w|) for "
         "'Sleep steps' steps is frozen and the contacts between frozen beads are skipped, until "

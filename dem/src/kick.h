@@ -36,13 +36,22 @@ struct KickArgs {
   bool energy;  ///< rotational and gravitational energy summed
 };
 
-/// What the guards need from a pass: the largest squared displacement since the build, the
-/// kinetic and potential energies, and a particle that left the domain or went non-finite.
+/// What the guards need from a pass: the largest squared displacement since the build and the
+/// bounds of the displacements' components (the list's validity tests, Simulation::
+/// after_first_kick), the kinetic and potential energies, and a particle that left the domain
+/// or went non-finite.
 struct KickSums {
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
   double disp2 = 0, kt = 0, kr = 0, pg = 0;
+  /// smallest and largest x - x0 along each axis over the particles updated (empty: inf, -inf)
+  double dmin[3] = {kInf, kInf, kInf}, dmax[3] = {-kInf, -kInf, -kInf};
   long out = -1, bad_x = -1, bad_v = -1;
   void add(const KickSums& o) {
     disp2 = disp2 < o.disp2 ? o.disp2 : disp2;
+    for (int k = 0; k < 3; ++k) {
+      dmin[k] = dmin[k] < o.dmin[k] ? dmin[k] : o.dmin[k];
+      dmax[k] = dmax[k] > o.dmax[k] ? dmax[k] : o.dmax[k];
+    }
     kt += o.kt;
     kr += o.kr;
     pg += o.pg;
@@ -87,8 +96,11 @@ void kick_lanes(const KickArgs& a, std::size_t b, std::size_t e, KickSums& s) {
     return d2 < inf && y0 >= lo0 && y0 <= hi0 && y1 >= lo1 && y1 <= hi1 && y2 >= lo2 && y2 <= hi2;
   };
   double disp2 = s.disp2, kt = 0, kr = 0, pg = 0;
+  double mn0 = s.dmin[0], mn1 = s.dmin[1], mn2 = s.dmin[2];
+  double mx0 = s.dmax[0], mx1 = s.dmax[1], mx2 = s.dmax[2];
   long flag_v = -1, flag_x = -1;
-#pragma omp simd reduction(max : disp2, flag_v, flag_x) reduction(+ : kt, kr, pg)
+#pragma omp simd reduction(max : disp2, flag_v, flag_x, mx0, mx1, mx2) \
+    reduction(min : mn0, mn1, mn2) reduction(+ : kt, kr, pg)
   for (std::size_t i = b; i < e; ++i) {
     const std::size_t k = 3 * i;
     double h = hdt;
@@ -134,6 +146,12 @@ void kick_lanes(const KickArgs& a, std::size_t b, std::size_t e, KickSums& s) {
       const double d0 = y0 - x0[k], d1 = y1 - x0[k + 1], dd = y2 - x0[k + 2];
       const double d2 = d0 * d0 + d1 * d1 + dd * dd;
       disp2 = disp2 < d2 ? d2 : disp2;
+      mn0 = mn0 < d0 ? mn0 : d0;
+      mn1 = mn1 < d1 ? mn1 : d1;
+      mn2 = mn2 < dd ? mn2 : dd;
+      mx0 = mx0 > d0 ? mx0 : d0;
+      mx1 = mx1 > d1 ? mx1 : d1;
+      mx2 = mx2 > dd ? mx2 : dd;
       flag_x = inside(y0, y1, y2, d2) ? flag_x : long(i);
     }
     v[k] = v0;
@@ -150,6 +168,12 @@ void kick_lanes(const KickArgs& a, std::size_t b, std::size_t e, KickSums& s) {
     }
   }
   s.disp2 = disp2;
+  s.dmin[0] = mn0;
+  s.dmin[1] = mn1;
+  s.dmin[2] = mn2;
+  s.dmax[0] = mx0;
+  s.dmax[1] = mx1;
+  s.dmax[2] = mx2;
   s.kt += kt;
   s.kr += kr;
   s.pg += pg;

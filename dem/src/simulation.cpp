@@ -354,22 +354,51 @@ void Simulation::after_kicks(const std::vector<detail::KickSums>& part) {
   for (const auto& s : part) k.add(s);  // in thread order
   if constexpr (Second && First) loads_cleared_ = true;
   if constexpr (Second) after_second_kick(k.kt, k.kr, k.pg, k.bad_v);
-  if constexpr (First) after_first_kick(k.disp2, k.out, k.bad_x);
+  if constexpr (First) after_first_kick(k);
 }
 
-void Simulation::after_first_kick(double disp2, long out, long bad) {
+void Simulation::after_first_kick(const detail::KickSums& k) {
+  const long out = k.out, bad = k.bad_x;
   if (bad >= 0) fail("non-finite position or velocity (the run went unstable)", std::size_t(bad));
   if (out >= 0 && !prm_.outflow)
     fail("a particle left the domain " + vec_str(prm_.domain_lo) + " - " +
              vec_str(prm_.domain_hi) + " (enable outflow to remove such particles)",
          std::size_t(out));
-  // an outflowing particle is removed at the next list build (the displacement criterion
-  // below, at most skin / (2 v dt) steps later), not by a build of its own: in a draining
-  // canal beads leave every few steps, and a build per departure made the list builds half of
-  // the run time. Until then it moves on beyond the domain with its neighbours of the last
-  // build (only other leaving beads can be there: the domain ends past every wall).
-  const double d = std::sqrt(disp2);
-  if (2 * d > skin_ || d + wall_disp_since_build_ > skin_) need_rebuild_ = true;
+  // The lists stay complete while no pair and no particle-wall gap can have closed by more than
+  // the skin since the build. Bounds, from the displacements u_i = x_i - x_i(build):
+  // - a pair closes by at most |u_i - u_j| <= min(2 max_i |u_i|, |u_max - u_min|), u_min and
+  //   u_max the componentwise bounds of the u_i (a Galilean bound: a flow that mostly translates,
+  //   as an avalanche down a chute does, keeps its list far longer than under 2 max |u_i|);
+  // - a particle closes on a plane (unit normal n towards the particles) by at most
+  //   max_i (-u_i . n) <= sum_k max(-u_min,k n_k, -u_max,k n_k), and on any wall by at most
+  //   max |u_i|; plus the walls' own displacement since the build.
+  // An outflowing particle is removed at the next list build, not by a build of its own: in a
+  // draining canal beads leave every few steps, and a build per departure made the list builds
+  // half of the run time. While any particle is beyond the domain the builds come at least as
+  // often as under 2 max |u_i| <= skin (at most skin / (2 v dt) steps after a departure): a
+  // Galilean bound alone could keep departed beads, moving on with their neighbours of the
+  // last build (only other leaving beads can be there: the domain ends past every wall), for
+  // as long as the flow translates.
+  const double d = std::sqrt(k.disp2);
+  double span2 = 0;
+  for (int a = 0; a < 3; ++a) {
+    const double s = std::max(k.dmax[a] - k.dmin[a], 0.0);
+    span2 += s * s;
+  }
+  const double pair_bound = out >= 0 ? 2 * d : std::min(2 * d, std::sqrt(span2));
+  double wall_bound = 0;
+  for (const Wall& w : walls_.walls) {
+    if (!w.active) continue;
+    double b = d;
+    if (w.kind == WallKind::Plane && span2 > 0) {
+      const Vec3& nrm = walls_.planes[std::size_t(w.index)].normal;
+      double a_n = 0;
+      for (int a = 0; a < 3; ++a) a_n += std::max(-k.dmin[a] * nrm[a], -k.dmax[a] * nrm[a]);
+      b = std::min(b, std::max(a_n, 0.0));
+    }
+    wall_bound = std::max(wall_bound, b);
+  }
+  if (pair_bound > skin_ || wall_bound + wall_disp_since_build_ > skin_) need_rebuild_ = true;
 }
 
 void Simulation::after_second_kick(double kt, double kr, double pg, long bad) {

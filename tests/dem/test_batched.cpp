@@ -97,6 +97,15 @@ void expect_same_run(NormalLawKind law, bool friction, int threads, int nx = 8,
   a.load_checkpoint(path);
   b.load_checkpoint(path);
   std::remove(path.c_str());
+  // the same push along x for both: the settled bed may have jammed (over a rough base it then
+  // creeps at under 1e-3 m/s, how fast depends on round-off in the settling), and the loops
+  // would be compared on beads at rest
+  for (Simulation* s : {&a, &b}) {
+    ParticleStore& p = s->particles_mutable();
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p.asleep[i] != kFixed) p.v[i].x() += 0.02;
+    s->wake_all();
+  }
   // one step: the loads from the same state
   a.step();
   b.step();

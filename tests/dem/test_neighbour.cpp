@@ -361,3 +361,133 @@ TEST(NeighbourList, NoPairOfTwoFixedSpheres) {
   build_pair_list(p, g, 0.2 * kRadius, l);
   EXPECT_EQ(l.size(), 3u);
 }
+
+namespace {
+/// Pairs closer than the sum of their radii, by brute force (minimum image: every axis periodic
+/// with period L).
+long touching_pairs(const ParticleStore& p, double L) {
+  long count = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      Vec3 d = p.x[i] - p.x[j];
+      for (int a = 0; a < 3; ++a) d[a] -= L * std::round(d[a] / L);
+      count += d.norm() < p.r[i] + p.r[j];
+    }
+  return count;
+}
+}  // namespace
+
+// The lists' validity test bounds a pair's approach since the build by the spread of the
+// displacements (|u_max - u_min|, componentwise bounds), not only by twice the largest: a packing
+// that drifts fast as a whole (38 m/s, its beads +-1 m/s about that) keeps its list far longer,
+// and the list stays complete: after every step the engine's touching pairs are those of brute
+// force over all pairs. (With half the spread as the bound, pairs are missed: the test fails.)
+TEST(NeighbourList, DriftingPackingKeepsItsListComplete) {
+  const double L = 0.04;
+  auto prm = basic_params(1e-9, Vec3::Zero(), 1.0);
+  prm.domain_lo = Vec3::Zero();
+  prm.domain_hi = Vec3::Constant(L);
+  prm.periodic = {true, true, true};
+  prm.skin = 0.1 * kRadius;
+  Simulation sim(prm, single_pair(25000, 0.5, 5250, 30), single_material());
+  random_packing(sim, 400, L, 7);
+  const Vec3 drift(30, -20, 10);
+  for (Vec3& v : sim.particles_mutable().v) v += drift;
+  sim.set_dt(0.05 * sim.time_step_limit().dt_critical);
+  sim.setup();
+  const long b0 = sim.list_builds();
+  const int steps = 600;
+  long sum = 0;
+  for (int s = 1; s <= steps; ++s) {
+    sim.step();
+    sim.update_contact_counts();
+    long engine = 0;
+    for (int c : sim.particles().contacts) engine += c;
+    const long brute = touching_pairs(sim.particles(), L);
+    ASSERT_EQ(engine / 2, brute) << "step " << s << ", list builds " << sim.list_builds() - b0;
+    sum += brute;
+  }
+  EXPECT_GT(sum, 50L * steps);  // a dense packing: over 50 contacts a step on average (94)
+  const long builds = sim.list_builds() - b0;
+  // 2 max |u_i| <= skin alone would need a build per skin / 2 of travel
+  const double travel = drift.norm() * steps * sim.params().dt;
+  const double absolute = travel / (0.5 * prm.skin);
+  EXPECT_GT(builds, 3);  // the run crossed builds
+  EXPECT_LT(double(builds), 0.2 * absolute) << "absolute bound: " << absolute << " builds";
+  std::printf("drifting packing: %ld list builds, %.0f under 2 max abs(u) <= skin\n", builds, absolute);
+}
+
+// The bound is tight for beads that meet head on: 16 pairs in a frame drifting at 38 m/s, each
+// pair's beads 1.5 skins apart at the build (not listed) and closing at 1 m/s along x, meet
+// after 1.5 skins of relative travel; the spread reaches one skin before that, and the pairs
+// are listed when they touch. (With half the spread as the bound, the build comes after 2
+// skins: the contacts are missed and the test fails.)
+TEST(NeighbourList, HeadOnPairsInADriftingFrameAreFoundWhenTheyMeet) {
+  const double L = 0.04, skin = 0.1 * kRadius;
+  auto prm = basic_params(1e-9, Vec3::Zero(), 1.0);
+  prm.domain_lo = Vec3::Zero();
+  prm.domain_hi = Vec3::Constant(L);
+  prm.periodic = {true, true, true};
+  prm.skin = skin;
+  Simulation sim(prm, single_pair(25000, 0.5, 5250, 30), single_material());
+  const Vec3 drift(30, -20, 10), half(0.5, 0, 0);
+  for (int a = 0; a < 4; ++a)
+    for (int b = 0; b < 4; ++b) {
+      const Vec3 x(0.01, 0.004 + 4 * kRadius * a, 0.004 + 4 * kRadius * b);
+      sim.add_particle(x, drift + half, kRadius, 0);
+      sim.add_particle(x + Vec3(2 * kRadius + 1.5 * skin, 0, 0), drift - half, kRadius, 0);
+    }
+  sim.set_dt(0.05 * sim.time_step_limit().dt_critical);
+  sim.setup();
+  ASSERT_EQ(sim.pair_list().size(), 0u);  // nothing listed at the start
+  int touching_steps = 0;
+  for (int s = 1; s <= 2000; ++s) {
+    sim.step();
+    sim.update_contact_counts();
+    long engine = 0;
+    for (int c : sim.particles().contacts) engine += c;
+    const long brute = touching_pairs(sim.particles(), L);
+    ASSERT_EQ(engine / 2, brute) << "step " << s;
+    touching_steps += brute > 0;
+  }
+  EXPECT_GT(touching_steps, 20);  // they met (and parted: a contact lasts about 60 steps here)
+}
+
+// The same for walls: a plane's gap closes only by the displacement along its normal, any other
+// wall's by the whole displacement. A row of beads slides along a floor plane towards a box and
+// bounces off it; after every step each wall's contact count is brute force's (a bead closer to
+// the wall than its radius). The plane alone would not ask for a build (the beads move parallel
+// to it, together); the box does, in time. (With the plane's bound used for the box, its
+// contacts are missed: the test fails.)
+TEST(NeighbourList, SlidingBeadsMeetABoxInTheirPath) {
+  auto prm = basic_params(1e-9, Vec3(0, 0, -9.81), 0.1);
+  prm.skin = 0.1 * kRadius;
+  Simulation sim(prm, paper_pairs(true), paper_materials());
+  const Plane floor{Vec3::Zero(), Vec3::UnitZ()};
+  Box box;
+  box.centre = Vec3(0.015, 0, 0.01);
+  box.half = Vec3(0.005, 0.02, 0.01);  // its face towards the beads at x = 0.01
+  sim.walls().add(floor, 1, "floor");
+  sim.walls().add(box, 1, "box");
+  const double dz = sphere_mass() * 9.81 / 964;  // resting on the floor
+  for (int k = 0; k < 5; ++k)  // not quite together: a plane's bound of the box would not do
+    sim.add_particle(Vec3(0.01 - kRadius - 1.5e-3, (k - 2) * 2.5 * kRadius, kRadius - dz),
+                     Vec3(0.5 + 0.001 * k, 0, 0), kRadius, 0);
+  sim.set_dt(0.05 * sim.time_step_limit().dt_critical);
+  sim.setup();
+  const long b0 = sim.list_builds();
+  int box_steps = 0;
+  for (int s = 1; s <= 3000; ++s) {
+    sim.step();
+    int on_floor = 0, on_box = 0;
+    for (std::size_t i = 0; i < sim.particles().size(); ++i) {
+      on_floor += closest_on_plane(floor, sim.particles().x[i]).distance < sim.particles().r[i];
+      on_box += closest_on_box(box, sim.particles().x[i]).distance < sim.particles().r[i];
+    }
+    ASSERT_EQ(sim.walls().walls[0].n_contacts, on_floor) << "step " << s;
+    ASSERT_EQ(sim.walls().walls[1].n_contacts, on_box) << "step " << s;
+    box_steps += on_box > 0;
+  }
+  EXPECT_GT(box_steps, 50);  // the beads met the box (and left it: a contact lasts ~300 steps)
+  EXPECT_GT(sim.list_builds() - b0, 1);
+}

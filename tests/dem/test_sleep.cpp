@@ -60,7 +60,9 @@ double mean_height(const Simulation& sim) {
 // multiply-adds), while piles poured from different seeds differ by up to 0.08 r.
 TEST(Sleep, SettledPileSleepsWhereItWouldRest) {
   Simulation a = pile(0.0), b = pile(2e-3);
-  const double t_end = 0.5;
+  // settled by then: at 0.5 s, over the seeds 3-8, one pile (seed 3 with session 12's list
+  // criterion) still had 20 % of its beads awake; at 0.6 s every one had 96-100 % asleep
+  const double t_end = 0.6;
   while (a.time() < t_end) a.step();
   while (b.time() < t_end) b.step();
   EXPECT_EQ(a.sleeping_count(), 0u);
@@ -107,7 +109,7 @@ TEST(Sleep, ImpactWakesThePile) {
 // Removing the gate of a sleeping bin wakes every bead at once and the pile collapses, as it does
 // without sleeping.
 TEST(Sleep, VanishingWallWakesAll) {
-  const double gate = 0.5;
+  const double gate = 0.6;  // the pile settled (see SettledPileSleepsWhereItWouldRest)
   // the run without sleeping keeps the energy ledger, so that it takes the per-pair loop as the
   // run with sleeping does: the two then differ by sleeping only, not also by the batched loop's
   // rounding (the slump is chaotic: the two loops alone give 2.1 and 2.8 mm)

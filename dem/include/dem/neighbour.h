@@ -6,9 +6,13 @@
 // loads are complete once the pair loop has passed row i, and row i reads no particle before it.
 // When a sort swaps two particles' order, the rebuild turns their stored tangential spring round
 // (transfer). A pair enters the list when |x_i - x_j| < r_i + r_j + skin, unless both are fixed
-// spheres (ParticleStore::asleep == kFixed: nothing moves them); the lists stay valid
-// until the largest particle displacement since the build exceeds skin/2 (particle pairs) or the
-// sum of particle and wall displacements exceeds the skin (wall candidates).
+// spheres (ParticleStore::asleep == kFixed: nothing moves them). The lists stay valid while no
+// pair can have closed by the skin since the build: with u_i the displacements since the build,
+// while min(2 max |u_i|, |u_max - u_min|) < skin (u_min, u_max: the componentwise bounds of the
+// u_i; the second, Galilean, bound is what keeps a translating flow's lists), and while no
+// particle can have closed on a wall by the skin: its approach (on a plane, the displacement
+// along the normal, bounded from u_min and u_max; on any other wall max |u_i|) plus the walls'
+// own displacement (Simulation::after_first_kick).
 //
 // Periodic boundaries: at each build, particles within the cutoff of a periodic face get a ghost
 // copy shifted by the box length (sequentially per axis, so edges and corners get theirs too).

@@ -4,8 +4,9 @@
 // One step (velocity Verlet with angular velocities, as LAMMPS' nve/sphere):
 //   1. kick:  v += dt/2 (f/m + g),  w += dt/2 t/I;   drift: x += dt v
 //   2. walls move; walls whose removal time has passed vanish
-//   3. if any particle moved more than skin/2 since the last build (or particles were added or
-//      removed by the scene, or walls changed): removal (of the particles the scene removed and
+//   3. if a pair or a particle and a wall may have closed by the skin since the last build
+//      (bounds from the displacements since the build: dem/neighbour.h), or particles were added
+//      or removed by the scene, or walls changed: removal (of the particles the scene removed and
 //      of those that left the domain since the last build: outflow removal waits for a build
 //      that is due anyway), spatial sort, ghosts, lists, history transfer
 //   4. forward ghost exchange; contact forces: particle pairs, then walls
@@ -155,7 +156,7 @@ class Simulation {
   /// The sums of a kick's threads, in thread order, to the guards (after_*_kick).
   template <bool Second, bool First>
   void after_kicks(const std::vector<detail::KickSums>& part);
-  void after_first_kick(double disp2, long out, long bad);
+  void after_first_kick(const detail::KickSums& k);
   void after_second_kick(double kt, double kr, double pg, long bad);
   void update_sleep(bool full);
   void check_time_step() const;
