@@ -11,7 +11,8 @@
    particle-steps per second, and the ratios, go to docs/results/bench/chute.json. Each code runs
    at its script's skin (ours 0.1 d, bench_chute's default; the peers 0.2 d) and, on 1 thread,
    also at the other's (ours at 0.2 d, LAMMPS at 0.1 d): ratio_vs_lammps_1thread is against
-   LAMMPS at the faster of its two.
+   LAMMPS at the faster of its two. Each repeat runs 1 and then 2 threads (since session 12;
+   speedup_2threads_paired: the median of the repeats' own 2-thread speed-ups).
 3. Scaling (--scaling; --scaling-only skips step 2): ours and LAMMPS (unless --no-peers),
    1 thread, k = 1, 2, 4, 11 (8 748 to 1 058 508 beads), the sizes in turn in each of --repeats
    rounds (1e6: 300 timed steps after 50): cost per particle-step, memory per bead and how much
@@ -166,13 +167,20 @@ def main():
             data = peer_data(state, k)
             n = PATCH * k * k
             res = {"tile": k}
+            allruns = {}
             for threads in (1, 2):
                 runs = {"ours": [], "lammps": [], "liggghts": []}
                 if threads > 1:
                     runs["ours_passive"] = []
                 else:  # each code also at the other's skin: ours at 0.2 d, LAMMPS at 0.1 d
                     runs["ours_skin0.2"], runs["lammps_skin0.1"] = [], []
-                for r in range(a.repeats):
+                allruns[threads] = runs
+            # each repeat runs 1 and then 2 threads, so that a phase of the shared machine that
+            # outlasts a repeat hits both (with all 1-thread repeats first, the 2-thread speed-up
+            # compared two phases: session 12)
+            for r in range(a.repeats):
+                for threads in (1, 2):
+                    runs = allruns[threads]
                     runs["ours"].append(ours(state, k, threads, a)[0])
                     if threads > 1:  # sleeping threads at every barrier: the cost on a shared machine
                         runs["ours_passive"].append(ours(state, k, threads, a, wait_policy="PASSIVE")[0])
@@ -182,7 +190,8 @@ def main():
                     runs["lammps"].append(peer("lmp", "in.lammps", threads, data, a))
                     runs["liggghts"].append(peer("liggghts", "in.liggghts", threads, data, a))
                     print(n, threads, r, {c: "%.3e" % v[-1] for c, v in runs.items()}, flush=True)
-                res[f"{threads}_thread"] = {c: stats(v) for c, v in runs.items()}
+            for threads in (1, 2):
+                res[f"{threads}_thread"] = {c: stats(v) for c, v in allruns[threads].items()}
             o1, l1 = res["1_thread"]["ours"]["median"], res["1_thread"]["lammps"]["median"]
             l1s = res["1_thread"]["lammps_skin0.1"]["median"]
             # against LAMMPS at its faster skin of the two (0.2 d: its script's; 0.1 d: ours)
@@ -192,6 +201,8 @@ def main():
             res["lammps_skin0.1_vs_0.2"] = l1s / l1
             res["ratio_vs_liggghts_1thread"] = o1 / res["1_thread"]["liggghts"]["median"]
             res["speedup_2threads"] = res["2_thread"]["ours"]["median"] / o1
+            res["speedup_2threads_paired"] = statistics.median(
+                b / a_ for a_, b in zip(allruns[1]["ours"], allruns[2]["ours"]))
             res["speedup_2threads_passive"] = res["2_thread"]["ours_passive"]["median"] / o1
             res["lammps_speedup_2ranks"] = res["2_thread"]["lammps"]["median"] / l1
             result["sizes"][str(n)] = res
