@@ -375,6 +375,14 @@ long touching_pairs(const ParticleStore& p, double L) {
     }
   return count;
 }
+
+/// The touching pairs the engine has listed (those whose entries hold a history after the step).
+long listed_touching_pairs(Simulation& sim) {
+  sim.update_contact_counts();
+  long ends = 0;
+  for (int c : sim.particles().contacts) ends += c;
+  return ends / 2;  // each pair counted at both its particles
+}
 }  // namespace
 
 // The lists' validity test bounds a pair's approach since the build by the spread of the
@@ -400,11 +408,8 @@ TEST(NeighbourList, DriftingPackingKeepsItsListComplete) {
   long sum = 0;
   for (int s = 1; s <= steps; ++s) {
     sim.step();
-    sim.update_contact_counts();
-    long engine = 0;
-    for (int c : sim.particles().contacts) engine += c;
     const long brute = touching_pairs(sim.particles(), L);
-    ASSERT_EQ(engine / 2, brute) << "step " << s << ", list builds " << sim.list_builds() - b0;
+    ASSERT_EQ(listed_touching_pairs(sim), brute) << "step " << s << ", list builds " << sim.list_builds() - b0;
     sum += brute;
   }
   EXPECT_GT(sum, 50L * steps);  // a dense packing: over 50 contacts a step on average (94)
@@ -443,11 +448,8 @@ TEST(NeighbourList, HeadOnPairsInADriftingFrameAreFoundWhenTheyMeet) {
   int touching_steps = 0;
   for (int s = 1; s <= 2000; ++s) {
     sim.step();
-    sim.update_contact_counts();
-    long engine = 0;
-    for (int c : sim.particles().contacts) engine += c;
     const long brute = touching_pairs(sim.particles(), L);
-    ASSERT_EQ(engine / 2, brute) << "step " << s;
+    ASSERT_EQ(listed_touching_pairs(sim), brute) << "step " << s;
     touching_steps += brute > 0;
   }
   EXPECT_GT(touching_steps, 20);  // they met (and parted: a contact lasts about 60 steps here)
