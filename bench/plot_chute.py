@@ -25,10 +25,13 @@ def speeds_plot(path, out):
              ("lammps_skin0.1", "C6"), ("liggghts", "C2")]
     names = {"ours": "ours (skin 0.1 d)", "ours_skin0.2": "ours, skin 0.2 d", "lammps": "LAMMPS (0.2 d)",
              "lammps_skin0.1": "LAMMPS, skin 0.1 d", "liggghts": "LIGGGHTS (0.2 d)", "ours_passive": "ours, PASSIVE"}
+    names.update({f"ours_cpu{c}": f"ours on CPU {c}" for c in range(64)})
     for ax, n in zip(axes[0], sizes):
         r = d["sizes"][n]
         for t, threads in enumerate(("1_thread", "2_thread")):
-            present = [(c, col) for c, col in codes if c in r[threads]]
+            cpu_runs = sorted(c for c in r[threads] if c.startswith("ours_cpu"))
+            present = [(c, col) for c, col in codes if c in r[threads]] + \
+                [(c, f"C{4 + i}") for i, c in enumerate(cpu_runs)]
             for k, (c, col) in enumerate(present):
                 s = r[threads][c]
                 w = 0.8 / max(len(present), 4)

@@ -18,7 +18,9 @@
    rounds (1e6: 300 timed steps after 50): cost per particle-step, memory per bead and how much
    of it is on huge pages, to docs/results/bench/chute_scaling.json.
 Our runs use OpenMP's default wait policy unless --omp-wait-policy is given (2 threads are also
-timed under PASSIVE).
+timed under PASSIVE). Every code's 1-thread / 1-rank runs are pinned to one CPU (--cpu, default the
+last); ours also runs on 1 thread on every CPU in each repeat (ours_cpu<c>), which shows whether the
+host's CPUs run alike (a 2-thread run goes at the pace of the slower one).
 
 usage: bench/run_chute.py [--repeats 3] [--steps 1000] [--warm 200] [--scaling | --scaling-only]
 """
@@ -79,15 +81,25 @@ def scaling_steps(k, a):
     return (a.steps, a.warm) if k < 11 else (min(a.steps, 300), min(a.warm, 50))
 
 
-def ours(state, tile, threads, a, extra=(), steps=None, warm=None, wait_policy=None):
+def pin(cmd, threads, a, cpu=None):
+    """A 1-thread (1-rank) command pinned to --cpu (or cpu): every code's 1-thread runs on the
+    same CPU. (Session 13: OMP_PROC_BIND=true put our 1-thread runs on CPU 0 and the unpinned
+    peers wherever the scheduler chose, and this host's CPU 0 ran either code 1.4-1.5x slower
+    than its CPU 1.)"""
+    return ["taskset", "-c", str(a.cpu if cpu is None else cpu)] + cmd if threads == 1 else cmd
+
+
+def ours(state, tile, threads, a, extra=(), steps=None, warm=None, wait_policy=None, cpu=None):
     """Our bead-steps/s and bench_chute's record. OpenMP's wait policy: wait_policy, else
-    --omp-wait-policy, else OpenMP's default (spin a while, then sleep: what a user gets)."""
+    --omp-wait-policy, else OpenMP's default (spin a while, then sleep: what a user gets).
+    1 thread: on --cpu (or cpu)."""
     env = dict(os.environ, OMP_NUM_THREADS=str(threads), OMP_PROC_BIND="true")
     env.pop("OMP_WAIT_POLICY", None)
     if wait_policy or a.omp_wait_policy:
         env["OMP_WAIT_POLICY"] = wait_policy or a.omp_wait_policy
-    cmd = ["/usr/bin/time", "-f", "MAXRSS %M", BENCH, "--read-state", state, "--tile", str(tile), "--steps",
-           str(steps or a.steps), "--warmup", str(a.warm if warm is None else warm), "--angle", str(a.angle)] + list(extra)
+    cmd = ["/usr/bin/time", "-f", "MAXRSS %M"] + pin([BENCH, "--read-state", state, "--tile", str(tile), "--steps",
+           str(steps or a.steps), "--warmup", str(a.warm if warm is None else warm), "--angle", str(a.angle)] + list(extra),
+        threads, a, cpu)
     out, err = sh(cmd, with_thp(env), WORK)
     rec = json.loads(out.strip().splitlines()[-1])
     rec["max_rss_kb"] = int(re.findall(r"MAXRSS (\d+)", err)[-1])
@@ -104,8 +116,8 @@ def peer_data(state, k):
 
 
 def peer(exe, script, ranks, data, a, skin_d=0.2):
-    return peer_speed(run(peer_command(exe, data, a.angle, a.warm, a.steps, ranks=ranks, script=script,
-                                       skin_d=skin_d)))
+    return peer_speed(run(pin(peer_command(exe, data, a.angle, a.warm, a.steps, ranks=ranks, script=script,
+                                           skin_d=skin_d), ranks, a)))
 
 
 def stats(v):
@@ -138,6 +150,8 @@ def main():
     ap.add_argument("--omp-wait-policy", default="",
                     help="OMP_WAIT_POLICY for our runs (default: unset, OpenMP's own default)")
     ap.add_argument("--tag", default="", help="suffix of the output files (e.g. _hugepages)")
+    ap.add_argument("--cpu", type=int, default=max(os.sched_getaffinity(0)),
+                    help="the CPU of every code's 1-thread / 1-rank runs (default: the last one)")
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--state-dir", default=None, help="where the developed state is kept (default: BUILD/bench)")
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "results", "bench"))
@@ -155,12 +169,14 @@ def main():
                      "(2 x 0.5 s from a lattice: packing 0.60, mean v_x 2 m/s) tiled k x k" % a.angle,
             "machine": os.uname().nodename, "cpu": cpu_model(), "cores": os.cpu_count(), "started": time.ctime(),
             "steps_timed": a.steps, "warmup_steps": a.warm, "repeats": a.repeats,
+            "cpu_1thread": f"every code's 1-thread / 1-rank runs pinned to CPU {a.cpu} (taskset)",
             "omp_wait_policy_ours": a.omp_wait_policy or "unset (OpenMP's default: spin, then sleep); "
                                     "2 threads also with PASSIVE (ours_passive)",
             "transparent_huge_pages": "GLIBC_TUNABLES=glibc.malloc.hugetlb=1 for every code" if a.hugepages else "ours: the engine's own madvise(MADV_HUGEPAGE) on its arrays of 2 MiB and more (dem/big_array.h); the peers: none (the system's madvise mode)",
             "compilers": {"ours": "g++ 12 -O3 -march=native (CMake Release)",
                           "lammps": "Debian lammps 20220106 package (generic x86-64 build)",
                           "liggghts": "Debian liggghts 3.8.0 package"}}
+    cpus = sorted(os.sched_getaffinity(0))
     if not a.no_peers and not a.scaling_only:
         result = dict(meta, sizes={})
         for k in [int(s) for s in a.tiles.split(",")]:
@@ -174,6 +190,8 @@ def main():
                     runs["ours_passive"] = []
                 else:  # each code also at the other's skin: ours at 0.2 d, LAMMPS at 0.1 d
                     runs["ours_skin0.2"], runs["lammps_skin0.1"] = [], []
+                    for c in cpus:  # ours on every CPU: how alike the CPUs are
+                        runs[f"ours_cpu{c}"] = []
                 allruns[threads] = runs
             # each repeat runs 1 and then 2 threads, so that a phase of the shared machine that
             # outlasts a repeat hits both (with all 1-thread repeats first, the 2-thread speed-up
@@ -187,6 +205,8 @@ def main():
                     else:
                         runs["ours_skin0.2"].append(ours(state, k, threads, a, extra=("--skin", "0.2"))[0])
                         runs["lammps_skin0.1"].append(peer("lmp", "in.lammps", threads, data, a, skin_d=0.1))
+                        for c in cpus:
+                            runs[f"ours_cpu{c}"].append(ours(state, k, threads, a, cpu=c)[0])
                     runs["lammps"].append(peer("lmp", "in.lammps", threads, data, a))
                     runs["liggghts"].append(peer("liggghts", "in.liggghts", threads, data, a))
                     print(n, threads, r, {c: "%.3e" % v[-1] for c, v in runs.items()}, flush=True)
@@ -205,6 +225,9 @@ def main():
                 b / a_ for a_, b in zip(allruns[1]["ours"], allruns[2]["ours"]))
             res["speedup_2threads_passive"] = res["2_thread"]["ours_passive"]["median"] / o1
             res["lammps_speedup_2ranks"] = res["2_thread"]["lammps"]["median"] / l1
+            # a host whose CPUs differ: a 2-thread run goes at the pace of its slower CPU
+            by_cpu = {c: res["1_thread"][f"ours_cpu{c}"]["median"] for c in cpus}
+            res["ours_1thread_slowest_cpu_vs_fastest"] = min(by_cpu.values()) / max(by_cpu.values())
             result["sizes"][str(n)] = res
         with open(os.path.join(a.out, f"chute{a.tag}.json"), "w") as f:
             json.dump(result, f, indent=1)
@@ -229,7 +252,7 @@ def main():
                 line = ["scaling", PATCH * k * k, r, "%.3e" % s_, "rss %.0f MB" % (rec["max_rss_kb"] / 1024),
                         "huge pages %.0f MB" % (rec.get("huge_pages_end_kB", 0) / 1024)]
                 if datas:
-                    lammps[k].append(peer_speed(run(peer_command("lmp", datas[k], a.angle, wu, st, ranks=1))))
+                    lammps[k].append(peer_speed(run(pin(peer_command("lmp", datas[k], a.angle, wu, st, ranks=1), 1, a))))
                     line += ["lammps %.3e" % lammps[k][-1]]
                 print(*line, flush=True)
         for k in sizes:

@@ -344,8 +344,8 @@ void wall_row(Context& c, std::size_t i, std::vector<WallAccum>& acc,
 
 /// Marks, for a team of nt threads splitting the rows as RowLoads does (the list laid out for
 /// nt), every particle that appears in the rows of a thread other than its own (with an ascending
-/// list, only in the rows of earlier threads). Every thread of the team calls it; plan.deferred
-/// has one byte a particle.
+/// list, only in the rows of earlier threads), and the short gaps between such particles. Every
+/// thread of the team calls it; plan.deferred has one byte a particle.
 inline void make_kick_plan(Context& c, int tid, int nt) {
   KickPlan& k = c.buf.plan;
   const std::size_t n = c.p.size(), lo = c.pl.parts[tid], hi = c.pl.parts[tid + 1];
@@ -363,6 +363,19 @@ inline void make_kick_plan(Context& c, int tid, int nt) {
     }
   }
 #pragma omp barrier
+  // the deferred particles of this thread's rows in long runs: a gap of at most kGap particles
+  // between two deferred ones is deferred too (those kicks wait, unchanged). The marks come in
+  // clusters of runs a few particles long (the partners of the edge rows of the part before and,
+  // across a periodic side, of its first rows), and every run, deferred or not, costs a kick
+  // call. A 35 000-bead chute on 2 threads: 1 529 deferred beads in 404 runs, filled 1 994 in 3;
+  // 3.7 % faster (same-run A/B, session 13)
+  constexpr std::size_t kGap = 64;
+  std::size_t last = hi;  // the last deferred particle seen
+  for (std::size_t a = lo; a < hi; ++a)
+    if (d[a]) {
+      if (last != hi && a - last > 1 && a - last <= kGap) std::fill(d + last + 1, d + a, std::uint8_t(1));
+      last = a;
+    }
 #pragma omp master
   {
     k.threads = nt;
