@@ -632,6 +632,10 @@ void DragStudy::finish() {
   sum.set("dt_s", sim.params().dt);
   sum.set("dt_critical_s", scene_.dt_critical);
   sum.set("threads", omp_get_max_threads());
+  // the lists' cost (docs/performance.md: fewer builds against longer lists, "Verlet skin")
+  sum.set("list_builds", double(sim.list_builds()));
+  sum.set("steps_per_list_build", sim.list_builds() > 0 ? steps / double(sim.list_builds()) : kNaN);
+  sum.set("skin_m", sim.skin());
   sum.set("l_o_m", c.l_o);
   sum.set("h_o_m", c.h_o);
   sum.set("obstacle_shape", c.obstacle_shape);
@@ -651,7 +655,9 @@ void DragStudy::finish() {
             << "[drag_study] " << std::lround(steps) << " steps, wall time " << hms(wall_total)
             << "; mass balance: " << sim.particles().size() << " in canal + "
             << sim.removed_count() << " removed = " << balance_.inserted() << " inserted"
-            << std::endl;
+            << "\n[drag_study] neighbour lists: " << sim.list_builds() << " builds, one every "
+            << num(sim.list_builds() > 0 ? steps / double(sim.list_builds()) : kNaN, 3)
+            << " steps (skin " << num(sim.skin()) << " m)" << std::endl;
 
   if (prm_.plots) {
     const std::string script = DRAG_STUDY_PLOT_SCRIPT;

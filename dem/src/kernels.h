@@ -55,6 +55,9 @@ struct ContactBatch {
   alignas(64) std::uint32_t i[kCap];  ///< row particle
   alignas(64) std::uint32_t o[kCap];  ///< partner's owner
   alignas(64) std::uint32_t fixed[kCap];  ///< 1: i is a fixed sphere, 2: the partner is (Fixed)
+  /// each entry's row (the distance test's input), with room for 8 past the end: a row's
+  /// first 8 are written unconditionally
+  alignas(64) std::uint32_t rid[kCap + 8];
   alignas(64) double dx[kCap], dy[kCap], dz[kCap], d2[kCap];  ///< x_i - x_partner, its square
   alignas(64) double fx[kCap], fy[kCap], fz[kCap];  ///< force on i
   alignas(64) double tx[kCap], ty[kCap], tz[kCap];  ///< -n x F (times r_i: torque on i; r_o: on o)
@@ -468,52 +471,61 @@ void pair_forces_batched(Context& c) {
         qend = start[e];
       }
       std::size_t nc = 0;
+      // each entry's row first, then the distance test over all the batch's entries in one
+      // loop: a loop per row ended in a mispredicted branch at every row (rows are 0 to 10
+      // entries long), which cost more than the test itself
+      const std::size_t q0 = q;
       while (i < hi && (q < qend || start[i + 1] == q)) {
         const std::size_t qrow = std::min(start[i + 1], qend);  // this batch's part of row i
-        const Vec3 xi = x[i];
-        const double ri = r[i];
-        const std::uint32_t fixed_i = Fixed && marks[i] == kFixed;
-        // prefetches (they change no result): the machine waits on memory more than it computes
-        // here. The old histories are read and the new ones written in entry order, a few
-        // entries ahead; a partner's loads and velocities are fetched at its distance test, for
-        // the contact law and the loads that follow it (the lines of the row particles are
-        // already near)
+        std::uint32_t* rid = b.rid + (q - q0);
+        for (int l = 0; l < 8; ++l) rid[l] = std::uint32_t(i);  // (a row is rarely longer)
+        for (std::size_t t = q + 8; t < qrow; ++t) b.rid[t - q0] = std::uint32_t(i);
+        q = qrow;
+        if (q == start[i + 1]) ++i;  // row i is done (else it goes on in the next batch)
+      }
+      // prefetches (they change no result): the machine waits on memory more than it computes
+      // here. The old histories are read and the new ones written in entry order, ahead of
+      // this batch's; a partner's loads and velocities are fetched at its distance test, for
+      // the contact law and the loads that follow it (the lines of the row particles are
+      // already near)
+      for (std::size_t qq = q0; qq < q; ++qq) {
         prefetch_at(store + slot, 8 * sizeof(ContactState));
         prefetch_at(hout + nc, 8 * sizeof(ContactState), true);
-        for (; q < qrow; ++q) {
-          const std::uint32_t e = js[q];
-          const std::uint32_t k = e & ~PairList::kHistory;
-          const bool had = (e & PairList::kHistory) != 0;
-          const bool real = k < n;
-          const std::uint32_t o = real ? k : gowner[k - n];
-          const Vec3& xk = real ? x[k] : gx[k - n];
-          const double dx = xi.x() - xk.x(), dy = xi.y() - xk.y(), dz = xi.z() - xk.z();
-          const double d2 = dx * dx + dy * dy + dz * dz;
-          const double rs = ri + r[o];
-          bool touch = d2 < rs * rs;
-          if constexpr (Fixed) {
-            const std::uint32_t fixed = fixed_i | (std::uint32_t(marks[o] == kFixed) << 1);
-            b.fixed[nc] = fixed;
-            touch = touch && fixed != 3;  // two fixed spheres (a list of an older checkpoint)
-          }
-          b.h[nc] = had ? slot : none;
-          slot += had;
-          b.i[nc] = std::uint32_t(i);
-          b.o[nc] = o;
-          b.dx[nc] = dx;
-          b.dy[nc] = dy;
-          b.dz[nc] = dz;
-          b.d2[nc] = d2;
-          __builtin_prefetch(F + o, 1);
-          __builtin_prefetch(vp + o);
-          if constexpr (Model::friction) {
-            __builtin_prefetch(T + o, 1);
-            __builtin_prefetch(wp + o);
-          }
-          nc += touch;
-          if (had != touch) js[q] = e ^ PairList::kHistory;  // rare: a contact opens or ends
+        const std::size_t ii = b.rid[qq - q0];
+        const Vec3& xi = x[ii];
+        const double ri = r[ii];
+        const std::uint32_t e = js[qq];
+        const std::uint32_t k = e & ~PairList::kHistory;
+        const bool had = (e & PairList::kHistory) != 0;
+        const bool real = k < n;
+        const std::uint32_t o = real ? k : gowner[k - n];
+        const Vec3& xk = real ? x[k] : gx[k - n];
+        const double dx = xi.x() - xk.x(), dy = xi.y() - xk.y(), dz = xi.z() - xk.z();
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        const double rs = ri + r[o];
+        bool touch = d2 < rs * rs;
+        if constexpr (Fixed) {
+          const std::uint32_t fixed =
+              std::uint32_t(marks[ii] == kFixed) | (std::uint32_t(marks[o] == kFixed) << 1);
+          b.fixed[nc] = fixed;
+          touch = touch && fixed != 3;  // two fixed spheres (a list of an older checkpoint)
         }
-        if (q == start[i + 1]) ++i;  // row i is done (else it goes on in the next batch)
+        b.h[nc] = had ? slot : none;
+        slot += had;
+        b.i[nc] = std::uint32_t(ii);
+        b.o[nc] = o;
+        b.dx[nc] = dx;
+        b.dy[nc] = dy;
+        b.dz[nc] = dz;
+        b.d2[nc] = d2;
+        __builtin_prefetch(F + o, 1);
+        __builtin_prefetch(vp + o);
+        if constexpr (Model::friction) {
+          __builtin_prefetch(T + o, 1);
+          __builtin_prefetch(wp + o);
+        }
+        nc += touch;
+        if (had != touch) js[qq] = e ^ PairList::kHistory;  // rare: a contact opens or ends
       }
       bound += c.uniform_pair >= 0
                    ? evaluate_batch<Model, Fixed, true>(b, nc, p, store, c.table + c.uniform_pair,

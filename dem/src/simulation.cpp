@@ -386,11 +386,13 @@ void Simulation::after_first_kick(const detail::KickSums& k) {
     span2 += s * s;
   }
   const double pair_bound = out >= 0 ? 2 * d : std::min(2 * d, std::sqrt(span2));
+  // with no particle the bounds are +-inf (and inf * 0 in the plane's bound would be NaN)
+  const bool any = k.dmin[0] <= k.dmax[0];
   double wall_bound = 0;
   for (const Wall& w : walls_.walls) {
     if (!w.active) continue;
     double b = d;
-    if (w.kind == WallKind::Plane && span2 > 0) {
+    if (w.kind == WallKind::Plane && any) {
       const Vec3& nrm = walls_.planes[std::size_t(w.index)].normal;
       double a_n = 0;
       for (int a = 0; a < 3; ++a) a_n += std::max(-k.dmin[a] * nrm[a], -k.dmax[a] * nrm[a]);

@@ -118,6 +118,8 @@ class Simulation {
   const EnergyLedger& energy() const { return ledger_; }
   TimeStepLimit time_step_limit() const;
   long list_builds() const { return builds_; }
+  /// The neighbour skin in use (m): SimulationParams::skin, or the default chosen at setup.
+  double skin() const { return skin_; }
   /// Number of sleeping grains (0 unless SimulationParams::sleep_speed > 0).
   std::size_t sleeping_count() const;
   /// Wakes every grain (call after changing x or v of grains by hand while sleeping is on).
