@@ -25,7 +25,6 @@ def speeds_plot(path, out):
              ("lammps_skin0.1", "C6"), ("liggghts", "C2")]
     names = {"ours": "ours (skin 0.1 d)", "ours_skin0.2": "ours, skin 0.2 d", "lammps": "LAMMPS (0.2 d)",
              "lammps_skin0.1": "LAMMPS, skin 0.1 d", "liggghts": "LIGGGHTS (0.2 d)", "ours_passive": "ours, PASSIVE"}
-    names.update({f"ours_cpu{c}": f"ours on CPU {c}" for c in range(64)})
     for ax, n in zip(axes[0], sizes):
         r = d["sizes"][n]
         for t, threads in enumerate(("1_thread", "2_thread")):
@@ -36,7 +35,8 @@ def speeds_plot(path, out):
                 s = r[threads][c]
                 w = 0.8 / max(len(present), 4)
                 x = t + (k - (len(present) - 1) / 2) * w
-                ax.bar(x, s["median"], width=0.9 * w, color=col, label=names.get(c, c))
+                ax.bar(x, s["median"], width=0.9 * w, color=col,
+                       label=names.get(c, c.replace("ours_cpu", "ours on CPU ")))
                 ax.plot([x, x], [s["min"], s["max"]], color="k", lw=1)
         ax.set_xticks([0, 1], ["1 thread / rank", "2 threads / ranks"])
         ax.set_ylabel("bead-steps per second")

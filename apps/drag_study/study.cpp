@@ -633,8 +633,9 @@ void DragStudy::finish() {
   sum.set("dt_critical_s", scene_.dt_critical);
   sum.set("threads", omp_get_max_threads());
   // the lists' cost (docs/performance.md: fewer builds against longer lists, "Verlet skin")
+  const double steps_per_build = sim.list_builds() > 0 ? steps / double(sim.list_builds()) : kNaN;
   sum.set("list_builds", double(sim.list_builds()));
-  sum.set("steps_per_list_build", sim.list_builds() > 0 ? steps / double(sim.list_builds()) : kNaN);
+  sum.set("steps_per_list_build", steps_per_build);
   sum.set("skin_m", sim.skin());
   sum.set("l_o_m", c.l_o);
   sum.set("h_o_m", c.h_o);
@@ -656,7 +657,7 @@ void DragStudy::finish() {
             << "; mass balance: " << sim.particles().size() << " in canal + "
             << sim.removed_count() << " removed = " << balance_.inserted() << " inserted"
             << "\n[drag_study] neighbour lists: " << sim.list_builds() << " builds, one every "
-            << num(sim.list_builds() > 0 ? steps / double(sim.list_builds()) : kNaN, 3)
+            << num(steps_per_build, 3)
             << " steps (skin " << num(sim.skin()) << " m)" << std::endl;
 
   if (prm_.plots) {
