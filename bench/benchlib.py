@@ -56,7 +56,7 @@ def sh(cmd, env=None, cwd=None):
 
 def cpu_model():
     """The processor as /proc/cpuinfo names it, with its family and model numbers (the VM's
-    host can change between sessions; speeds of different hosts are not comparable)."""
+    host can change between runs; speeds of different hosts are not comparable)."""
     try:
         info = open("/proc/cpuinfo").read()
     except OSError:

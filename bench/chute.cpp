@@ -199,7 +199,7 @@ int main(int argc, char** argv) {
       ("dt", po::value<double>()->default_value(5e-6), "time step (s)")
       ("skin", po::value<double>()->default_value(0.1),
        "Verlet skin in diameters (0.1: this flow's fastest of 0.06-0.2 under the engine's list "
-       "test, session 12; the peers' scripts default to 0.2)")
+       "test; the peers' scripts default to 0.2)")
       ("sample-every", po::value<long>()->default_value(0), "sample vx and packing every k timed steps (0: at the end)")
       ("slab", po::value<std::string>()->default_value("5,12"), "packing slab zlo,zhi in diameters")
       ("series", "print every sample as a JSON line {\"sample\": ...} before the summary")

@@ -11,8 +11,8 @@
    particle-steps per second, and the ratios, go to docs/results/bench/chute.json. Each code runs
    at its script's skin (ours 0.1 d, bench_chute's default; the peers 0.2 d) and, on 1 thread,
    also at the other's (ours at 0.2 d, LAMMPS at 0.1 d): ratio_vs_lammps_1thread is against
-   LAMMPS at the faster of its two. Each repeat runs 1 and then 2 threads (since session 12;
-   speedup_2threads_paired: the median of the repeats' own 2-thread speed-ups).
+   LAMMPS at the faster of its two. Each repeat runs 1 and then 2 threads (so that a slow phase
+   of a shared host hits both; speedup_2threads_paired: the median of the repeats' own 2-thread speed-ups).
 3. Scaling (--scaling; --scaling-only skips step 2): ours and LAMMPS (unless --no-peers),
    1 thread, k = 1, 2, 4, 11 (8 748 to 1 058 508 beads), the sizes in turn in each of --repeats
    rounds (1e6: 300 timed steps after 50): cost per particle-step, memory per bead and how much
@@ -83,9 +83,9 @@ def scaling_steps(k, a):
 
 def pin(cmd, threads, a, cpu=None):
     """A 1-thread (1-rank) command pinned to --cpu (or cpu): every code's 1-thread runs on the
-    same CPU. (Session 13: OMP_PROC_BIND=true put our 1-thread runs on CPU 0 and the unpinned
-    peers wherever the scheduler chose, and this host's CPU 0 ran either code 1.4-1.5x slower
-    than its CPU 1.)"""
+    same CPU. (Unpinned, OMP_PROC_BIND=true puts our 1-thread runs on CPU 0 and the peers
+    wherever the scheduler chooses; on the AMD host of docs/performance.md CPU 0 ran either code
+    1.4-1.5x slower than CPU 1.)"""
     return ["taskset", "-c", str(a.cpu if cpu is None else cpu)] + cmd if threads == 1 else cmd
 
 
@@ -195,7 +195,7 @@ def main():
                 allruns[threads] = runs
             # each repeat runs 1 and then 2 threads, so that a phase of the shared machine that
             # outlasts a repeat hits both (with all 1-thread repeats first, the 2-thread speed-up
-            # compared two phases: session 12)
+            # would compare two phases of the host)
             for r in range(a.repeats):
                 for threads in (1, 2):
                     runs = allruns[threads]

@@ -78,7 +78,7 @@ def main():
             sys.exit("--scene chute needs --state (a developed chute state written by bench_chute)")
         a.chute_dt_critical = chute_dt_critical()
         a.chute_time = 0.1
-        # bench_chute's defaults: dt 5e-6 s, skin 0.1 d (0.2 d before session 12)
+        # bench_chute's defaults: dt 5e-6 s, skin 0.1 d
         default = {"dt_fraction": round(5e-6 / a.chute_dt_critical, 4), "skin": 0.1, "seed": 1}
         reference = dict(default, dt_fraction=0.01)
         sweep = [dict(default, dt_fraction=f) for f in (0.03, 0.15, 0.3, 0.45)]
