@@ -16,3 +16,20 @@ if(AVAL_WITH_DEALII)
     endif()
   endforeach()
 endif()
+
+# Checks on the repository's text (no build needed): no absolute machine path in any tracked
+# file, no word "session" in README.md and docs/ (tests/check_repository_text.py).
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(Python3_Interpreter_FOUND)
+  foreach(check machine-paths session-word)
+    if(check STREQUAL machine-paths)
+      set(name RepositoryTextNoMachinePaths)
+    else()
+      set(name RepositoryTextNoSessionWord)
+    endif()
+    add_test(NAME ${name}
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_repository_text.py
+                     ${PROJECT_SOURCE_DIR} ${check})
+    set_tests_properties(${name} PROPERTIES LABELS "repository")
+  endforeach()
+endif()
