@@ -7,11 +7,11 @@ if(NOT TARGET ${DEAL_II_TARGET_RELEASE})
 endif()
 
 add_library(structure STATIC
-  src/parameters.cc
-  src/mesh.cc
-  src/elastic_obstacle.cc
-  src/loads.cc
-  src/output.cc)
+  src/parameters.cpp
+  src/mesh.cpp
+  src/elastic_obstacle.cpp
+  src/loads.cpp
+  src/output.cpp)
 target_include_directories(structure PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(structure SYSTEM PUBLIC ${DEAL_II_INCLUDE_DIRS})
 target_compile_definitions(structure PUBLIC ${DEAL_II_USER_DEFINITIONS})

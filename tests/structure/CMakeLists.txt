@@ -1,5 +1,5 @@
 # Verification of structure/ against analytic values (Timoshenko beam, natural frequency,
 # energy balance, load resultants, damping decrement) and its input checks.
 foreach(name test_static_cantilever test_dynamics test_loads_and_input)
-  aval_add_test(NAME structure_${name} SOURCES ${name}.cc LIBS structure LABELS structure)
+  aval_add_test(NAME structure_${name} SOURCES ${name}.cpp LIBS structure LABELS structure)
 endforeach()
