@@ -27,9 +27,11 @@ inline int threads_for(std::size_t n) { return n >= kParallelMin ? omp_get_max_t
 /// The first contact that broke the overlap guard in a force evaluation.
 struct Violation {
   bool set = false;
+  bool crossed = false;  ///< the centre passed through a thin wall (else: overlap too large)
   std::size_t i = 0;
   std::string partner;
   double delta = 0;
+  double speed = 0, safe_speed = 0;  ///< crossed: the grain's speed relative to the wall (m/s)
 };
 
 struct WallAccum {
@@ -110,6 +112,7 @@ struct Context {
   double max_overlap_fraction;       // particle-particle
   double max_wall_overlap_fraction;  // particle-wall
   Buffers& buf;
+  bool thin_walls = false;  ///< an active thin wall exists: the wall rows check for crossings
   // sleeping grains: null when off
   const std::uint8_t* asleep = nullptr;
   bool skip_sleeping_pairs = false;  ///< skip pairs of two sleepers (not on a full-check step)
@@ -707,52 +710,71 @@ inline bool over_neighbour(const TriangleMesh& m, int t, int k, const Vec3& x, c
   return (x - q).dot(inward / len) > eps;
 }
 
-/// Selects the contacts of particle i with its candidate walls. On a triangle mesh, face
-/// contacts come first; an edge contact counts only when the centre lies in the edge's outer
-/// region (not over the triangle across it), and an edge or vertex contact only when its point
-/// does not lie on a triangle already in contact. So a shared edge or vertex, or a coplanar
-/// neighbour touching only at a vertex, never doubles a contact. A new contact of a mesh inherits
-/// the history of a contact of the same mesh that just ended (a grain rolling from one triangle to
-/// the next keeps its spring).
+/// Selects the contacts of particle i with its candidate walls. Every contact of a plane,
+/// rectangle or box counts. On a triangle mesh the candidates are taken nearest first (ties:
+/// face before edge before vertex, then list order), and one counts unless
+/// - an accepted one lies on the same smooth patch with a face normal within the patch angle
+///   (TriangleMesh::patch: a grain touches a smooth surface once, however it is triangulated;
+///   the two sides of a thin plate, or a pipe's opposite walls, are not alike and both count),
+/// - its point lies on a triangle already in contact (a convex edge or vertex between patches:
+///   the point is the same on both, as on the analytic box), or
+/// - it is an edge point while the centre lies over the triangle across that edge.
+/// So a point within rounding of a shared edge, classified "face" in both triangles, still gives
+/// one contact, and which triangle carries it changes only the history's slot (handed over in
+/// wall_row), not the force.
 inline void select_wall_contacts(const WallSet& walls, const WallList& wl, const Vec3& x,
                                  double r, std::size_t b, std::size_t e,
                                  std::vector<WallCandidate>& cand) {
   cand.clear();
+  bool any_mesh = false;
   for (std::size_t q = b; q < e; ++q) {
     const int w = wl.wall[q];
     if (!walls.walls[w].active) continue;
     const WallHit h = closest_on_wall(walls, w, wl.prim[q], x);
     const double delta = r - h.distance;
-    if (delta > 0) cand.push_back({q, h, delta, walls.walls[w].kind != WallKind::Mesh});
-  }
-  bool any_mesh = false;
-  for (auto& cd : cand)
-    if (!cd.accepted) {
-      any_mesh = true;
-      if (cd.hit.region == 0) cd.accepted = true;  // face contacts always count
+    if (delta > 0) {
+      const bool mesh = walls.walls[w].kind == WallKind::Mesh;
+      cand.push_back({q, h, delta, !mesh});
+      any_mesh = any_mesh || mesh;
     }
+  }
   if (!any_mesh) return;
-  // edges then vertices, nearest first
-  std::vector<std::size_t> order;
-  for (std::size_t k = 0; k < cand.size(); ++k)
-    if (!cand[k].accepted) order.push_back(k);  // mesh edge and vertex contacts
+  thread_local std::vector<std::size_t> order;
+  thread_local std::vector<Vec3> face_n;  // oriented towards x, per candidate
+  order.clear();
+  face_n.assign(cand.size(), Vec3::Zero());
+  for (std::size_t k = 0; k < cand.size(); ++k) {
+    if (cand[k].accepted) continue;  // not a mesh
+    order.push_back(k);
+    const int w = wl.wall[cand[k].entry];
+    const TriangleMesh& m = walls.meshes[walls.walls[w].index];
+    const int t = wl.prim[cand[k].entry];
+    Vec3 n = triangle_normal(m, t);
+    if ((x - m.vertices[m.triangles[t][0]]).dot(n) < 0) n = -n;
+    face_n[k] = n;
+  }
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t c2) {
-    if (cand[a].hit.region != cand[c2].hit.region) return cand[a].hit.region < cand[c2].hit.region;
-    return cand[a].hit.distance < cand[c2].hit.distance;
+    const WallHit &ha = cand[a].hit, &hc = cand[c2].hit;
+    if (ha.distance != hc.distance) return ha.distance < hc.distance;
+    if (ha.region != hc.region) return ha.region < hc.region;
+    return cand[a].entry < cand[c2].entry;
   });
   const double eps = 1e-9 * std::max(r, 1e-12) + 1e-12;
   for (std::size_t k : order) {
     WallCandidate& cd = cand[k];
     const int w = wl.wall[cd.entry];
     const TriangleMesh& m = walls.meshes[walls.walls[w].index];
-    bool dup = cd.hit.region == 1 &&
-               over_neighbour(m, wl.prim[cd.entry], edge_of_bary(cd.hit.bary), x, cd.hit.point, eps);
-    for (const auto& other : cand)
-      if (!dup && other.accepted && wl.wall[other.entry] == w &&
-          point_on_triangle(m, wl.prim[other.entry], cd.hit.point, eps)) {
-        dup = true;
-        break;
-      }
+    const int t = wl.prim[cd.entry];
+    const double cos_patch = std::cos(m.patch_angle_deg * M_PI / 180);
+    bool dup = cd.hit.region == 1 && over_neighbour(m, t, edge_of_bary(cd.hit.bary), x,
+                                                    cd.hit.point, eps);
+    for (std::size_t o = 0; o < cand.size() && !dup; ++o) {
+      const WallCandidate& other = cand[o];
+      if (!other.accepted || wl.wall[other.entry] != w) continue;
+      const int ot = wl.prim[other.entry];
+      dup = (m.patch[ot] == m.patch[t] && face_n[o].dot(face_n[k]) >= cos_patch) ||
+            point_on_triangle(m, ot, cd.hit.point, eps);
+    }
     cd.accepted = !dup;
   }
 }
@@ -771,13 +793,46 @@ void wall_row(Context& c, std::size_t i, std::vector<WallAccum>& acc,
   const Vec3 xi = p.x[i];
   const double ri = p.r[i];
   select_wall_contacts(c.walls, wl, xi, ri, b, en, cand);
-  // history hand-off between triangles of one mesh
+  // a thin wall is never crossed silently: the centre's path over this step, in the wall's frame
+  if (c.thin_walls && !viol.set)
+    for (const auto& cd : cand) {
+      const int w = wl.wall[cd.entry];
+      if (!is_thin(c.walls, w)) continue;
+      const Vec3 vw = wall_velocity_at(c.walls, w, wl.prim[cd.entry], cd.hit);
+      const Vec3 from = xi - dt * (p.v[i] - vw);
+      const Wall& wall = c.walls.walls[w];
+      bool crossed;
+      if (wall.kind == WallKind::Mesh) {
+        const TriangleMesh& m = c.walls.meshes[wall.index];
+        const auto& t = m.triangles[wl.prim[cd.entry]];
+        crossed = segment_crosses_triangle(m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]],
+                                           from, xi);
+      } else {
+        crossed = segment_crosses_rectangle(c.walls.rectangles[wall.index], from, xi);
+      }
+      if (!crossed) continue;
+      viol.set = true;
+      viol.crossed = true;
+      viol.i = i;
+      viol.partner = "wall '" + wall.name + "'";
+      viol.delta = cd.delta;
+      viol.speed = (p.v[i] - vw).norm();
+      // head-on on the loading branch the largest overlap is v / omega_1 (omega_1^2 = k1 / m):
+      // below f r omega_1 the grain stops before the overlap guard, and its centre before the
+      // surface
+      const PairParams& pp = c.table[p.material[i] * c.nmat + wall.material];
+      viol.safe_speed = std::min(frac, 1.0) * ri * std::sqrt(pp.kn1 / p.m[i]);
+      break;
+    }
+  // history hand-off between triangles of one patch of a mesh
   for (auto& cd : cand) {
     if (!cd.accepted || wl.state[cd.entry].active()) continue;
     const int w = wl.wall[cd.entry];
     if (c.walls.walls[w].kind != WallKind::Mesh) continue;
+    const auto& patch = c.walls.meshes[c.walls.walls[w].index].patch;
     for (std::size_t q = b; q < en; ++q) {
       if (q == cd.entry || wl.wall[q] != w || !wl.state[q].active()) continue;
+      if (patch[wl.prim[q]] != patch[wl.prim[cd.entry]]) continue;
       bool now = false;
       for (const auto& o : cand)
         if (o.entry == q && o.accepted) now = true;

@@ -401,6 +401,30 @@ void Simulation::after_first_kick(const detail::KickSums& k) {
     wall_bound = std::max(wall_bound, b);
   }
   if (pair_bound > skin_ || wall_bound + wall_disp_since_build_ > skin_) need_rebuild_ = true;
+  // A thin wall's crossing is found from the triangles in a grain's wall list, which hold every
+  // one within its radius: a grain that moved more than its radius in one step could have
+  // crossed one outside it. No grain did while none moved that far since the last build.
+  if (d > min_radius_) check_step_lengths();
+}
+
+void Simulation::check_step_lengths() const {
+  int thin = -1;
+  for (int w = 0; w < int(walls_.size()) && thin < 0; ++w)
+    if (walls_.walls[w].active && is_thin(walls_, w)) thin = w;
+  if (thin < 0) return;
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    if (p_.asleep[i] != kAwake) continue;
+    const double step = p_.v[i].norm() * prm_.dt;
+    if (!(step > p_.r[i])) continue;
+    std::ostringstream s;
+    s << "moved " << step << " m in one step (speed " << p_.v[i].norm()
+      << " m/s), more than its radius " << p_.r[i] << " m, with thin wall '"
+      << walls_.walls[thin].name << "' (a triangle mesh or two-sided rectangle) in the scene: "
+      << "such a step could cross a thin wall unseen; the largest "
+      << "safe speed at dt = " << prm_.dt << " s is r / dt = " << p_.r[i] / prm_.dt
+      << " m/s (lower dt)";
+    fail(s.str(), i);
+  }
 }
 
 void Simulation::after_second_kick(double kt, double kr, double pg, long bad) {
@@ -502,6 +526,8 @@ void Simulation::rebuild() {
   for (std::size_t i = 0; i < p_.size(); ++i)
     energy_floor_ += p_.m[i] * std::max(prm_.gravity.norm(), 1.0) * p_.r[i];
   wall_disp_since_build_ = 0;
+  min_radius_ = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < p_.size(); ++i) min_radius_ = std::min(min_radius_, p_.r[i]);
   need_rebuild_ = false;
   ++builds_;
   ++list_version_;
@@ -514,6 +540,8 @@ bool Simulation::compute_forces(bool kick) {
   Context c{p_, ghosts_, pairs_list_, wall_list_, walls_, pairs_.data(), pairs_.size(),
             prm_.dt, prm_.max_overlap_fraction, prm_.max_wall_overlap_fraction, *buf_};
   if (masks()) c.asleep = p_.asleep.data();
+  for (int w = 0; w < int(walls_.size()); ++w)
+    c.thin_walls = c.thin_walls || (walls_.walls[w].active && is_thin(walls_, w));
   c.uniform_pair = uniform_pair_;
   c.loads_cleared = loads_cleared_;
   loads_cleared_ = false;
@@ -556,7 +584,16 @@ bool Simulation::compute_forces(bool kick) {
   for (std::size_t t = 0; t < buf_->records.size(); ++t)
     for (const auto& r : buf_->records[t]) walls_.walls[r.wall].contacts.push_back(r);
   for (const auto& v : buf_->violation)
-    if (v.set) {
+    if (v.set && v.crossed) {
+      std::ostringstream s;
+      s << "the centre passed through thin " << v.partner << " at " << v.speed
+        << " m/s relative to it in one step (overlap " << v.delta << " m): a mesh or two-sided "
+        << "rectangle stops a grain only while its centre stays on one side; the largest safe "
+        << "normal speed is max_wall_overlap_fraction x r x sqrt(k_n1 / m) = " << v.safe_speed
+        << " m/s (lower the grain's speed, or use a wall with an inside: a box or a one-sided "
+        << "rectangle)";
+      fail(s.str(), v.i);
+    } else if (v.set) {
       std::ostringstream s;
       const bool wall = v.partner.rfind("wall", 0) == 0;
       s << "overlap " << v.delta << " m with " << v.partner << " exceeds "

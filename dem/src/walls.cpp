@@ -81,6 +81,29 @@ int WallSet::add(const TriangleMesh& g, int material, const std::string& name) {
       if (k < 0 || k >= int(m.vertices.size()))
         throw Error("TriangleMesh '" + name + "': vertex index " + std::to_string(k) +
                     " out of range");
+  if (!(m.patch_angle_deg >= 0 && m.patch_angle_deg < 90)) {
+    std::ostringstream s;
+    s << "TriangleMesh '" << name << "': patch_angle_deg = " << m.patch_angle_deg
+      << " must be in [0, 90)";
+    throw Error(s.str());
+  }
+  // a degenerate triangle has no normal: refused, not a NaN in the contact loop
+  double extent = 0;
+  for (const auto& v : m.vertices) extent = std::max(extent, v.cwiseAbs().maxCoeff());
+  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+    const auto& tri = m.triangles[t];
+    const Vec3 e1 = m.vertices[tri[1]] - m.vertices[tri[0]];
+    const Vec3 e2 = m.vertices[tri[2]] - m.vertices[tri[0]];
+    const double area2 = e1.cross(e2).norm();
+    const double scale = std::max(e1.squaredNorm(), e2.squaredNorm());
+    if (!(area2 > 1e-12 * scale) || !std::isfinite(area2)) {
+      std::ostringstream s;
+      s << "TriangleMesh '" << name << "': triangle " << t << " (vertices " << tri[0] << ", "
+        << tri[1] << ", " << tri[2] << ") is degenerate (area " << 0.5 * area2
+        << " m^2): its vertices must not be collinear or coincident";
+      throw Error(s.str());
+    }
+  }
   build_mesh_adjacency(m);
   Vec3 c = Vec3::Zero();
   for (const auto& v : m.vertices) c += v;
@@ -104,6 +127,71 @@ void build_mesh_adjacency(TriangleMesh& m) {
         m.neighbour[it->second.first][it->second.second] = t;
       }
     }
+  // patches: flood fill across edges whose triangles' normals differ by less than the threshold
+  // (either orientation: a two-sided mesh need not be consistently wound)
+  const double cos_max = std::cos(m.patch_angle_deg * M_PI / 180);
+  m.patch.assign(m.triangles.size(), -1);
+  int next = 0;
+  std::vector<int> stack;
+  for (int t0 = 0; t0 < int(m.triangles.size()); ++t0) {
+    if (m.patch[t0] >= 0) continue;
+    m.patch[t0] = next;
+    stack.assign(1, t0);
+    while (!stack.empty()) {
+      const int t = stack.back();
+      stack.pop_back();
+      const Vec3 nt = triangle_normal(m, t);
+      for (int nb : m.neighbour[t])
+        if (nb >= 0 && m.patch[nb] < 0 && std::abs(nt.dot(triangle_normal(m, nb))) >= cos_max) {
+          m.patch[nb] = next;
+          stack.push_back(nb);
+        }
+    }
+    ++next;
+  }
+}
+
+Vec3 triangle_normal(const TriangleMesh& m, int t) {
+  const auto& tri = m.triangles[t];
+  const Vec3& a = m.vertices[tri[0]];
+  return (m.vertices[tri[1]] - a).cross(m.vertices[tri[2]] - a).normalized();
+}
+
+namespace {
+/// Where the segment from -> to meets the plane through p with normal n; false when it does not
+/// reach it (both ends strictly on one side, or the segment within the plane).
+bool segment_meets_plane(const Vec3& p, const Vec3& n, const Vec3& from, const Vec3& to,
+                         Vec3& at) {
+  const double s0 = (from - p).dot(n), s1 = (to - p).dot(n);
+  if ((s0 > 0 && s1 > 0) || (s0 < 0 && s1 < 0) || s0 == s1) return false;
+  at = from + s0 / (s0 - s1) * (to - from);
+  return true;
+}
+}  // namespace
+
+bool segment_crosses_triangle(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& from,
+                              const Vec3& to) {
+  const Vec3 n = (b - a).cross(c - a);
+  Vec3 q;
+  if (!segment_meets_plane(a, n, from, to, q)) return false;
+  // q inside abc: on the inner side of each edge (within rounding of the edge counts as inside)
+  const double tol = -1e-12 * n.squaredNorm();
+  return (b - a).cross(q - a).dot(n) >= tol && (c - b).cross(q - b).dot(n) >= tol &&
+         (a - c).cross(q - c).dot(n) >= tol;
+}
+
+bool segment_crosses_rectangle(const Rectangle& r, const Vec3& from, const Vec3& to) {
+  Vec3 q;
+  if (!segment_meets_plane(r.centre, r.u.cross(r.v), from, to, q)) return false;
+  const Vec3 d = q - r.centre;
+  const double eps = 1e-12 * std::max(r.half_u, r.half_v);
+  return std::abs(d.dot(r.u)) <= r.half_u + eps && std::abs(d.dot(r.v)) <= r.half_v + eps;
+}
+
+bool is_thin(const WallSet& ws, int wall) {
+  const Wall& w = ws.walls[wall];
+  return w.kind == WallKind::Mesh ||
+         (w.kind == WallKind::Rectangle && ws.rectangles[w.index].two_sided);
 }
 
 int WallSet::find(const std::string& name) const {

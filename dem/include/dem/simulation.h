@@ -161,6 +161,9 @@ class Simulation {
   void after_first_kick(const detail::KickSums& k);
   void after_second_kick(double kt, double kr, double pg, long bad);
   void update_sleep(bool full);
+  /// Stops the run when a grain moved more than its radius in the last step while a thin wall
+  /// is active (its crossing could escape the wall rows' check).
+  void check_step_lengths() const;
   void check_time_step() const;
   [[noreturn]] void fail(const std::string& what, std::size_t i) const;
 
@@ -192,6 +195,7 @@ class Simulation {
   double elastic_bound_ = 0, last_elastic_bound_ = 0;
   double energy_floor_ = 0;  ///< N m g r: scale below which KE jumps are not checked
   double skin_ = 0;
+  double min_radius_ = 0;  ///< the smallest radius (at the last build)
   std::vector<std::uint8_t> wake_;  ///< set by the pair loop: a sleeper touched by a moving grain
   int uniform_pair_ = -1;  ///< every particle of one material m: m * materials + m (at the last build)
   bool any_fixed_ = false;          ///< a fixed sphere exists (the kicks and pair loop mask then)

@@ -57,10 +57,23 @@ struct TriangleMesh {
   /// neighbour[t][k]: the triangle across edge k = (v_k, v_{k+1 mod 3}) of t, -1 on a boundary
   /// (filled by WallSet::add; the topology never changes, the vertices may move)
   std::vector<std::array<int, 3>> neighbour;
+  /// patch[t]: the smooth surface patch of triangle t (filled by WallSet::add): triangles joined
+  /// through shared edges whose face normals differ by less than patch_angle_deg. A grain has
+  /// at most one contact per patch (the nearest point), whatever the triangulation.
+  std::vector<int> patch;
+  double patch_angle_deg = 10;
 };
 
-/// Fills mesh.neighbour from the triangles (edges shared by exactly two triangles).
+/// Fills mesh.neighbour from the triangles (edges shared by exactly two triangles) and mesh.patch.
 void build_mesh_adjacency(TriangleMesh& mesh);
+/// Unit normal (b - a) x (c - a) of triangle t of mesh m, as its vertices stand now.
+Vec3 triangle_normal(const TriangleMesh& m, int t);
+/// Whether the straight path of a point from `from` to `to` passes through triangle abc (its
+/// boundary included): a grain's centre crossing a zero-thickness wall within one step.
+bool segment_crosses_triangle(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& from,
+                              const Vec3& to);
+/// The same for a rectangle (its edges included).
+bool segment_crosses_rectangle(const Rectangle& r, const Vec3& from, const Vec3& to);
 /// Edge k of triangle t that a closest point with barycentric weights `bary` lies on.
 inline int edge_of_bary(const Vec3& bary) {
   return bary[2] == 0 ? 0 : (bary[0] == 0 ? 1 : 2);
@@ -120,6 +133,11 @@ struct WallSet {
   /// Axis-aligned bounds of a primitive (for the broad phase).
   void bounds(int wall, int primitive, Vec3& lo, Vec3& hi) const;
 };
+
+/// Thin walls have no inside: a grain stops at them only while its centre stays on one side
+/// (triangle meshes and two-sided rectangles). Planes, one-sided rectangles and boxes push a
+/// centre behind or inside them back out.
+bool is_thin(const WallSet& ws, int wall);
 
 // Closest-point queries (pure functions).
 WallHit closest_on_plane(const Plane& p, const Vec3& x);
