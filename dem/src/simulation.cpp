@@ -233,6 +233,33 @@ void Simulation::set_dt(double dt) {
   }
 }
 
+// The pair and wall loops for the particles and walls present: friction (and so rotation) only
+// if a pair that can occur has it.
+void Simulation::choose_kernels() {
+  std::vector<char> used_by_particles(materials_.size(), 0), used(materials_.size(), 0);
+  for (int m : p_.material) used_by_particles[m] = used[m] = 1;
+  for (const auto& w : walls_.walls) used[w.material] = 1;
+  bool friction = false;
+  for (int a = 0; a < pairs_.size(); ++a)
+    for (int b = 0; b < pairs_.size(); ++b)
+      if (used_by_particles[a] && used[b] && pairs_.is_set(a, b) && pairs_(a, b).mu > 0 &&
+          pairs_(a, b).ks1 > 0)
+        friction = true;
+  kernels_->friction = friction;
+  if (prm_.normal_law == NormalLawKind::WaltonBraun)
+    choose_friction<WaltonBraun>(friction, prm_.track_energy, kernels_->pairs, kernels_->walls);
+  else
+    choose_friction<LinearSpringDashpot>(friction, prm_.track_energy, kernels_->pairs,
+                                         kernels_->walls);
+}
+
+void Simulation::update_uniform_pair() {
+  uniform_pair_ = -1;
+  if (!p_.empty() && std::all_of(p_.material.begin(), p_.material.end(),
+                                 [&](int m) { return m == p_.material[0]; }))
+    uniform_pair_ = p_.material[0] * int(pairs_.size()) + p_.material[0];
+}
+
 void Simulation::setup() {
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     const int m = walls_.walls[w].material;
@@ -251,22 +278,7 @@ void Simulation::setup() {
   } else {
     skin_ = prm_.skin;
   }
-  // friction (and so rotation) only if a pair that can occur has it
-  std::vector<char> used_by_particles(materials_.size(), 0), used(materials_.size(), 0);
-  for (int m : p_.material) used_by_particles[m] = used[m] = 1;
-  for (const auto& w : walls_.walls) used[w.material] = 1;
-  bool friction = false;
-  for (int a = 0; a < pairs_.size(); ++a)
-    for (int b = 0; b < pairs_.size(); ++b)
-      if (used_by_particles[a] && used[b] && pairs_.is_set(a, b) && pairs_(a, b).mu > 0 &&
-          pairs_(a, b).ks1 > 0)
-        friction = true;
-  kernels_->friction = friction;
-  if (prm_.normal_law == NormalLawKind::WaltonBraun)
-    choose_friction<WaltonBraun>(friction, prm_.track_energy, kernels_->pairs, kernels_->walls);
-  else
-    choose_friction<LinearSpringDashpot>(friction, prm_.track_energy, kernels_->pairs,
-                                         kernels_->walls);
+  choose_kernels();
   walls_.update_active(time_);
   need_rebuild_ = true;
   rebuild();
@@ -505,10 +517,7 @@ void Simulation::rebuild() {
   double rmax = 0;
   for (double r : p_.r) rmax = std::max(rmax, r);
   const double cutoff = 2 * rmax + skin_;
-  uniform_pair_ = -1;
-  if (!p_.empty() && std::all_of(p_.material.begin(), p_.material.end(),
-                                 [&](int m) { return m == p_.material[0]; }))
-    uniform_pair_ = p_.material[0] * int(pairs_.size()) + p_.material[0];
+  update_uniform_pair();
   if (prm_.sort_every > 0 && builds_ % prm_.sort_every == 0 && !p_.empty())
     p_.permute(cell_order(p_, cutoff));
   NeighbourSettings ns;

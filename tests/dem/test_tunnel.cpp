@@ -102,11 +102,13 @@ TEST(Tunnel, ThinWallsAreNeverCrossedSilently) {
           }
         }
         // below the safe speed (with the step's own margin) a grain is always stopped in time
-        if (v < 0.9 * guard * kRadius * omega1)
+        if (v < 0.9 * guard * kRadius * omega1) {
           EXPECT_EQ(errors, 0) << wc.name << ", guard " << guard << ", " << v << " m/s";
+        }
         // far above it, the grain is always stopped by an error (guard or crossing)
-        if (v > 1.5 * kRadius * omega1)
+        if (v > 1.5 * kRadius * omega1) {
           EXPECT_EQ(errors, 20) << wc.name << ", guard " << guard << ", " << v << " m/s";
+        }
       }
 }
 

@@ -141,11 +141,28 @@ class Simulation {
   void set_dt(double dt);
 
   // --- checkpoint: the whole state, so that a resumed run repeats the uninterrupted one bitwise
+  /// The file also describes the scene (materials, pair table, normal law, each wall's kind,
+  /// material and geometry) so that loading can check it.
   void save_checkpoint(const std::string& path) const;
-  void load_checkpoint(const std::string& path);
+  /// Replaces the whole state by the file's and derives from it what setup() derives from the
+  /// particles (the kernels, the one-material shortcut): the simulation before loading may be
+  /// empty or hold other particles. The scene must be the file's: the same materials, pair table
+  /// and normal law, and the same walls (names, kinds, materials, shapes; positions where a wall
+  /// only translates with its velocity; a mesh's triangles), or loading is refused with what
+  /// differs, and this simulation is left as it was. Walls named in replace_walls are the
+  /// exception, and the only one: they take the scene's kind, material and geometry (a sweep
+  /// placing another obstacle in a shared deposit), their contacts start afresh, and the lists
+  /// are rebuilt at the next step.
+  void load_checkpoint(const std::string& path, const std::vector<std::string>& replace_walls = {});
 
  private:
   void rebuild();
+  /// Chooses the pair and wall loops for the particles and walls present (setup, loading).
+  void choose_kernels();
+  /// uniform_pair_ for the particles present.
+  void update_uniform_pair();
+  /// load_checkpoint's work, on a fresh simulation whose walls are the scene's.
+  void read_checkpoint(const std::string& path, const std::vector<std::string>& replace_walls);
   /// Step 4; with kick, also step 5 and the next step's step 1 where the pair loop can do them
   /// (returns whether it did).
   bool compute_forces(bool kick = false);
