@@ -1,5 +1,36 @@
+# What both apps use, one library per concern.
 # canal_scene: the paper's canal (walls, gate, obstacle, beads, materials, time step) built through
 # dem's public API from a plain parameter struct, and the mass balance. Depends on dem only.
 add_library(canal_scene STATIC canal_scene.cpp)
 target_include_directories(canal_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(canal_scene PUBLIC dem)
+
+# paper_rules: the paper's measurement rules (windows, steady phase, D_c, Cd by eq. 8, Fr by eq. 2,
+# alpha). No deal.II; depends on dem only.
+add_library(paper_rules STATIC paper_rules.cpp)
+target_include_directories(paper_rules PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(paper_rules PUBLIC dem)
+
+# results_io: the result files (CSV tables, the flat summary.json). Depends on dem only.
+add_library(results_io STATIC results_io.cpp)
+target_include_directories(results_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(results_io PUBLIC dem)
+
+# vtk_output: ParaView files (particles, the obstacle box, a triangulated surface, .pvd series).
+add_library(vtk_output STATIC vtk_output.cpp)
+target_include_directories(vtk_output PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(vtk_output PUBLIC dem VTK::IOXML VTK::CommonCore VTK::CommonDataModel)
+# vtkZLibDataCompressor lives in IOCore, a dependency of IOXML (not among the top-level components)
+if(TARGET VTK::IOCore)
+  target_link_libraries(vtk_output PUBLIC VTK::IOCore)
+endif()
+
+# study_parameters: the canal study's entries in a deal.II ParameterHandler (ParameterHandler only).
+if(NOT TARGET ${DEAL_II_TARGET_RELEASE})
+  include(${DEAL_II_TARGET_CONFIG})
+endif()
+add_library(study_parameters STATIC study_parameters.cpp)
+target_include_directories(study_parameters PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(study_parameters SYSTEM PUBLIC ${DEAL_II_INCLUDE_DIRS})
+target_compile_definitions(study_parameters PUBLIC ${DEAL_II_USER_DEFINITIONS})
+target_link_libraries(study_parameters PUBLIC canal_scene ${DEAL_II_TARGET_RELEASE})

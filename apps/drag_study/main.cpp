@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "app_cli.h"
-#include "parameters.h"
+#include "study_parameters.h"
 #include "study.h"
 
 int main(int argc, char** argv) {
@@ -21,9 +21,9 @@ int main(int argc, char** argv) {
       std::cout << opts << "\nParameters: see --print-parameters and docs/drag-study.md\n";
       return 0;
     }
-    drag_study::Parameters prm;
+    canal::StudyParameters prm;
     apps_cli::apply_parameter_sources(prm, vm);
-    const drag_study::StudyParams p = prm.get();  // validates, before anything is written
+    const canal::StudyParams p = prm.get();  // validates, before anything is written
     if (vm.count("print-parameters")) {
       prm.print(std::cout);
       return 0;

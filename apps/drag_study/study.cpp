@@ -26,6 +26,12 @@ namespace drag_study {
 
 namespace fs = std::filesystem;
 using dem::Vec3;
+using apps_vtk::box_faces;
+using apps_vtk::face_tractions;
+using apps_vtk::FaceTraction;
+using apps_vtk::write_obstacle_vtp;
+using apps_vtk::write_particles_vtp;
+using apps_vtk::write_pvd;
 
 namespace {
 

@@ -2,7 +2,7 @@
 // The drag study of Favier et al. 2009: build the canal, deposit the beads behind the gate, open
 // it, let the flow hit the obstacle, sample the paper's measurements, and at the end pick the
 // steady phase and reduce the samples to the paper's numbers (h_top, profiles, D_c, Cd, Fr).
-// The physics is in dem/ (engine and measure.h) and apps/drag_study/lib (paper_rules.h); this
+// The physics is in dem/ (engine and measure.h) and apps/common (paper_rules.h); this
 // class only schedules, stores and writes.
 #include <chrono>
 #include <string>
@@ -11,10 +11,12 @@
 #include "canal_scene.h"
 #include "dem/measure.h"
 #include "paper_rules.h"
-#include "parameters.h"
+#include "study_parameters.h"
 #include "vtk_output.h"
 
 namespace drag_study {
+
+using canal::StudyParams;
 
 /// The samples a profile sample time holds, in the order of the windows.
 struct ProfileSample {

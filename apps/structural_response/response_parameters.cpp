@@ -13,7 +13,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "../drag_study/parameters.h"
+#include "study_parameters.h"
 
 namespace structural_response {
 
@@ -43,7 +43,7 @@ structure::Material material_preset(const std::string& name) {
 }
 
 struct Parameters::Impl {
-  drag_study::Parameters base;                 // canal, flow, measurements, output
+  canal::StudyParameters base;                 // canal, flow, measurements, output
   std::map<std::string, std::string> pattern;  // own entries: full path -> allowed values
 };
 
@@ -188,7 +188,7 @@ void Parameters::print(std::ostream& out) const {
 }
 
 ResponseParams Parameters::get() const {
-  const drag_study::StudyParams s = impl_->base.get();  // canal::validate and the flow checks
+  const canal::StudyParams s = impl_->base.get();  // canal::validate and the flow checks
   ResponseParams r;
   r.preset = s.preset;
   r.scene = s.scene;

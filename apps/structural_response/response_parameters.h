@@ -1,6 +1,6 @@
 #pragma once
 // The structural-response study's parameters: the drag study's canal, flow and measurement entries
-// (apps/drag_study/parameters.h, same presets, so the flows are identical) plus three sections of
+// (apps/common/study_parameters.h, same presets, so the flows are identical) plus three sections of
 // its own, all in one deal.II ParameterHandler with documented, range-checked entries:
 //   Structure  the elastic plate: material (aluminium | steel | polycarbonate | custom E, nu, rho),
 //              FE degree, refinement, Rayleigh damping (geometry: Obstacle/Height, Width,
@@ -9,7 +9,7 @@
 //   Response   the flow window for alpha and Fr, the load bins of the quasi-static reference, the
 //              rigid reference (none | run | file)
 // Precedence: built-in defaults (= paper preset) < --preset < --prm < --set. The header keeps
-// deal.II out (the handler lives in parameters.cpp).
+// deal.II out (the handler lives in response_parameters.cpp).
 #include <memory>
 #include <ostream>
 #include <string>

@@ -362,14 +362,14 @@ CaseResult run_case(const ResponseParams& p0, const std::string& out, bool elast
     const int k = int(st.vtk_particles.size());
     char name[64];
     std::snprintf(name, sizeof name, "vtk/particles_%05d.vtp", k);
-    drag_study::write_particles_vtp(out + "/" + name, sim.particles());
+    apps_vtk::write_particles_vtp(out + "/" + name, sim.particles());
     st.vtk_particles.emplace_back(sim.time(), name);
-    drag_study::write_pvd(out + "/particles.pvd", st.vtk_particles);
+    apps_vtk::write_pvd(out + "/particles.pvd", st.vtk_particles);
     if (plate) plate->output_results(unsigned(k), sim.time());  // same times: structure/obstacle.pvd
     if (coupler) {  // contact tractions on the plate's (deformed) surface, same times
       const auto& mesh = sim.walls().meshes[std::size_t(obstacle_wall->index)];
       const auto& tris = coupler->surface().triangles;
-      drag_study::SurfaceTractions tr;
+      apps_vtk::SurfaceTractions tr;
       const std::size_t nt = tris.size();
       tr.pressure.assign(nt, 0), tr.pressure_mean.assign(nt, 0);
       tr.shear.assign(nt, Vec3::Zero()), tr.shear_mean.assign(nt, Vec3::Zero());
@@ -394,9 +394,9 @@ CaseResult run_case(const ResponseParams& p0, const std::string& out, bool elast
       }
       char sname[64];
       std::snprintf(sname, sizeof sname, "vtk/surface_%05d.vtp", k);
-      drag_study::write_surface_vtp(out + "/" + sname, mesh.vertices, tris, tr);
+      apps_vtk::write_surface_vtp(out + "/" + sname, mesh.vertices, tris, tr);
       st.vtk_surface.emplace_back(sim.time(), sname);
-      drag_study::write_pvd(out + "/surface_tractions.pvd", st.vtk_surface);
+      apps_vtk::write_pvd(out + "/surface_tractions.pvd", st.vtk_surface);
       std::fill(st.surface_J.begin(), st.surface_J.end(), Vec3::Zero());
       st.surface_T = 0;
     }

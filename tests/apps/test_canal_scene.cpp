@@ -1,5 +1,5 @@
 // The canal scene builder (apps/common/canal_scene.h) and the drag study's parameter handling
-// (apps/drag_study/parameters.h): walls and gate, bead placement (no overlap, radius scatter,
+// (apps/common/study_parameters.h): walls and gate, bead placement (no overlap, radius scatter,
 // count from the tank volume), the mass balance of a short outflow run, and input validation.
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "canal_scene.h"
-#include "parameters.h"
+#include "study_parameters.h"
 #include "prm_compare.h"
 
 namespace {
@@ -223,7 +223,7 @@ TEST(CanalScene, BadParametersNameTheValue) {
 }
 
 TEST(DragStudyParameters, DefaultsArePaperAndQuickReduces) {
-  drag_study::Parameters prm;
+  canal::StudyParameters prm;
   const auto paper = prm.get();
   EXPECT_EQ(paper.scene.n_particles, 135000);
   EXPECT_DOUBLE_EQ(paper.scene.slope_deg, 43);
@@ -231,7 +231,7 @@ TEST(DragStudyParameters, DefaultsArePaperAndQuickReduces) {
   EXPECT_DOUBLE_EQ(paper.scene.tank_length + paper.scene.flow_length, 2.0);
   EXPECT_DOUBLE_EQ(paper.scene.grain_wall.kn1, 964);
   EXPECT_EQ(paper.ds_over_lo.size(), 5u);
-  drag_study::Parameters q;
+  canal::StudyParameters q;
   q.apply_preset("quick");
   const auto quick = q.get();
   EXPECT_LT(quick.scene.n_particles, 20000);
@@ -249,7 +249,7 @@ TEST(DragStudyParameters, DefaultsArePaperAndQuickReduces) {
 
 TEST(DragStudyParameters, BadValuesGiveAClearError) {
   auto message = [](const std::string& assignment) {
-    drag_study::Parameters prm;
+    canal::StudyParameters prm;
     try {
       prm.set(assignment);
       prm.get();
@@ -269,17 +269,17 @@ TEST(DragStudyParameters, BadValuesGiveAClearError) {
   // consistent individually, inconsistent together
   const auto w = message("Canal/Flow zone length=0.3");
   EXPECT_NE(w.find("Flow zone length"), std::string::npos) << w;
-  drag_study::Parameters prm;
+  canal::StudyParameters prm;
   EXPECT_THROW(prm.apply_preset("fast"), dem::Error);
 }
 
 TEST(DragStudyParameters, ResumeMayChangeOnlyNonPhysicsEntries) {
-  drag_study::Parameters a;
+  canal::StudyParameters a;
   std::ostringstream ta;
   a.print(ta);
   EXPECT_DOUBLE_EQ(a.get().scene.max_wall_overlap, 0.9);
   // the guard and the output cadence may change, nothing else
-  drag_study::Parameters b;
+  canal::StudyParameters b;
   b.set("Time/Maximum wall overlap=0.95");
   b.set("Output/VTK interval=0.1");
   std::ostringstream tb;
@@ -287,7 +287,7 @@ TEST(DragStudyParameters, ResumeMayChangeOnlyNonPhysicsEntries) {
   auto d = apps_prm::differences(ta.str(), tb.str());
   EXPECT_EQ(d.allowed.size(), 2u);
   EXPECT_TRUE(d.refused.empty());
-  drag_study::Parameters c;
+  canal::StudyParameters c;
   c.set("Time/Time step fraction=0.05");
   std::ostringstream tc;
   c.print(tc);

@@ -1,4 +1,4 @@
-// The drag study's paper rules (apps/drag_study/lib): Cd by eq. (8) and Fr by eq. (2) against
+// The drag study's paper rules (apps/common/paper_rules.h): Cd by eq. (8) and Fr by eq. (2) against
 // hand-computed values, D_c on synthetic velocity-vs-distance curves with a known knee, the steady
 // phase of a synthetic ramp-plateau-decay history, the window positions, and the result writers.
 #include <gtest/gtest.h>

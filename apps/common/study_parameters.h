@@ -1,6 +1,8 @@
 #pragma once
-// The drag study's parameters: a deal.II ParameterHandler with validated, documented entries
-// (patterns with ranges, defaults built in), two presets, and the plain struct the study reads.
+// The canal study's parameters (canal, grains, contacts, phases, measurements, output), shared by
+// both apps: a deal.II ParameterHandler with validated, documented entries (patterns with ranges,
+// defaults built in), two presets, and the plain struct the drag study reads; structural_response
+// declares its own sections in the same handler (handler()).
 // Order of precedence: built-in defaults (= the paper preset) < --preset < --prm file < --set.
 #include <deal.II/base/parameter_handler.h>
 
@@ -10,7 +12,7 @@
 
 #include "canal_scene.h"
 
-namespace drag_study {
+namespace canal {
 
 struct StudyParams {
   canal::CanalParams scene;
@@ -44,9 +46,9 @@ struct StudyParams {
 };
 
 /// Declares every entry (and remembers its pattern for error messages).
-class Parameters {
+class StudyParameters {
  public:
-  Parameters();
+  StudyParameters();
   /// Applies a preset ("quick" or "paper") as overrides of the defaults.
   void apply_preset(const std::string& name);
   /// Reads a .prm file; errors name the file, the entry, its value and the allowed pattern.
@@ -66,4 +68,4 @@ class Parameters {
   std::string preset_ = "paper";
 };
 
-}  // namespace drag_study
+}  // namespace canal

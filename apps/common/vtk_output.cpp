@@ -19,7 +19,7 @@
 
 #include "dem/types.h"
 
-namespace drag_study {
+namespace apps_vtk {
 
 namespace {
 
@@ -215,4 +215,4 @@ void write_pvd(const std::string& path, const std::vector<std::pair<double, std:
     throw dem::Error("cannot rename '" + tmp + "' to '" + path + "'");
 }
 
-}  // namespace drag_study
+}  // namespace apps_vtk

@@ -1,5 +1,5 @@
 #pragma once
-// ParaView output of the drag study: particles as vtkPolyData points (point data: radius for glyph
+// ParaView output of both apps: particles as vtkPolyData points (point data: radius for glyph
 // scaling, velocity, contact count, id) and the obstacle's surface (its box faces as polygons,
 // cell data: pressure and shear traction), written with vtkXMLPolyDataWriter (binary, zlib
 // compressed), each file written to a temporary name then renamed; plus the .pvd series index
@@ -12,7 +12,7 @@
 #include "dem/particles.h"
 #include "dem/walls.h"
 
-namespace drag_study {
+namespace apps_vtk {
 
 /// Traction on one face of the obstacle box: pressure (Pa, positive in compression) and the
 /// tangential traction vector (Pa), from the recorded contacts.
@@ -39,7 +39,6 @@ void write_particles_vtp(const std::string& path, const dem::ParticleStore& p);
 void write_obstacle_vtp(const std::string& path, const dem::Box& b,
                         const std::array<FaceTraction, 6>& now,
                         const std::array<FaceTraction, 6>& mean);
-/// .pvd index of (time, relative file name) entries.
 /// A triangulated surface (e.g. the elastic obstacle's DEM wall, deformed) with per-triangle cell
 /// data: contact pressure (Pa, positive in compression) and shear traction vector (Pa), each
 /// instantaneous ("pressure", "shear_traction") and averaged since the previous snapshot
@@ -52,6 +51,7 @@ void write_surface_vtp(const std::string& path, const std::vector<dem::Vec3>& ve
                        const std::vector<std::array<int, 3>>& triangles,
                        const SurfaceTractions& t);
 
+/// .pvd index of (time, relative file name) entries.
 void write_pvd(const std::string& path, const std::vector<std::pair<double, std::string>>& items);
 
-}  // namespace drag_study
+}  // namespace apps_vtk

@@ -1,4 +1,4 @@
-#include "parameters.h"
+#include "study_parameters.h"
 
 #include "text_format.h"
 
@@ -9,7 +9,7 @@
 #include <fstream>
 #include <sstream>
 
-namespace drag_study {
+namespace canal {
 
 using dealii::ParameterHandler;
 namespace Patterns = dealii::Patterns;
@@ -55,7 +55,7 @@ const std::vector<std::pair<std::string, std::string>>& quick_preset() {
 
 }  // namespace
 
-Parameters::Parameters() {
+StudyParameters::StudyParameters() {
   std::vector<std::string> path;
   auto enter = [&](const std::string& s) {
     prm_.enter_subsection(s);
@@ -242,7 +242,7 @@ Parameters::Parameters() {
   leave();
 }
 
-void Parameters::apply_preset(const std::string& name) {
+void StudyParameters::apply_preset(const std::string& name) {
   if (name == "paper") {
     preset_ = name;
     return;
@@ -253,7 +253,7 @@ void Parameters::apply_preset(const std::string& name) {
   for (const auto& [path, value] : quick_preset()) set_path(path, value, "preset quick");
 }
 
-void Parameters::set_path(const std::string& path, const std::string& value,
+void StudyParameters::set_path(const std::string& path, const std::string& value,
                           const std::string& origin) {
   const auto parts = split(path, '/');
   if (parts.size() < 2 || parts.back().empty())
@@ -282,7 +282,7 @@ void Parameters::set_path(const std::string& path, const std::string& value,
   for (std::size_t k = 0; k + 1 < parts.size(); ++k) prm_.leave_subsection();
 }
 
-void Parameters::set(const std::string& assignment) {
+void StudyParameters::set(const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos)
     throw dem::Error("--set '" + assignment + "': expected \"Section/Entry=value\"");
@@ -290,7 +290,7 @@ void Parameters::set(const std::string& assignment) {
            dealii::Utilities::trim(assignment.substr(eq + 1)), "--set");
 }
 
-void Parameters::parse_file(const std::string& path) {
+void StudyParameters::parse_file(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw dem::Error("--prm: cannot open parameter file '" + path + "'");
   try {
@@ -300,13 +300,13 @@ void Parameters::parse_file(const std::string& path) {
   }
 }
 
-void Parameters::print(std::ostream& out) const {
+void StudyParameters::print(std::ostream& out) const {
   out << "# drag_study parameters (preset " << preset_ << " applied); every entry with its\n"
       << "# documentation and allowed values. Use as a --prm file or with --set \"A/B=value\".\n";
   prm_.print_parameters(out, ParameterHandler::PRM);
 }
 
-StudyParams Parameters::get() const {
+StudyParams StudyParameters::get() const {
   StudyParams s;
   s.preset = preset_;
   auto& c = s.scene;
@@ -429,4 +429,4 @@ StudyParams Parameters::get() const {
   return s;
 }
 
-}  // namespace drag_study
+}  // namespace canal
