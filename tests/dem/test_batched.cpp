@@ -74,7 +74,7 @@ Simulation pour(NormalLawKind law, bool friction, bool per_pair, int nx, bool ro
                          mix == Mix::kObstacle || (mix == Mix::kGrainsAndObstacle && (i + j + k) % 2)
                              ? 2
                              : 0);
-  sim.set_dt(0.3 * sim.time_step_limit().dt_critical);
+  sim.set_dt(0.2 * sim.time_step_limit().dt_critical);
   return sim;
 }
 
@@ -195,7 +195,7 @@ Simulation big_sphere(bool per_pair) {
     const Vec3 n(s * std::cos(phi), s * std::sin(phi), z);
     sim.add_particle(rho * n, -0.3 * n + 0.05 * Vec3(u(rng), u(rng), u(rng)), kRadius, 0);
   }
-  sim.set_dt(0.3 * sim.time_step_limit().dt_critical);
+  sim.set_dt(0.2 * sim.time_step_limit().dt_critical);
   return sim;
 }
 }  // namespace

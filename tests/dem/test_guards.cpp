@@ -62,7 +62,8 @@ TEST(BadInput, TimeStepAboveCritical) {
   EXPECT_NEAR(lim.dt_critical, 2.0 / std::sqrt(2 * 1e5 / sphere_mass()), 1e-12);
   expect_error([&] { sim.setup(); }, {"dt = 0.0001", "critical step", "k2", "smallest mass"});
   expect_error([&] { sim.set_dt(lim.dt_critical); }, {"max_dt_fraction"});
-  EXPECT_NO_THROW(sim.set_dt(0.4 * lim.dt_critical));
+  expect_error([&] { sim.set_dt(0.25 * lim.dt_critical); }, {"max_dt_fraction 0.2"});
+  EXPECT_NO_THROW(sim.set_dt(0.2 * lim.dt_critical));
 }
 
 TEST(BadInput, WallIncludedInTimeStep) {

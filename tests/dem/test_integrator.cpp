@@ -1,6 +1,6 @@
 // Simulation::run(k) against k calls of step(). run() does the second half kick of a step and the
 // first half kick and drift of the next in one pass over the particles (dem/src/simulation.cpp,
-// kick_pass), or in the pair loop, each particle as soon as its loads are complete (kernels.h,
+// kick_pass), or in the pair loop, each particle as soon as its loads are complete (pair_batched.h,
 // pair_forces_batched): the same floating-point operations in the same order as step()'s two
 // passes, so the state must be bitwise the same (positions, velocities, angular velocities,
 // forces, torques, contact histories, the energy ledger), not merely close. Scenes: a frictional
@@ -43,7 +43,7 @@ Simulation pile(bool ledger, bool fixed, int side = 6, int layers = 6) {
   if (fixed)
     for (int i = 0; i < 3; ++i)
       sim.add_fixed_particle(Vec3(-half + (2 * i + 1) * 0.0055, 0.0, kRadius), kRadius, 0);  // on the floor
-  sim.set_dt(0.3 * sim.time_step_limit().dt_critical);
+  sim.set_dt(0.2 * sim.time_step_limit().dt_critical);
   return sim;
 }
 
@@ -95,7 +95,7 @@ TEST(RunFusedKicks, BitwiseWithLedger) { expect_run_is_steps(true, false, 1); }
 TEST(RunFusedKicks, BitwiseWithFixedSpheres) { expect_run_is_steps(false, true, 1); }
 TEST(RunFusedKicks, BitwiseOnTwoThreads) { expect_run_is_steps(false, false, 2); }
 // run() kicks in the pair loop; on several threads the particles that other threads' rows read
-// are kicked after the barrier (kernels.h, KickPlan)
+// are kicked after the barrier (kick_plan.h, KickPlan)
 TEST(RunFusedKicks, BitwiseOnTwoThreadsLarge) { expect_run_is_steps(false, false, 2, true); }
 TEST(RunFusedKicks, BitwiseOnThreeThreadsLarge) { expect_run_is_steps(false, false, 3, true); }
 
@@ -103,7 +103,7 @@ TEST(RunFusedKicks, FreeFlightIsExact) {
   // velocity Verlet integrates a constant acceleration exactly
   const double g = 9.81, dt = 1e-5;
   auto prm = basic_params(dt, Vec3(0, 0, -g), 50.0);
-  Simulation sim(prm, single_pair(1e4, 0.5, 0, 0), single_material());
+  Simulation sim(prm, single_pair(1e3, 0.5, 0, 0), single_material());
   const Vec3 v0(0.5, -0.2, 3.0);
   sim.add_particle(Vec3(0.1, 0.2, 0.3), v0, 0.001, 0);
   const long n = 200000;

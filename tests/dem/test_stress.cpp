@@ -29,10 +29,11 @@ Simulation column(double dt_fraction, unsigned seed = 4) {
 }
 }  // namespace
 
-// Up to the allowed fraction (0.5 of the critical step) a settling column stays bounded: it never
-// gains energy beyond what gravity gave it; past the limit the guard refuses the step up front.
+// Up to the allowed fraction (SimulationParams::max_dt_fraction, 0.2 of the critical step) a
+// settling column stays bounded: it never gains energy beyond what gravity gave it; past the limit
+// the guard refuses the step up front.
 TEST(Stress, TimeStepSweepUpToAndPastCritical) {
-  for (double frac : {0.05, 0.1, 0.2, 0.3, 0.4, 0.5}) {
+  for (double frac : {0.05, 0.1, 0.15, 0.2}) {
     Simulation sim = column(frac);
     sim.setup();
     const double e0 = sim.energy().mechanical();
@@ -44,7 +45,7 @@ TEST(Stress, TimeStepSweepUpToAndPastCritical) {
       ke += 0.5 * sim.particles().m[i] * sim.particles().v[i].squaredNorm();
     EXPECT_LT(ke, 54 * sphere_mass() * 9.81 * 0.03) << "fraction " << frac;
   }
-  for (double frac : {0.51, 1.0, 2.0, 10.0}) {
+  for (double frac : {0.21, 0.51, 1.0, 2.0, 10.0}) {
     Simulation sim = column(0.1);
     EXPECT_THROW(sim.set_dt(frac * sim.time_step_limit().dt_critical), Error) << frac;
   }

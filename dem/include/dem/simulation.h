@@ -49,7 +49,12 @@ struct SimulationParams {
   int sort_every = 20;           ///< spatial re-sort every this many list builds (0: never)
   NormalLawKind normal_law = NormalLawKind::WaltonBraun;
   bool track_energy = false;
-  double max_dt_fraction = 0.5;  ///< refuse dt above this fraction of the critical step
+  /// Refuse dt above this fraction of the critical step (2 / omega of the stiffest binary
+  /// contact). A dense packing is stiffer than a binary contact: a close-packed elastic lattice
+  /// with shear springs (k_s = 0.21 k_n, Table 1(b)'s ratio) goes unstable at 0.46 x critical,
+  /// and at 0.2 keeps its energy (tests/dem/test_step_bound.cpp). The step an app uses is its own,
+  /// smaller or equal choice (from the run time vs error study).
+  double max_dt_fraction = 0.2;
   double max_overlap_fraction = 0.5;  ///< stop when a particle-particle overlap exceeds this
                                       ///< fraction of the smaller radius
   /// the same for particle-wall overlaps (fraction of the radius): at 1 the centre reaches the
