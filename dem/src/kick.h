@@ -3,7 +3,7 @@
 //   Second (step 5 of a step):  v += dt/2 (F/m + g),  w += dt/2 T/I
 //   First  (step 1 of the next): v += dt/2 (F/m + g),  w += dt/2 T/I,  x += dt v
 // with the guards' per-particle tests. Simulation::kick_pass runs it over all particles; the pair
-// loop runs it (both halves) on each particle as soon as its loads are complete (kernels.h).
+// loop runs it (both halves) on each particle as soon as its loads are complete (pair_batched.h).
 #include <cmath>
 #include <cstddef>
 #include <cstdint>

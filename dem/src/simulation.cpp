@@ -6,32 +6,37 @@
 #include <cmath>
 #include <sstream>
 
-#include "kernels.h"
 #include "kick.h"
+#include "loop_context.h"
+#include "pair_forces.h"
+#include "wall_forces.h"
 
 namespace dem {
 
 using detail::Buffers;
-using detail::Context;
+using detail::LoopInputs;
+using detail::LoopResults;
 
 struct Simulation::ThreadBuffers : Buffers {};
 
 struct Simulation::Kernels {
-  void (*pairs)(Context&) = nullptr;
-  void (*walls)(Context&) = nullptr;
+  void (*pairs)(const LoopInputs&, LoopResults&) = nullptr;
+  void (*walls)(const LoopInputs&, LoopResults&) = nullptr;
   bool friction = true;
 };
 
 namespace {
+using PairLoop = void (*)(const LoopInputs&, LoopResults&);
+using WallLoop = void (*)(const LoopInputs&, LoopResults&);
+
 template <class Model, bool Energy>
-void choose(void (*&pairs)(Context&), void (*&walls)(Context&)) {
+void choose(PairLoop& pairs, WallLoop& walls) {
   pairs = &detail::pair_forces<Model, Energy>;
   walls = &detail::wall_forces<Model, Energy>;
 }
 
 template <class Normal>
-void choose_friction(bool friction, bool energy, void (*&pairs)(Context&),
-                     void (*&walls)(Context&)) {
+void choose_friction(bool friction, bool energy, PairLoop& pairs, WallLoop& walls) {
   if (friction) {
     using M = ContactModel<Normal, RegularizedCoulomb>;
     energy ? choose<M, true>(pairs, walls) : choose<M, false>(pairs, walls);
@@ -546,31 +551,32 @@ bool Simulation::compute_forces(bool kick) {
   for (std::size_t q = 0; q < ghosts_.size(); ++q)
     ghosts_.x[q] = p_.x[ghosts_.owner[q]] + ghosts_.shift[q];
   buf_->resize(omp_get_max_threads(), walls_.size());  // sized for the most threads
-  Context c{p_, ghosts_, pairs_list_, wall_list_, walls_, pairs_.data(), pairs_.size(),
-            prm_.dt, prm_.max_overlap_fraction, prm_.max_wall_overlap_fraction, *buf_};
-  if (masks()) c.asleep = p_.asleep.data();
+  LoopInputs in{p_, ghosts_, pairs_list_, wall_list_, walls_, pairs_.data(), pairs_.size(),
+                prm_.dt, prm_.max_overlap_fraction, prm_.max_wall_overlap_fraction};
+  LoopResults out{*buf_};
+  if (masks()) in.asleep = p_.asleep.data();
   for (int w = 0; w < int(walls_.size()); ++w)
-    c.thin_walls = c.thin_walls || (walls_.walls[w].active && is_thin(walls_, w));
-  c.uniform_pair = uniform_pair_;
-  c.loads_cleared = loads_cleared_;
+    in.thin_walls = in.thin_walls || (walls_.walls[w].active && is_thin(walls_, w));
+  in.uniform_pair = uniform_pair_;
+  in.loads_cleared = loads_cleared_;
   loads_cleared_ = false;
-  // the kicks in the pair loop where it can do them (Context::kick)
+  // the kicks in the pair loop where it can do them (LoopInputs::kick)
   const detail::KickArgs args = kick ? kick_args() : detail::KickArgs{};
   if (kick) {
-    c.kick = &args;
-    c.list_version = list_version_;
+    in.kick = &args;
+    in.list_version = list_version_;
   }
   if (prm_.sleep_speed > 0) {
     wake_.assign(p_.size(), 0);
-    c.skip_sleeping_pairs = !full_sleep_check();
-    c.wake = wake_.data();
-    c.sleep_speed2 = prm_.sleep_speed * prm_.sleep_speed;
-    c.slow_steps = p_.slow_steps.data();
-    c.settled_steps = prm_.sleep_steps - 1;
+    in.skip_sleeping_pairs = !full_sleep_check();
+    out.wake = wake_.data();
+    in.sleep_speed2 = prm_.sleep_speed * prm_.sleep_speed;
+    in.slow_steps = p_.slow_steps.data();
+    in.settled_steps = prm_.sleep_steps - 1;
   }
-  kernels_->pairs(c);
-  kick = c.kicked;
-  if (!kick) kernels_->walls(c);
+  kernels_->pairs(in, out);
+  kick = out.kicked;
+  if (!kick) kernels_->walls(in, out);
   for (auto& w : walls_.walls) {
     w.force = w.torque = Vec3::Zero();
     w.n_contacts = 0;

@@ -18,7 +18,7 @@
 //    spring is first rotated into the current tangent plane (magnitude kept).
 //  * Frictionless: no tangential force (the engine then skips rotation entirely).
 //
-// The batched pair loop (dem/src/kernels.h, evaluate_batch) evaluates these same laws written
+// The batched pair loop (dem/src/pair_batched.h, evaluate_batch) evaluates these same laws written
 // without branches over SIMD lanes; a change here must be made there too, and
 // tests/dem/test_batched.cpp checks that the two agree to rounding.
 //
