@@ -53,77 +53,83 @@ const std::vector<std::pair<std::string, std::string>>& quick_preset() {
   return q;
 }
 
-}  // namespace
-
-StudyParameters::StudyParameters() {
+// Declares entries in the handler's current subsection and remembers each entry's pattern
+// under its full path (for the error messages of set()).
+struct Declarer {
+  ParameterHandler& prm;
+  std::map<std::string, std::string>& pattern_of;
   std::vector<std::string> path;
-  auto enter = [&](const std::string& s) {
-    prm_.enter_subsection(s);
+  void enter(const std::string& s) {
+    prm.enter_subsection(s);
     path.push_back(s);
-  };
-  auto leave = [&] {
-    prm_.leave_subsection();
+  }
+  void leave() {
+    prm.leave_subsection();
     path.pop_back();
-  };
-  auto entry = [&](const std::string& name, const std::string& def, const Patterns::PatternBase& pat,
-                   const std::string& doc) {
-    prm_.declare_entry(name, def, pat, doc);
+  }
+  void entry(const std::string& name, const std::string& def, const Patterns::PatternBase& pat,
+             const std::string& doc) {
+    prm.declare_entry(name, def, pat, doc);
     std::string full;
     for (const auto& p : path) full += p + "/";
-    pattern_of_[full + name] = pat.description(Patterns::PatternBase::Text);
-  };
+    pattern_of[full + name] = pat.description(Patterns::PatternBase::Text);
+  }
+};
+
+// The scene: Canal, Obstacle, Grains, Contact.
+void declare_scene(Declarer& d) {
   const double inf = Patterns::Double::max_double_value;
 
-  enter("Canal");
-  entry("Slope", "43", Patterns::Double(1, 89),
+  d.enter("Canal");
+  d.entry("Slope", "43", Patterns::Double(1, 89),
         "Canal inclination from horizontal (deg). Gravity in the canal frame is "
         "9.81 (sin a, -cos a, 0).");
-  entry("Tank length", "1.0", Patterns::Double(0.05, 10),
+  d.entry("Tank length", "1.0", Patterns::Double(0.05, 10),
         "Tank length upstream of the gate (m); the tank spans x in [0, this].");
-  entry("Flow zone length", "1.0", Patterns::Double(0.1, 10),
+  d.entry("Flow zone length", "1.0", Patterns::Double(0.1, 10),
         "Length of the flow zone from the gate to the canal's end (m).");
-  entry("Width", "0.2", Patterns::Double(0.02, 2), "Canal width W (m); walls at z = 0 and z = W.");
-  entry("Wall height", "0.5", Patterns::Double(0.01, 5),
+  d.entry("Width", "0.2", Patterns::Double(0.02, 2), "Canal width W (m); walls at z = 0 and z = W.");
+  d.entry("Wall height", "0.5", Patterns::Double(0.01, 5),
         "Height of the lateral walls and of the gate (m). The tank lattice fills the tank up to "
         "this height at most.");
-  leave();
+  d.leave();
 
-  enter("Obstacle");
-  entry("Present", "true", Patterns::Bool(), "Whether the obstacle is in the canal.");
-  entry("Shape", "frontal", Patterns::Selection("frontal|45deg"),
+  d.enter("Obstacle");
+  d.entry("Present", "true", Patterns::Bool(), "Whether the obstacle is in the canal.");
+  d.entry("Shape", "frontal", Patterns::Selection("frontal|45deg"),
         "frontal: a flat plate facing the flow; 45deg: a square prism (side l_o/sqrt 2) yawed "
         "45 deg about y, an edge pointing upstream, projected width l_o.");
-  entry("Height", "0.04", Patterns::Double(0.001, 1), "Obstacle height h_o (m).");
-  entry("Width", "0.04", Patterns::Double(0.001, 1), "Obstacle width l_o across the flow (m).");
-  entry("Thickness", "0.02", Patterns::Double(0.001, 1),
+  d.entry("Height", "0.04", Patterns::Double(0.001, 1), "Obstacle height h_o (m).");
+  d.entry("Width", "0.04", Patterns::Double(0.001, 1), "Obstacle width l_o across the flow (m).");
+  d.entry("Thickness", "0.02", Patterns::Double(0.001, 1),
         "Frontal plate thickness along the flow (m); unused for 45deg.");
-  entry("Distance from canal end", "0.05", Patterns::Double(0.001, 10),
+  d.entry("Distance from canal end", "0.05", Patterns::Double(0.001, 10),
         "Distance from the obstacle's upstream face (or edge) to the canal's end (m).");
-  leave();
+  d.leave();
 
-  enter("Grains");
-  entry("Mean radius", "2.466e-3", Patterns::Double(1e-4, 0.05), "Mean bead radius R_m (m).");
-  entry("Radius scatter", "0.02", Patterns::Double(0, 0.49),
+  d.enter("Grains");
+  d.entry("Mean radius", "2.466e-3", Patterns::Double(1e-4, 0.05), "Mean bead radius R_m (m).");
+  d.entry("Radius scatter", "0.02", Patterns::Double(0, 0.49),
         "dR: radius uniform in [R_m (1 - dR), R_m (1 + dR)].");
-  entry("Density", "2500", Patterns::Double(1, 1e5), "Bead density (kg/m^3).");
-  entry("Number of particles", "135000", Patterns::Integer(0, 20000000),
+  d.entry("Density", "2500", Patterns::Double(1, 1e5), "Bead density (kg/m^3).");
+  d.entry("Number of particles", "135000", Patterns::Integer(0, 20000000),
         "Beads placed in the tank; 0: computed from the fill volume and solid fraction.");
-  entry("Fill volume", "0.015", Patterns::Double(0, 10),
+  d.entry("Fill volume", "0.015", Patterns::Double(0, 10),
         "Bulk volume of the deposit (m^3), used when Number of particles = 0 (paper: 15 l).");
-  entry("Fill solid fraction", "0.565", Patterns::Double(0.01, 0.74),
+  d.entry("Fill solid fraction", "0.565", Patterns::Double(0.01, 0.74),
         "Solid fraction of the deposit, used when Number of particles = 0.");
-  entry("Lattice spacing", "1.05", Patterns::Double(1.001, 3),
+  d.entry("Lattice spacing", "1.05", Patterns::Double(1.001, 3),
         "Initial lattice step in units of the largest bead diameter (> 1: no overlap).");
-  entry("Jitter", "0.8", Patterns::Double(0, 0.999),
+  d.entry("Jitter", "0.8", Patterns::Double(0, 0.999),
         "Random displacement of each lattice site per axis, as a fraction of half the gap.");
-  entry("Seed", "1", Patterns::Integer(0), "Seed of the radius and jitter generator.");
-  leave();
+  d.entry("Seed", "1", Patterns::Integer(0), "Seed of the radius and jitter generator.");
+  d.leave();
 
-  enter("Contact");
-  entry("Normal law", "walton-braun", Patterns::Selection("walton-braun|spring-dashpot"),
+  d.enter("Contact");
+  d.entry("Normal law", "walton-braun", Patterns::Selection("walton-braun|spring-dashpot"),
         "walton-braun: hysteretic spring of eqs (3)-(5); spring-dashpot: linear Hooke with "
         "viscous damping from e_n (for comparisons with peers).");
-  entry("Pair source", "table", Patterns::Selection("table|local"),
+  d.entry("Pair source", "table", Patterns::Selection("table|local"),
         "table: Table 1(b) pair values below; local: k_n^1, k_s^1 derived from Table 1(a) E, nu "
         "and the mean radius by eqs (4) and (6) (e_n and phi still from the table).");
   struct Pair {
@@ -135,111 +141,122 @@ StudyParameters::StudyParameters() {
                         {"Grain-obstacle", {25000, 0.5, 6490, 18}, 1e7, 0.34},
                         {"Grain-wall", {964, 0.5, 566, 19}, 1e7 / 26, 0.31}};
   for (const Pair& p : pairs) {
-    enter(p.name);
-    entry("kn1", dealii::Utilities::to_string(p.e.kn1), Patterns::Double(1e-3, inf),
+    d.enter(p.name);
+    d.entry("kn1", dealii::Utilities::to_string(p.e.kn1), Patterns::Double(1e-3, inf),
           "Loading normal stiffness k_n^1 (N/m).");
-    entry("en", dealii::Utilities::to_string(p.e.en), Patterns::Double(0.01, 1),
+    d.entry("en", dealii::Utilities::to_string(p.e.en), Patterns::Double(0.01, 1),
           "Normal restitution coefficient e_n (k_n^2 = k_n^1 / e_n^2).");
-    entry("ks1", dealii::Utilities::to_string(p.e.ks1), Patterns::Double(0, inf),
+    d.entry("ks1", dealii::Utilities::to_string(p.e.ks1), Patterns::Double(0, inf),
           "Loading tangential stiffness k_s^1 (N/m).");
-    entry("phi", dealii::Utilities::to_string(p.e.phi_deg), Patterns::Double(0, 89.9),
+    d.entry("phi", dealii::Utilities::to_string(p.e.phi_deg), Patterns::Double(0, 89.9),
           "Friction angle (deg): |F_s| <= F_n tan(phi).");
     std::ostringstream E;
     E.precision(10);
     E << p.E;
-    entry("E", E.str(), Patterns::Double(1e-6, inf),
+    d.entry("E", E.str(), Patterns::Double(1e-6, inf),
           "Table 1(a) local stiffness parameter E of the partner material (N/m^2; grain for "
           "Grain-grain), used when Pair source = local.");
-    entry("nu", dealii::Utilities::to_string(p.nu), Patterns::Double(0.001, 0.499),
+    d.entry("nu", dealii::Utilities::to_string(p.nu), Patterns::Double(0.001, 0.499),
           "Table 1(a) Poisson coefficient of the partner material, used when Pair source = "
           "local.");
-    leave();
+    d.leave();
   }
-  leave();
+  d.leave();
+}
 
-  enter("Time");
-  entry("Time step fraction", "0.1", Patterns::Double(1e-4, 0.5),
+// The run: Time, Measurements, Output.
+void declare_run(Declarer& d) {
+  d.enter("Time");
+  d.entry("Time step fraction", "0.1", Patterns::Double(1e-4, 0.5),
         "dt = this fraction of the engine's critical step (stiffest branch k_n^2, smallest mass; "
         "the engine refuses more than 0.5).");
-  entry("Verlet skin", "0", Patterns::Double(0, 2),
+  d.entry("Verlet skin", "0", Patterns::Double(0, 2),
         "Neighbour-list skin in mean diameters; 0: the engine's default (0.2 d). The lists are "
         "rebuilt when two beads may have closed by the skin (from the spread of their "
         "displacements since the build: a flow that moves as a whole keeps its lists) or a bead "
         "on a wall: a larger skin means fewer rebuilds but longer lists. Changes only the cost, "
         "not the result beyond round-off.");
-  entry("Sleep speed", "0", Patterns::Double(0, 10),
+  d.entry("Sleep speed", "0", Patterns::Double(0, 10),
         "Sleeping grains (m/s; 0: off): a bead slower than this (and its rim speed r|w|) for "
         "'Sleep steps' steps is frozen and the contacts between frozen beads are skipped, until "
         "an impact, a removed partner or a wall change wakes it (docs/performance.md). Saves time "
         "while the tank settles; the gate's removal wakes every bead.");
-  entry("Sleep steps", "1000", Patterns::Integer(1),
+  d.entry("Sleep steps", "1000", Patterns::Integer(1),
         "Steps a bead must stay below 'Sleep speed' before it sleeps; also the interval of the "
         "full check of the sleeping region's edge.");
-  entry("Maximum wall overlap", "0.9", Patterns::Double(0.01, 1),
+  d.entry("Maximum wall overlap", "0.9", Patterns::Double(0.01, 1),
         "Guard: the run stops when a bead sinks deeper than this fraction of its radius into a "
         "wall (base, lateral walls, gate, obstacle); at 1 its centre would reach the surface. "
         "With Table 1(b)'s soft grain-wall pair (k_n1 = 964 N/m, 26 x softer than grain-grain) "
         "the force chains of the jammed zone in front of the obstacle press base beads more than "
         "half a radius deep (paper preset: 0.50 r at t = 0.70 s), hence 0.9. Only a guard: it "
         "does not change the result of a run that passes it; may change on --resume.");
-  entry("Deposition minimum time", "0.1", Patterns::Double(0, 100),
+  d.entry("Deposition minimum time", "0.1", Patterns::Double(0, 100),
         "The deposition lasts at least this long (s).");
-  entry("Deposition maximum time", "1.0", Patterns::Double(0, 100),
+  d.entry("Deposition maximum time", "1.0", Patterns::Double(0, 100),
         "The gate opens at this time at the latest (s).");
-  entry("Deposition kinetic energy ratio", "1e-4", Patterns::Double(0, 1),
+  d.entry("Deposition kinetic energy ratio", "1e-4", Patterns::Double(0, 1),
         "Deposition ends when the kinetic energy is below this ratio times the potential energy "
         "scale sum(m) |g| d_mean (lifting every bead by one mean diameter).");
-  entry("Flow time", "3.0", Patterns::Double(0, 100),
+  d.entry("Flow time", "3.0", Patterns::Double(0, 100),
         "Simulated time after the gate opens (s).");
-  leave();
+  d.leave();
 
-  enter("Measurements");
-  entry("Sample interval", "1e-3", Patterns::Double(1e-6, 1),
+  d.enter("Measurements");
+  d.entry("Sample interval", "1e-3", Patterns::Double(1e-6, 1),
         "Interval of the obstacle-load and thickness samples (s).");
-  entry("Profile interval", "1e-2", Patterns::Double(1e-6, 1),
+  d.entry("Profile interval", "1e-2", Patterns::Double(1e-6, 1),
         "Interval of the velocity and solid-fraction profile samples (s).");
-  entry("Moving average window", "0.05", Patterns::Double(0, 10),
+  d.entry("Moving average window", "0.05", Patterns::Double(0, 10),
         "Centred moving-average window of the load history (s).");
-  entry("Window positions", "2.5, 5, 7.5, 10, 12.5",
+  d.entry("Window positions", "2.5, 5, 7.5, 10, 12.5",
         Patterns::List(Patterns::Double(0.1, 1000), 1, 50),
         "D_s/l_o of the paper's windows (thickness, wall, centre and basal profiles).");
-  entry("Fine window step", "0.25", Patterns::Double(0.01, 10),
+  d.entry("Fine window step", "0.25", Patterns::Double(0.01, 10),
         "D_s/l_o step of the centre-line windows used to detect D_c.");
-  entry("Fine window first", "0.5", Patterns::Double(0.01, 1000),
+  d.entry("Fine window first", "0.5", Patterns::Double(0.01, 1000),
         "Nearest fine window (D_s/l_o).");
-  entry("Fine window last", "12.5", Patterns::Double(0.01, 1000),
+  d.entry("Fine window last", "12.5", Patterns::Double(0.01, 1000),
         "Farthest fine window (D_s/l_o).");
-  entry("Window side", "8", Patterns::Double(0.5, 100),
+  d.entry("Window side", "8", Patterns::Double(0.5, 100),
         "Side of the square (X, Z) windows, in mean diameters (paper: about 8 x 8 grains).");
-  entry("Wall band", "0.8", Patterns::Double(0.01, 10),
+  d.entry("Wall band", "0.8", Patterns::Double(0.01, 10),
         "D_out: lateral-wall profiles use grains within this many mean diameters of a wall.");
-  entry("Velocity bin height", "0.5", Patterns::Double(0.01, 10),
+  d.entry("Velocity bin height", "0.5", Patterns::Double(0.01, 10),
         "Height of the velocity-profile bins, in mean diameters.");
-  entry("Solid fraction step", "0.1", Patterns::Double(0.001, 10),
+  d.entry("Solid fraction step", "0.1", Patterns::Double(0.001, 10),
         "Altitude step dy of the solid-fraction slices, in mean diameters.");
-  entry("Profile height", "0.1", Patterns::Double(0.001, 5),
+  d.entry("Profile height", "0.1", Patterns::Double(0.001, 5),
         "Profiles cover y in [0, this) (m).");
-  entry("Basal layer", "1.0", Patterns::Double(0.1, 10),
+  d.entry("Basal layer", "1.0", Patterns::Double(0.1, 10),
         "Basal lateral profiles use grains with y_centre below this many mean diameters.");
-  entry("Basal bin width", "1.0", Patterns::Double(0.1, 10),
+  d.entry("Basal bin width", "1.0", Patterns::Double(0.1, 10),
         "Width of the basal-profile bins across the canal, in mean diameters.");
-  entry("Influence drop", "0.05", Patterns::Double(0.001, 0.9),
+  d.entry("Influence drop", "0.05", Patterns::Double(0.001, 0.9),
         "D_c: where the centre-line velocity first falls this fraction below its upstream "
         "plateau, walking toward the obstacle.");
-  entry("Steady tolerance", "0.10", Patterns::Double(0.001, 1),
+  d.entry("Steady tolerance", "0.10", Patterns::Double(0.001, 1),
         "Steady phase: allowed relative deviation of the moving-averaged load from its level.");
-  leave();
+  d.leave();
 
-  enter("Output");
-  entry("VTK interval", "0.05", Patterns::Double(0, 100),
+  d.enter("Output");
+  d.entry("VTK interval", "0.05", Patterns::Double(0, 100),
         "Simulated time between particle and obstacle VTK snapshots (s); 0: none.");
-  entry("Checkpoint interval", "10", Patterns::Double(0, 1e4),
+  d.entry("Checkpoint interval", "10", Patterns::Double(0, 1e4),
         "Wall-clock minutes between checkpoints; 0: none (a final one is always written).");
-  entry("Progress interval", "5", Patterns::Double(0.01, 1e4),
+  d.entry("Progress interval", "5", Patterns::Double(0.01, 1e4),
         "Wall-clock seconds between progress lines.");
-  entry("Plots", "true", Patterns::Bool(),
+  d.entry("Plots", "true", Patterns::Bool(),
         "Run scripts/plot_drag_study.py on the results at the end.");
-  leave();
+  d.leave();
+}
+
+}  // namespace
+
+StudyParameters::StudyParameters() {
+  Declarer d{prm_, pattern_of_, {}};
+  declare_scene(d);
+  declare_run(d);
 }
 
 void StudyParameters::apply_preset(const std::string& name) {

@@ -2,15 +2,24 @@
 // The drag study of Favier et al. 2009: build the canal, deposit the beads behind the gate, open
 // it, let the flow hit the obstacle, sample the paper's measurements, and at the end pick the
 // steady phase and reduce the samples to the paper's numbers (h_top, profiles, D_c, Cd, Fr).
-// The physics is in dem/ (engine and measure.h) and apps/common (paper_rules.h); this
-// class only schedules, stores and writes.
+// The physics is in dem/ (engine and measure.h) and apps/common (paper_rules.h); this class only
+// schedules, stores and writes. Its phases, one source file each:
+//   study_scene.cpp       the canal, the windows and the schedules (setup_scene)
+//   study_run.cpp         the time loop: deposition, gate, flow, progress (run)
+//   study_sampling.cpp    load, thickness and profile samples, VTK snapshots
+//   study_checkpoint.cpp  the study's checkpoint next to the engine's
+//   study_analysis.cpp    steady phase, time averages, D_c, Cd by eq. (8), Fr by eq. (2) (reduce)
+//   study_output.cpp      CSV files, summary.json, the console report, the plots (write_results)
+#include <array>
 #include <chrono>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "canal_scene.h"
 #include "dem/measure.h"
 #include "paper_rules.h"
+#include "results_io.h"
 #include "study_parameters.h"
 #include "vtk_output.h"
 
@@ -52,6 +61,31 @@ struct StudyState {
   double mb_mass_inserted = 0, mb_mass_removed = 0;
 };
 
+/// The samples reduced to the paper's numbers (study_analysis.cpp); NaN where not measurable.
+struct Reduction {
+  double wall_total = 0;                    ///< s, all sessions
+  std::vector<double> avg;                  ///< moving average of the normal load (N)
+  drag::SteadyPhase steady;
+  std::string steady_source;
+  dem::SeriesStats Fs, As;                  ///< raw load and its moving average over the phase
+  double scatter = 0;                       ///< raw scatter around the moving average
+  std::vector<drag::ThicknessRow> trows;    ///< h_top per paper window
+  // time averages over the steady phase (per paper window, per fine window)
+  std::vector<dem::ProfileAverage> wall, centre, basal, fine_v;
+  std::vector<dem::SliceProfileAverage> phi, fine_phi;
+  std::size_t n_prof = 0;                   ///< profile samples in the steady phase
+  // centre line at the fine windows
+  std::vector<double> dist, ucl, hcl, hcl_std;
+  std::optional<double> dc;                 ///< detected D_c (m)
+  std::string dc_note;
+  double Dc = 0;                            ///< D_c used (m)
+  std::size_t kdc = 0;                      ///< fine window nearest D_c
+  // eq. (8) and eq. (2) at D_c
+  double h_top = 0, h_ref = 0, ux = 0, uf = 0, phim = 0, Cd = 0, Fr = 0;
+  std::string cd_note;
+  bool in_steady(double t) const { return t >= steady.t0 && t <= steady.t1; }
+};
+
 class DragStudy {
  public:
   DragStudy(const StudyParams& prm, const std::string& output_dir, const std::string& prm_text);
@@ -60,21 +94,35 @@ class DragStudy {
   std::string run(bool resume);
 
  private:
+  // scene
   void setup_scene();
-  void deposition_check();
-  void open_gate();
-  void sample_load_and_thickness();
-  void sample_profiles();
-  void write_snapshot();
-  void progress(bool force);
-  void save_checkpoint();
-  void load_checkpoint();
-  void finish();
   double kinetic_energy() const;
   double flow_time_now() const;
+  // run
+  void deposition_check();
+  void open_gate();
+  void progress(bool force);
   /// Steps until the next one after which the loop observes something (a sample, a profile, a
   /// snapshot, the end of the flow phase): the loop runs them in one Simulation::run call.
   long steps_to_next_event() const;
+  // sampling
+  void sample_load_and_thickness();
+  void sample_profiles();
+  void write_snapshot();
+  // checkpoint
+  void save_checkpoint();
+  void load_checkpoint();
+  // analysis
+  Reduction reduce() const;
+  void reduce_profiles(Reduction& r) const;
+  void reduce_at_influence_zone(Reduction& r) const;
+  // output
+  void write_results(const Reduction& r) const;
+  void write_tables(const Reduction& r) const;
+  void write_obstacle_faces(const Reduction& r) const;
+  void write_summary(const Reduction& r) const;
+  void report(const Reduction& r) const;
+  void plots() const;
 
   const StudyParams& prm_;
   std::string out_, prm_text_;

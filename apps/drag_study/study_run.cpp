@@ -1,0 +1,126 @@
+// The drag study's time loop: deposition behind the closed gate until the kinetic energy falls
+// below Deposition kinetic energy ratio x sum(m) |g| d_mean, then the flow for Flow time; between
+// two events (sample, profile, snapshot, end) the engine runs in one Simulation::run call.
+#include <omp.h>
+
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+
+#include "checkpoint_file.h"
+#include "study.h"
+#include "text_format.h"
+
+namespace drag_study {
+
+using apps_text::hms;
+using apps_text::num;
+
+std::string DragStudy::run(bool resume) {
+  std::filesystem::create_directories(out_ + "/vtk");
+  setup_scene();
+  auto& sim = *scene_.sim;
+  std::cout << "[drag_study] preset " << prm_.preset << ": " << sim.particles().size()
+            << " beads, canal " << prm_.scene.tank_length << " + " << prm_.scene.flow_length
+            << " m x " << prm_.scene.width << " m at " << prm_.scene.slope_deg << " deg, obstacle "
+            << (prm_.scene.obstacle ? prm_.scene.obstacle_shape : std::string("none"))
+            << " h_o = " << prm_.scene.h_o << " m, l_o = " << prm_.scene.l_o << " m\n"
+            << "[drag_study] dt = " << sim.params().dt << " s = " << prm_.scene.dt_fraction
+            << " x critical " << scene_.dt_critical << " s (" << scene_.dt_reason << "); "
+            << omp_get_max_threads() << " threads" << std::endl;
+  if (resume) {
+    load_checkpoint();
+  } else {
+    apps_ckpt::write_text(out_ + "/parameters.prm", prm_text_);
+    sim.setup();
+    balance_.init(sim);
+    if (k_vtk_ > 0) write_snapshot();
+  }
+  start_ = last_progress_ = last_checkpoint_ = std::chrono::steady_clock::now();
+  steps_at_start_ = sim.step_count();
+  progress(true);
+  while (st_.phase < 2) {
+    sim.run(steps_to_next_event());
+    const long s = sim.step_count();
+    if (st_.phase == 0 && s % k_sample_ == 0) deposition_check();
+    if (st_.phase == 1) {
+      const long sf = s - st_.gate_step;
+      if (sf % k_sample_ == 0) sample_load_and_thickness();
+      if (sf % k_profile_ == 0) sample_profiles();
+      if (flow_time_now() >= prm_.flow_time - 0.5 * sim.params().dt) st_.phase = 2;
+    }
+    if (k_vtk_ > 0 && s % k_vtk_ == 0) write_snapshot();
+    progress(false);
+    if (prm_.checkpoint_minutes > 0 &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint_).count() >=
+            60 * prm_.checkpoint_minutes)
+      save_checkpoint();
+  }
+  progress(true);
+  save_checkpoint();
+  write_results(reduce());
+  return out_ + "/summary.json";
+}
+
+void DragStudy::deposition_check() {
+  const double t = scene_.sim->time();
+  const double ke = kinetic_energy();
+  const bool settled = t >= prm_.deposition_min_time && ke < prm_.deposition_ke_ratio * potential_scale_;
+  if (settled || t >= prm_.deposition_max_time) {
+    std::cout << "[drag_study] deposition over at t = " << num(t) << " s: kinetic energy "
+              << num(ke) << " J = " << num(ke / potential_scale_) << " x the potential scale "
+              << num(potential_scale_) << " J (criterion " << prm_.deposition_ke_ratio << ")"
+              << (settled ? "" : "; maximum time reached") << "; the gate opens" << std::endl;
+    open_gate();
+  }
+}
+
+void DragStudy::open_gate() {
+  auto& sim = *scene_.sim;
+  sim.walls().walls[scene_.geom.wall_gate].remove_at = sim.time();
+  st_.phase = 1;
+  st_.gate_step = sim.step_count();
+  st_.gate_time = sim.time();
+}
+
+long DragStudy::steps_to_next_event() const {
+  const auto& sim = *scene_.sim;
+  const long s = sim.step_count();
+  long k = k_sample_ - s % k_sample_;
+  if (st_.phase == 1) {
+    const long sf = s - st_.gate_step;
+    k = std::min(k_sample_ - sf % k_sample_, k_profile_ - sf % k_profile_);
+    // the flow phase ends once flow_time_now() >= flow_time - dt/2; floor never passes that step
+    // (rounding may stop one step short, and the next call then runs one step)
+    const double dt = sim.params().dt;
+    k = std::min(k, std::max(1L, long(std::floor((prm_.flow_time - 0.5 * dt) / dt)) - sf));
+  }
+  if (k_vtk_ > 0) k = std::min(k, k_vtk_ - s % k_vtk_);
+  return std::max(1L, k);
+}
+
+void DragStudy::progress(bool force) {
+  const auto now = std::chrono::steady_clock::now();
+  const double since = std::chrono::duration<double>(now - last_progress_).count();
+  if (!force && since < prm_.progress_seconds) return;
+  const auto& sim = *scene_.sim;
+  const double wall = std::chrono::duration<double>(now - start_).count();
+  const double rate = wall > 0 ? double(sim.step_count() - steps_at_start_) / wall : 0;
+  const double dt = sim.params().dt;
+  double remaining;  // simulated seconds left (deposition: up to its maximum time)
+  if (st_.phase == 0)
+    remaining = std::max(0.0, prm_.deposition_max_time - sim.time()) + prm_.flow_time;
+  else
+    remaining = std::max(0.0, prm_.flow_time - flow_time_now());
+  const double eta = rate > 0 ? remaining / dt / rate : std::numeric_limits<double>::quiet_NaN();
+  std::cout << "[drag_study] t = " << std::fixed << std::setprecision(4) << sim.time() << " s  "
+            << (st_.phase == 0 ? "deposition" : "flow t_gate+" + num(flow_time_now(), 3) + " s")
+            << std::defaultfloat << "  in canal " << sim.particles().size() << " (removed "
+            << sim.removed_count() << ")  " << std::lround(rate) << " steps/s  "
+            << "ETA " << (st_.phase == 0 ? "<= " : "") << hms(eta) << std::endl;
+  last_progress_ = now;
+}
+
+}  // namespace drag_study

@@ -1,0 +1,54 @@
+// The drag study's scene: the canal from the parameters (apps/common/canal_scene.h), the paper's
+// and the fine measurement windows, and the schedules in steps of the sample, profile and VTK
+// intervals.
+#include <algorithm>
+#include <cmath>
+
+#include "study.h"
+
+namespace drag_study {
+
+DragStudy::DragStudy(const StudyParams& prm, const std::string& output_dir,
+                     const std::string& prm_text)
+    : prm_(prm), out_(output_dir), prm_text_(prm_text) {}
+
+void DragStudy::setup_scene() {
+  scene_ = canal::build_canal(prm_.scene);
+  auto& sim = *scene_.sim;
+  const auto& c = prm_.scene;
+  const auto& g = scene_.geom;
+  d_mean_ = 2 * c.radius;
+  if (g.wall_obstacle >= 0) {
+    box_ = sim.walls().boxes[sim.walls().walls[g.wall_obstacle].index];
+    sim.walls().walls[g.wall_obstacle].record_contacts = true;  // reading them never changes forces
+  }
+  const double side = prm_.window_grains * d_mean_;
+  paper_w_ = drag::measurement_windows(prm_.ds_over_lo, c.l_o, g.face_x, g.z_centre, side);
+  std::vector<double> fine;
+  for (double r = prm_.fine_ds_min; r <= prm_.fine_ds_max + 1e-9; r += prm_.fine_ds_step)
+    fine.push_back(r);
+  fine_w_ = drag::measurement_windows(fine, c.l_o, g.face_x, g.z_centre, side);
+  const double dt = sim.params().dt;
+  k_sample_ = std::max(1L, std::lround(prm_.sample_interval / dt));
+  k_profile_ = std::max(1L, std::lround(prm_.profile_interval / dt / double(k_sample_))) * k_sample_;
+  k_vtk_ = prm_.vtk_interval > 0 ? std::max(1L, std::lround(prm_.vtk_interval / dt)) : 0;
+  double m = 0;
+  for (double mi : sim.particles().m) m += mi;
+  potential_scale_ = m * g.gravity.norm() * d_mean_;
+  st_.h_paper.assign(paper_w_.size(), {});
+  st_.h_fine.assign(fine_w_.size(), {});
+}
+
+double DragStudy::kinetic_energy() const {
+  const auto& P = scene_.sim->particles();
+  double ke = 0;
+  for (std::size_t i = 0; i < P.size(); ++i) ke += 0.5 * P.m[i] * P.v[i].squaredNorm();
+  return ke;
+}
+
+double DragStudy::flow_time_now() const {
+  const auto& sim = *scene_.sim;
+  return st_.phase >= 1 ? double(sim.step_count() - st_.gate_step) * sim.params().dt : 0.0;
+}
+
+}  // namespace drag_study

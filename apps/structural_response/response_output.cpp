@@ -1,0 +1,184 @@
+// A structural-response case's results: force_history.csv and response_history.csv (every
+// sample), steady_load.csv (the quasi-static reference's loads), the case's summary (written by
+// the caller with the rigid comparison) and the console report.
+#include <omp.h>
+
+#include <cmath>
+#include <iostream>
+
+#include "response_case.h"
+#include "results_io.h"
+#include "text_format.h"
+
+namespace structural_response {
+
+using apps_text::hms;
+using apps_text::num;
+using dem::Vec3;
+
+CaseResult ResponseCase::result(const CaseReduction& r) const {
+  CaseResult res;
+  res.steady_force = r.Fs.mean, res.steady_normal_force = r.Fns.mean;
+  res.peak_von_mises = st_.peak_vm.von_mises;
+  res.peak_location = Vec3(st_.peak_vm.location[0], st_.peak_vm.location[1],
+                           st_.peak_vm.location[2]);
+  res.max_deflection = st_.max_defl;
+  res.dynamic_amplification = r.daf;
+  res.peak_force = st_.peak_force;
+  res.impulse = st_.impulse.x();
+  write_histories(r);
+  fill_summary(r, res);
+  report(r, res);
+  return res;
+}
+
+void ResponseCase::write_histories(const CaseReduction& r) const {
+  const Samples& S = st_.S;
+  const auto& t = S.t;
+  const std::string o = out_ + "/";
+  drag::write_force_history_csv(o + "force_history.csv", t, S.fx, r.avg);
+  drag::write_columns_csv(
+      o + "response_history.csv",
+      {"t_s", "F_x_N", "F_y_N", "F_z_N", "Fn_x_N", "F_avg_N", "contacts", "reaction_x_N",
+       "reaction_y_N", "reaction_z_N", "tip_ux_m", "tip_uy_m", "tip_uz_m", "von_mises_peak_Pa",
+       "h_top_window_m"},
+      {t, S.fx, S.fy, S.fz, S.fn, r.avg, S.contacts, S.rx, S.ry, S.rz, S.ux, S.uy, S.uz, S.vm,
+       S.h_top});
+  if (plate_) {
+    std::vector<std::vector<double>> col(6);
+    for (const auto& l : r.loads)
+      for (int k = 0; k < 3; ++k) col[k].push_back(l.point[k]), col[3 + k].push_back(l.force[k]);
+    drag::write_columns_csv(o + "steady_load.csv",
+                            {"x_m", "y_m", "z_m", "F_x_N", "F_y_N", "F_z_N"}, col);
+  }
+}
+
+void ResponseCase::fill_summary(const CaseReduction& r, CaseResult& res) const {
+  constexpr double kNaN = CaseState::kNaN;
+  const dem::Simulation& sim = *scene_.sim;
+  const auto& c = p_.scene;
+  const auto& bal = r.bal;
+  const auto& qs = r.qs;
+  const bool el = elastic_;
+  drag::Summary& sum = res.summary;
+  sum.set("preset", p_.preset);
+  sum.set("case", el ? "elastic" : "rigid");
+  sum.set("peak_von_mises_Pa", el ? st_.peak_vm.von_mises : kNaN);
+  sum.set("peak_von_mises_x_m", el ? res.peak_location.x() : kNaN);
+  sum.set("peak_von_mises_y_m", el ? res.peak_location.y() : kNaN);
+  sum.set("peak_von_mises_z_m", el ? res.peak_location.z() : kNaN);
+  sum.set("peak_von_mises_t_s", st_.peak_vm_t);
+  sum.set("max_deflection_m", el ? st_.max_defl : kNaN);
+  sum.set("max_deflection_x_m", el ? st_.max_defl_x : kNaN);
+  sum.set("max_deflection_t_s", st_.max_defl_t);
+  sum.set("dynamic_amplification", r.daf);
+  sum.set("dynamic_amplification_steady", r.daf_steady);
+  sum.set("dynamic_amplification_stress", r.daf_stress);
+  sum.set("static_tip_deflection_m", el ? qs.tip_displacement.norm() : kNaN);
+  sum.set("static_tip_deflection_x_m", el ? qs.tip_displacement.x() : kNaN);
+  sum.set("static_peak_von_mises_Pa", el ? qs.peak_von_mises : kNaN);
+  sum.set("static_load_x_N", el ? qs.load.x() : kNaN);
+  sum.set("static_load_duration_s", el ? bins_.duration(r.steady.t0, r.steady.t1) : kNaN);
+  sum.set("max_clamp_reaction_N", el ? st_.max_reaction : kNaN);
+  sum.set("steady_force_N", r.Fs.mean);
+  sum.set("steady_force_std_N", r.Fs.stddev);
+  sum.set("steady_normal_force_N", r.Fns.mean);
+  sum.set("steady_t0_s", r.steady.t0);
+  sum.set("steady_t1_s", r.steady.t1);
+  sum.set("steady_fallback", r.steady.fallback ? 1 : 0);
+  sum.set("steady_source", r.steady_source);
+  sum.set("peak_force_N", st_.peak_force);
+  sum.set("peak_force_t_s", st_.peak_force_t);
+  sum.set("peak_over_steady_force", r.Fs.mean > 0 ? st_.peak_force / r.Fs.mean : kNaN);
+  sum.set("impulse_x_N_s", st_.impulse.x());
+  sum.set("impulse_y_N_s", st_.impulse.y());
+  sum.set("impulse_z_N_s", st_.impulse.z());
+  if (el) {
+    const double J = bal.contact_impulse.norm();
+    sum.set("impulse_balance_residual_rel", J > 0 ? bal.impulse_residual().norm() / J : kNaN);
+    sum.set("impulse_contacts_vs_steps_rel",
+            J > 0 ? (bal.contact_impulse - st_.impulse).norm() / J : kNaN);
+    sum.set("clamp_impulse_x_N_s", bal.clamp_impulse.x());
+    sum.set("structure_work_J", bal.structure_work);
+    sum.set("structure_energy_residual_J", bal.structure_residual());
+    sum.set("staggering_mismatch_J", bal.staggering_mismatch());
+    sum.set("staggering_mismatch_rel",
+            bal.structure_work != 0 ? bal.staggering_mismatch() / std::abs(bal.structure_work) : kNaN);
+    sum.set("interface_gap_max_m", st_.max_gap);
+    sum.set("coupling_start_t_s", st_.coupling_time);
+    sum.set("coupled_intervals", coupler_ ? double(coupler_->intervals()) : 0.0);
+  }
+  sum.set("pressure_coefficient_alpha", r.alpha);
+  sum.set("pressure_coefficient_alpha_full_force", r.alpha_full);
+  sum.set("Fr", r.Fr);
+  sum.set("flow_note", r.flow_note);
+  sum.set("flow_window_ds_over_lo", p_.window_ds_over_lo);
+  sum.set("h_top_m", r.h_top);
+  sum.set("h_ref_m", r.h_ref);
+  sum.set("U_mean_m_s", r.ux);
+  sum.set("U_flow_m_s", r.uf);
+  sum.set("phi_mean", r.phim);
+  sum.set("substeps", n_);
+  sum.set("structure_dt_s", H_);
+  sum.set("contact_duration_s", T_c_);
+  sum.set("wall_motion", coupling::wall_motion_name(p_.motion));
+  sum.set("material", p_.material_name);
+  sum.set("damping_ratio", p_.damping_ratio);
+  sum.set("rayleigh_stiffness_s", sp_.rayleigh_stiffness);
+  sum.set("rayleigh_mass_per_s", sp_.rayleigh_mass);
+  sum.set("E_Pa", sp_.material.youngs_modulus);
+  sum.set("nu", sp_.material.poisson_ratio);
+  sum.set("rho_structure_kg_m3", sp_.material.density);
+  sum.set("thickness_m", c.thickness);
+  sum.set("l_o_m", c.l_o);
+  sum.set("h_o_m", c.h_o);
+  sum.set("fe_degree", sp_.fe_degree);
+  sum.set("refinement", sp_.refinement);
+  sum.set("dofs", plate_ ? double(plate_->n_dofs()) : 0.0);
+  sum.set("cells", plate_ ? double(plate_->n_cells()) : 0.0);
+  sum.set("n_particles", double(mass_.inserted()));
+  sum.set("n_removed", double(sim.removed_count()));
+  sum.set("mass_balance_error_kg", st_.mass_in_canal + mass_.mass_removed() - mass_.mass_inserted());
+  sum.set("gate_time_s", st_.gate_time);
+  sum.set("simulated_time_s", sim.time());
+  sum.set("steps", double(sim.step_count()));
+  sum.set("dt_s", dt_);
+  sum.set("wall_time_s", wall_total());
+  sum.set("threads", omp_get_max_threads());
+}
+
+void ResponseCase::report(const CaseReduction& r, CaseResult& res) const {
+  const auto& bal = r.bal;
+  std::cout << tag_ << "steady [" << num(r.steady.t0) << ", " << num(r.steady.t1)
+            << "] s after the gate (" << r.steady_source << "): F_x = " << num(r.Fs.mean)
+            << " N (normal part " << num(r.Fns.mean) << " N), peak " << num(st_.peak_force)
+            << " N at " << num(st_.peak_force_t) << " s, impulse " << num(st_.impulse.x())
+            << " N s; alpha = " << num(r.alpha) << ", Fr = " << num(r.Fr)
+            << (r.flow_note == "ok" ? "" : " (" + r.flow_note + ")") << "\n";
+  if (elastic_)
+    std::cout << tag_ << "peak von Mises " << num(st_.peak_vm.von_mises) << " Pa at ("
+              << num(res.peak_location.x()) << ", " << num(res.peak_location.y()) << ", "
+              << num(res.peak_location.z()) << ") m, max tip deflection " << num(st_.max_defl)
+              << " m; static " << num(r.qs.tip_displacement.norm()) << " m, "
+              << num(r.qs.peak_von_mises) << " Pa: dynamic amplification " << num(r.daf)
+              << " (stress " << num(r.daf_stress) << ")\n";
+  if (elastic_) {
+    // the structure must receive what the grains exert: interface impulse (the engine's contact
+    // records) against sum of Wall::force dt of the same steps
+    const double J = bal.contact_impulse.norm();
+    const double mis = J > 0 ? (bal.contact_impulse - st_.impulse).norm() / J : 0.0;
+    if (mis > 1e-6) {
+      const std::string w = "the interface impulse (contact records) differs from sum Wall::force "
+                            "dt by " + num(100 * mis, 3) + " %: the engine recorded stale "
+                            "contacts (dem/ issue: per-thread records not cleared when the wall "
+                            "kernel runs on fewer threads); the structure's loads are wrong. "
+                            "Run with OMP_NUM_THREADS=1 until dem/ is fixed";
+      res.summary.set("warning", w);
+      std::cout << tag_ << "WARNING: " << w << std::endl;
+    }
+  }
+  std::cout << tag_ << scene_.sim->step_count() << " steps, wall time " << hms(wall_total())
+            << std::endl;
+}
+
+}  // namespace structural_response

@@ -1,0 +1,132 @@
+// A structural-response case's scene: the drag study's canal (without the obstacle wall in the
+// elastic case: the plate's wall is the coupling's mesh), the plate and its sub-cycling n
+// (coupling::choose_substeps from the grain-obstacle contact duration T_c), the sample, profile
+// and VTK schedules in multiples of n, the flow window, and the coupler once the flow reaches
+// Coupling/Start distance.
+#include <omp.h>
+
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+
+#include "checkpoint_file.h"
+#include "response_case.h"
+#include "text_format.h"
+
+namespace structural_response {
+
+using apps_text::num;
+
+ResponseCase::ResponseCase(const ResponseParams& p0, const std::string& out, bool elastic,
+                           const std::string& prm_text, bool resume)
+    : wall_start_(std::chrono::steady_clock::now()),
+      p_(p0),
+      out_(out),
+      elastic_(elastic),
+      prm_text_(prm_text),
+      resume_(resume),
+      tag_(elastic ? "[structural_response] " : "[structural_response rigid] "),
+      ckpt_dir_(out + "/checkpoint"),
+      bins_(p0.load_bin) {
+  p_.scene.obstacle = !elastic;  // the elastic plate's wall is the coupling's mesh
+  std::filesystem::create_directories(out_ + "/vtk");
+  if (!resume_) apps_ckpt::write_text(out_ + "/parameters.prm", prm_text_);
+  scene_ = canal::build_canal(p_.scene);
+  const auto& c = p_.scene;
+  dt_ = scene_.sim->params().dt;
+  d_mean_ = 2 * c.radius;
+
+  // the structure and the sub-cycling
+  sp_ = p_.structure;
+  sp_.output_folder = out_ + "/structure";
+  const double bead_mass = c.density * 4.0 / 3.0 * M_PI * std::pow(c.radius, 3);
+  T_c_ = coupling::series_contact(c.grain_obstacle.kn1, c.grain_obstacle.en, bead_mass,
+                                  std::numeric_limits<double>::infinity()).duration;
+  if (elastic_) {
+    plate_ = std::make_unique<structure::ElasticObstacle>(sp_);
+    plate_->setup();
+    n_ = p_.substeps > 0 ? p_.substeps : coupling::choose_substeps(dt_, T_c_, p_.f_max);
+  }
+  H_ = n_ * dt_;
+
+  // schedules (multiples of n, so coupled intervals hit them)
+  k_sample_ = std::max(1L, std::lround(p_.sample_interval / H_)) * n_;
+  k_profile_ = std::max(1L, std::lround(p_.profile_interval / double(k_sample_) / dt_)) * k_sample_;
+  k_vtk_ = p_.vtk_interval > 0 && elastic_ ? std::max(1L, std::lround(p_.vtk_interval / H_)) * n_ : 0;
+  const double side = p_.window_grains * d_mean_;
+  const auto& g = scene_.geom;
+  window_ = drag::window_at(p_.window_ds_over_lo * c.l_o, c.l_o, g.face_x, g.z_centre, side).window;
+  dy_ = p_.profile_dy_grains * d_mean_;
+  nb_ = std::size_t(std::ceil(p_.profile_height / dy_));
+  dyp_ = p_.phi_dy_grains * d_mean_;
+  nl_ = std::size_t(std::floor(p_.profile_height / dyp_)) + 1;
+  print_setup();
+}
+
+void ResponseCase::print_setup() const {
+  const auto& c = p_.scene;
+  std::cout << tag_ << "preset " << p_.preset << ": " << scene_.sim->particles().size()
+            << " beads, canal " << c.tank_length << " + " << c.flow_length << " m; dt = " << dt_
+            << " s (" << scene_.dt_reason << "); " << omp_get_max_threads() << " threads\n";
+  if (elastic_)
+    std::cout << tag_ << "plate " << c.l_o << " x " << c.h_o << " m x " << c.thickness
+              << " m (width x height x thickness), E = " << sp_.material.youngs_modulus
+              << " Pa, nu = " << sp_.material.poisson_ratio << ", rho = " << sp_.material.density
+              << " (" << p_.material_name << "), damping b = " << sp_.rayleigh_stiffness
+              << " s (zeta_1 = " << p_.damping_ratio << "), Q" << sp_.fe_degree << ", "
+              << plate_->n_cells() << " cells, " << plate_->n_dofs() << " DoFs; n = " << n_
+              << " (H = " << H_ << " s, T_c = " << num(T_c_) << " s), wall motion "
+              << coupling::wall_motion_name(p_.motion) << "\n";
+  std::cout << std::flush;
+}
+
+// A fresh case (engine set up, mass balance, deposition scale) or its checkpoint.
+void ResponseCase::start() {
+  dem::Simulation& sim = *scene_.sim;
+  if (resume_) {
+    load_case(ckpt_dir_, prm_text_, tag_, sim, plate_.get(), [&]() -> coupling::CoupledSolver& {
+      return make_coupler();
+    }, bins_, st_);
+    mass_.mass_of_id = st_.mass_of_id;
+    mass_.present = st_.present;
+    mass_.restore(st_.mb_inserted, st_.mb_removed, st_.mb_mass_inserted, st_.mb_mass_removed);
+    std::cout << tag_ << "resumed from " << ckpt_dir_ << " at t = " << sim.time() << " s, step "
+              << sim.step_count() << (coupler_ ? " (coupled)" : "") << std::endl;
+  } else {
+    sim.setup();
+    mass_.init(sim);
+    for (double m : sim.particles().m) st_.potential_scale += m;
+    st_.potential_scale *= scene_.geom.gravity.norm() * d_mean_;
+    st_.next_vtk = k_vtk_;
+  }
+  refresh_wall();
+  if (!elastic_) sim.walls().walls[std::size_t(scene_.geom.wall_obstacle)].record_contacts = true;
+}
+
+// the coupler: its mesh wall, the step observer, the obstacle wall's pointer
+coupling::CoupledSolver& ResponseCase::make_coupler() {
+  coupling::CouplingParams cp;
+  cp.substeps = n_;
+  cp.motion = p_.motion;
+  cp.wall_material = 2;
+  coupler_ = std::make_unique<coupling::CoupledSolver>(*scene_.sim, *plate_, cp);
+  coupler_->set_step_observer([&](const dem::Simulation&, const dem::Wall& w) { on_step(w); });
+  refresh_wall();
+  return *coupler_;
+}
+
+void ResponseCase::refresh_wall() {
+  const int w = elastic_ ? (coupler_ ? coupler_->wall_index() : -1) : scene_.geom.wall_obstacle;
+  obstacle_wall_ = w >= 0 ? &scene_.sim->walls().walls[std::size_t(w)] : nullptr;
+}
+
+double ResponseCase::flow_t() const {
+  return st_.phase >= 1 ? double(scene_.sim->step_count() - st_.gate_step) * dt_ : 0.0;
+}
+
+double ResponseCase::wall_total() const {
+  return st_.wall_seconds +
+         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
+}
+
+}  // namespace structural_response
