@@ -140,7 +140,7 @@ void write_state(const std::string& path, const ParticleStore& p, double L, doub
   std::fprintf(fd, "0 %.17g xlo xhi\n0 %.17g ylo yhi\n%.17g %.17g zlo zhi\n\nAtoms # sphere\n\n", L, L, zlo, zhi);
   auto wrap = [L](double a) { return a - L * std::floor(a / L); };  // periodic x and y into [0, L)
   for (std::size_t i = 0; i < p.size(); ++i)
-    std::fprintf(fd, "%zu %d %.17g %.17g %.17g %.17g %.17g\n", i + 1, p.asleep[i] == kFixed ? 2 : 1, 2 * p.r[i], kRho,
+    std::fprintf(fd, "%zu %d %.17g %.17g %.17g %.17g %.17g\n", i + 1, p.motion[i] == kFixed ? 2 : 1, 2 * p.r[i], kRho,
                  wrap(p.x[i][0]), wrap(p.x[i][1]), p.x[i][2]);
   std::fprintf(fd, "\nVelocities\n\n");
   for (std::size_t i = 0; i < p.size(); ++i)
@@ -169,7 +169,7 @@ Sample sample(const ParticleStore& p, double L, double zlo, double zhi) {
   double vx = 0, vol = 0;
   std::size_t moving = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    if (p.asleep[i] != kFixed) {
+    if (p.motion[i] != kFixed) {
       vx += p.v[i][0];
       ++moving;
     }

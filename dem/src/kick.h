@@ -26,7 +26,7 @@ struct KickArgs {
   const double* __restrict inv_I;
   const double* __restrict m;
   const Vec3* __restrict x0;        ///< positions at the last list build
-  const std::uint8_t* __restrict zz;  ///< sleeping or fixed marks; null when none can be
+  const std::uint8_t* __restrict motion;  ///< MotionState; null when every particle is kFree
   char* remove_mark;
   char* outflow_mark;
   double hdt, dt;
@@ -87,7 +87,7 @@ void kick_lanes(const KickArgs& a, std::size_t b, std::size_t e, KickSums& s) {
   const double* __restrict inv_m = a.inv_m;
   const double* __restrict inv_I = a.inv_I;
   const double* __restrict m = a.m;
-  const std::uint8_t* __restrict zz = a.zz;
+  const std::uint8_t* __restrict motion = a.motion;
   const double hdt = a.hdt, dt = a.dt, g0 = a.g[0], g1 = a.g[1], g2 = a.g[2];
   const double lo0 = a.lo[0], lo1 = a.lo[1], lo2 = a.lo[2];
   const double hi0 = a.hi[0], hi1 = a.hi[1], hi2 = a.hi[2];
@@ -104,7 +104,7 @@ void kick_lanes(const KickArgs& a, std::size_t b, std::size_t e, KickSums& s) {
   for (std::size_t i = b; i < e; ++i) {
     const std::size_t k = 3 * i;
     double h = hdt;
-    if constexpr (Masked) h = hdt * double(zz[i] == kAwake);  // a sleeper stays where it is
+    if constexpr (Masked) h = hdt * double(motion[i] == kFree);  // a sleeper stays where it is
     double v0 = v[k], v1 = v[k + 1], v2 = v[k + 2];
     double w0 = 0, w1 = 0, w2 = 0;
     if constexpr (Rot || Energy) {
@@ -197,7 +197,7 @@ void kick_lanes(const KickArgs& a, std::size_t b, std::size_t e, KickSums& s) {
 /// evaluation to add to.
 template <bool Second, bool First>
 void kick_range(const KickArgs& a, std::size_t b, std::size_t e, KickSums& s) {
-  const int key = (a.rot ? 4 : 0) + (a.zz ? 2 : 0) + (a.energy ? 1 : 0);  // per range
+  const int key = (a.rot ? 4 : 0) + (a.motion ? 2 : 0) + (a.energy ? 1 : 0);  // per range
   switch (key) {
     case 0: return kick_lanes<Second, First, false, false, false>(a, b, e, s);
     case 1: return kick_lanes<Second, First, false, false, true>(a, b, e, s);

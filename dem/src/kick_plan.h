@@ -25,20 +25,20 @@ struct KickPlan {
 /// nt), every particle that appears in the rows of a thread other than its own (with an ascending
 /// list, only in the rows of earlier threads), and the short gaps between such particles. Every
 /// thread of the team calls it; plan.deferred has one byte a particle.
-inline void make_kick_plan(KickPlan& k, const PairList& pl, const GhostLayer& g, std::size_t n,
+inline void make_kick_plan(KickPlan& plan, const PairList& pl, const GhostLayer& g, std::size_t n,
                            long list_version, int tid, int nt) {
   const std::size_t lo = pl.parts[tid], hi = pl.parts[tid + 1];
-  std::uint8_t* d = k.deferred.data();
-  std::fill(d + lo, d + hi, std::uint8_t(0));
+  std::uint8_t* deferred = plan.deferred.data();
+  std::fill(deferred + lo, deferred + hi, std::uint8_t(0));
 #pragma omp barrier
-  const std::uint32_t* js = pl.j.data();
+  const std::uint32_t* entries = pl.j.data();
   const std::uint32_t* gowner = g.owner.data();
   for (std::size_t q = pl.start[lo]; q < pl.start[hi]; ++q) {
-    const std::uint32_t e = js[q] & ~PairList::kHistory;
+    const std::uint32_t e = entries[q] & ~PairList::kHistory;
     const std::size_t o = e < n ? e : gowner[e - n];
     if (o < lo || o >= hi) {
 #pragma omp atomic write
-      d[o] = 1;
+      deferred[o] = 1;
     }
   }
 #pragma omp barrier
@@ -51,14 +51,15 @@ inline void make_kick_plan(KickPlan& k, const PairList& pl, const GhostLayer& g,
   constexpr std::size_t kGap = 64;
   std::size_t last = hi;  // the last deferred particle seen
   for (std::size_t a = lo; a < hi; ++a)
-    if (d[a]) {
-      if (last != hi && a - last > 1 && a - last <= kGap) std::fill(d + last + 1, d + a, std::uint8_t(1));
+    if (deferred[a]) {
+      if (last != hi && a - last > 1 && a - last <= kGap)
+        std::fill(deferred + last + 1, deferred + a, std::uint8_t(1));
       last = a;
     }
 #pragma omp master
   {
-    k.threads = nt;
-    k.list_version = list_version;
+    plan.threads = nt;
+    plan.list_version = list_version;
   }
 }
 

@@ -60,12 +60,12 @@ struct ContactBatch {
   alignas(64) std::uint32_t fixed[kCap];  ///< 1: i is a fixed sphere, 2: the partner is (Fixed)
   /// each entry's row (the distance test's input), with room for 8 past the end: a row's
   /// first 8 are written unconditionally
-  alignas(64) std::uint32_t rid[kCap + 8];
+  alignas(64) std::uint32_t entry_row[kCap + 8];
   alignas(64) double dx[kCap], dy[kCap], dz[kCap], d2[kCap];  ///< x_i - x_partner, its square
   alignas(64) double fx[kCap], fy[kCap], fz[kCap];  ///< force on i
   alignas(64) double tx[kCap], ty[kCap], tz[kCap];  ///< -n x F (times r_i: torque on i; r_o: on o)
   alignas(64) double delta[kCap];                   ///< overlap
-  alignas(64) double sx[kCap], sy[kCap], sz[kCap], sdmax[kCap];  ///< new history
+  alignas(64) double sx[kCap], sy[kCap], sz[kCap], s_signed_delta_max[kCap];  ///< new history
 };
 
 struct Buffers {
@@ -107,8 +107,9 @@ struct LoopInputs {
   double max_overlap_fraction;       // particle-particle
   double max_wall_overlap_fraction;  // particle-wall
   bool thin_walls = false;  ///< an active thin wall exists: the wall rows check for crossings
-  // sleeping grains: null when off
-  const std::uint8_t* asleep = nullptr;
+  /// the particles' MotionState: null when every particle is kFree (no sleeping, none fixed)
+  const std::uint8_t* motion = nullptr;
+  // sleeping grains
   bool skip_sleeping_pairs = false;  ///< skip pairs of two sleepers (not on a full-check step)
   double sleep_speed2 = 0;           ///< squared relative speed that wakes a sleeper
   const std::int32_t* slow_steps = nullptr;  ///< consecutive slow steps before this one

@@ -176,7 +176,7 @@ void build_pair_list(const ParticleStore& p, const GhostLayer& gh, double skin, 
     cd.r[q] = p.r[o];
     cd.owner[q] = std::uint32_t(o);
     cd.item[q] = std::uint32_t(k);
-    cd.fixed[q] = p.asleep[o] == kFixed;
+    cd.fixed[q] = p.motion[o] == kFixed;
   }
   const double* __restrict cx = cd.x.data();
   const double* __restrict cy = cd.y.data();
@@ -202,7 +202,7 @@ void build_pair_list(const ParticleStore& p, const GhostLayer& gh, double skin, 
     for (std::size_t i = b; i < e; ++i) {
       const Vec3& xi = p.x[i];
       const double ri = p.r[i] + skin;
-      const std::uint8_t fixed_i = p.asleep[i] == kFixed;
+      const std::uint8_t fixed_i = p.motion[i] == kFixed;
       const int gx = g.coord(xi[0], 0), gy = g.coord(xi[1], 1), gz = g.coord(xi[2], 2);
       for (int z = std::max(gz - 1, 0); z <= std::min(gz + 1, g.n[2] - 1); ++z)
         for (int y = std::max(gy - 1, 0); y <= std::min(gy + 1, g.n[1] - 1); ++y) {

@@ -46,10 +46,10 @@ template <class Model, bool Fixed, bool Uniform>
   const double* __restrict bd2 = b.d2;
   const std::uint32_t* __restrict bh = b.h;
   const std::uint32_t* __restrict bfix = b.fixed;
-  const double* __restrict hist = reinterpret_cast<const double*>(st);  // ft, dmax_branch
+  const double* __restrict hist = reinterpret_cast<const double*>(st);  // ft, signed_delta_max
   constexpr std::size_t kHist = sizeof(ContactState) / sizeof(double);
   static_assert(sizeof(ContactState) % sizeof(double) == 0 && offsetof(ContactState, ft) == 0 &&
-                    offsetof(ContactState, dmax_branch) == 3 * sizeof(double),
+                    offsetof(ContactState, signed_delta_max) == 3 * sizeof(double),
                 "evaluate_batch reads ContactState as doubles");
   double* __restrict fx = b.fx;
   double* __restrict fy = b.fy;
@@ -61,7 +61,7 @@ template <class Model, bool Fixed, bool Uniform>
   double* __restrict sx = b.sx;
   double* __restrict sy = b.sy;
   double* __restrict sz = b.sz;
-  double* __restrict sdmax = b.sdmax;
+  double* __restrict s_signed_delta_max = b.s_signed_delta_max;
   const double* __restrict v = p.v.data()->data();
   const double* __restrict w = p.w.data()->data();
   const double* __restrict r = p.r.data();
@@ -147,7 +147,7 @@ template <class Model, bool Fixed, bool Uniform>
     sx[c] = ftx;
     sy[c] = fty;
     sz[c] = ftz;
-    sdmax[c] = unloading ? -dmax : dmax;  // ContactState::set_normal
+    s_signed_delta_max[c] = unloading ? -dmax : dmax;  // ContactState::set_normal
   }
   return bound;
 }
@@ -222,8 +222,8 @@ void pair_forces_batched(const LoopInputs& in, LoopResults& out) {
     const std::uint32_t* gowner = in.g.owner.data();
     const double* r = p.r.data();
     const std::size_t* start = in.pl.start.data();
-    std::uint32_t* js = in.pl.j.data();
-    const std::uint8_t* marks = in.asleep;  // Fixed: kFixed or kAwake
+    std::uint32_t* entries = in.pl.j.data();
+    const std::uint8_t* motion = in.motion;  // Fixed: kFixed or kFree
     const Vec3* vp = p.v.data();
     const Vec3* wp = p.w.data();
     double bound = 0;
@@ -244,9 +244,9 @@ void pair_forces_batched(const LoopInputs& in, LoopResults& out) {
       const std::size_t q0 = q;
       while (i < hi && (q < qend || start[i + 1] == q)) {
         const std::size_t qrow = std::min(start[i + 1], qend);  // this batch's part of row i
-        std::uint32_t* rid = b.rid + (q - q0);
-        for (int l = 0; l < 8; ++l) rid[l] = std::uint32_t(i);  // (a row is rarely longer)
-        for (std::size_t t = q + 8; t < qrow; ++t) b.rid[t - q0] = std::uint32_t(i);
+        std::uint32_t* entry_row = b.entry_row + (q - q0);
+        for (int l = 0; l < 8; ++l) entry_row[l] = std::uint32_t(i);  // (a row is rarely longer)
+        for (std::size_t t = q + 8; t < qrow; ++t) b.entry_row[t - q0] = std::uint32_t(i);
         q = qrow;
         if (q == start[i + 1]) ++i;  // row i is done (else it goes on in the next batch)
       }
@@ -258,10 +258,10 @@ void pair_forces_batched(const LoopInputs& in, LoopResults& out) {
       for (std::size_t qq = q0; qq < q; ++qq) {
         prefetch_at(store + slot, 8 * sizeof(ContactState));
         prefetch_at(hout + nc, 8 * sizeof(ContactState), true);
-        const std::size_t ii = b.rid[qq - q0];
+        const std::size_t ii = b.entry_row[qq - q0];
         const Vec3& xi = x[ii];
         const double ri = r[ii];
-        const std::uint32_t e = js[qq];
+        const std::uint32_t e = entries[qq];
         const std::uint32_t k = e & ~PairList::kHistory;
         const bool had = (e & PairList::kHistory) != 0;
         const bool real = k < n;
@@ -273,7 +273,7 @@ void pair_forces_batched(const LoopInputs& in, LoopResults& out) {
         bool touch = d2 < rs * rs;
         if constexpr (Fixed) {
           const std::uint32_t fixed =
-              std::uint32_t(marks[ii] == kFixed) | (std::uint32_t(marks[o] == kFixed) << 1);
+              std::uint32_t(motion[ii] == kFixed) | (std::uint32_t(motion[o] == kFixed) << 1);
           b.fixed[nc] = fixed;
           touch = touch && fixed != 3;  // two fixed spheres (a list of an older checkpoint)
         }
@@ -292,7 +292,7 @@ void pair_forces_batched(const LoopInputs& in, LoopResults& out) {
           __builtin_prefetch(wp + o);
         }
         nc += touch;
-        if (had != touch) js[qq] = e ^ PairList::kHistory;  // rare: a contact opens or ends
+        if (had != touch) entries[qq] = e ^ PairList::kHistory;  // rare: a contact opens or ends
       }
       bound += in.uniform_pair >= 0
                    ? evaluate_batch<Model, Fixed, true>(b, nc, p, store, in.table + in.uniform_pair,
@@ -302,7 +302,7 @@ void pair_forces_batched(const LoopInputs& in, LoopResults& out) {
         const std::size_t ci = b.i[k], o = b.o[k];
         ContactState& h = hout[k];
         h.ft = Vec3(b.sx[k], b.sy[k], b.sz[k]);
-        h.dmax_branch = b.sdmax[k];
+        h.signed_delta_max = b.s_signed_delta_max[k];
         const Vec3 fc(b.fx[k], b.fy[k], b.fz[k]);
         F[ci] += fc;
         Vec3 tq = Vec3::Zero();

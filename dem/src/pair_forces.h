@@ -24,7 +24,7 @@ template <class Model, bool Energy>
 void pair_forces(const LoopInputs& in, LoopResults& out) {
   if constexpr (!Energy)
     if (!out.wake)
-      return in.asleep ? pair_forces_batched<Model, true>(in, out)
+      return in.motion ? pair_forces_batched<Model, true>(in, out)
                      : pair_forces_batched<Model, false>(in, out);
   ParticleStore& p = in.p;
   const std::size_t n = p.size();
@@ -50,21 +50,21 @@ void pair_forces(const LoopInputs& in, LoopResults& out) {
     const double* r = p.r.data();
     const double* m = p.m.data();
     const int* mat = p.material.data();
-    std::uint32_t* js = in.pl.j.data();
-    const std::uint8_t* sl = in.asleep;
+    std::uint32_t* entries = in.pl.j.data();
+    const std::uint8_t* motion = in.motion;
     for (std::size_t i = lo; i < hi; ++i) {
       const Vec3 xi = x[i];
       const double ri = r[i], mi = m[i];
       const PairParams* row = in.table + mat[i] * in.nmat;
       Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
       for (std::size_t q = in.pl.start[i]; q < in.pl.start[i + 1]; ++q) {
-        const std::uint32_t ek = js[q];
+        const std::uint32_t ek = entries[q];
         const std::size_t k = ek & ~PairList::kHistory;
         const bool had = (ek & PairList::kHistory) != 0;
         const bool real = k < n;
         const std::size_t o = real ? k : in.g.owner[k - n];
         // frozen, as it was: two sleepers (between full checks) or two fixed spheres (always)
-        if (sl && sl[i] && sl[o] && (in.skip_sleeping_pairs || (sl[i] == kFixed && sl[o] == kFixed))) {
+        if (motion && motion[i] && motion[o] && (in.skip_sleeping_pairs || (motion[i] == kFixed && motion[o] == kFixed))) {
           *hout = had ? *hin : kNoHistory;  // without a branch: `had` follows no pattern
           hout += had;
           hin += had;
@@ -76,10 +76,10 @@ void pair_forces(const LoopInputs& in, LoopResults& out) {
         ContactState s = had ? *hin : kNoHistory;
         hin += had;
         if (d2 >= rs * rs) {
-          if (had) js[q] = ek ^ PairList::kHistory;  // the contact ended: its history goes
+          if (had) entries[q] = ek ^ PairList::kHistory;  // the contact ended: its history goes
           continue;
         }
-        if (!had) js[q] = ek | PairList::kHistory;
+        if (!had) entries[q] = ek | PairList::kHistory;
         const double dist = std::sqrt(d2);
         ContactGeometry geo;
         geo.n = d * (1.0 / dist);
@@ -87,8 +87,8 @@ void pair_forces(const LoopInputs& in, LoopResults& out) {
         if (geo.delta > frac * std::min(ri, r[o])) note_overlap(viol, p, i, o, geo.delta);
         if constexpr (Model::needs_mass) {
           geo.m_eff = mi * m[o] / (mi + m[o]);
-          if (sl && (sl[i] == kFixed || sl[o] == kFixed))
-            geo.m_eff = sl[o] == kFixed ? mi : m[o];  // fixed: an infinite mass, as a wall
+          if (motion && (motion[i] == kFixed || motion[o] == kFixed))
+            geo.m_eff = motion[o] == kFixed ? mi : m[o];  // fixed: an infinite mass, as a wall
         }
         Vec3 vrel = v[i] - v[o];
         if constexpr (Model::friction) vrel -= (ri * w[i] + r[o] * w[o]).cross(geo.n);
@@ -97,10 +97,10 @@ void pair_forces(const LoopInputs& in, LoopResults& out) {
         // a sleeper touched by a grain moving relative to it wakes; at a full check so does every
         // sleeper touching an awake grain that is not about to fall asleep itself (the edge of a
         // sleeping region is examined again)
-        if (out.wake && ((sl[i] == kAwake) != (sl[o] == kAwake)) &&
+        if (out.wake && ((motion[i] == kFree) != (motion[o] == kFree)) &&
             (vrel.squaredNorm() > in.sleep_speed2 ||
-             (!in.skip_sleeping_pairs && in.slow_steps[sl[i] ? o : i] < in.settled_steps))) {
-          const std::size_t sleeper = sl[i] ? i : o;  // (a fixed one ignores it)
+             (!in.skip_sleeping_pairs && in.slow_steps[motion[i] ? o : i] < in.settled_steps))) {
+          const std::size_t sleeper = motion[i] ? i : o;  // (a fixed one ignores it)
 #pragma omp atomic write
           out.wake[sleeper] = 1;
         }

@@ -19,7 +19,7 @@ std::size_t ParticleStore::add(ParticleId pid, const Vec3& pos, const Vec3& vel,
   material.push_back(mat);
   id.push_back(pid);
   contacts.push_back(0);
-  asleep.push_back(kAwake);
+  motion.push_back(kFree);
   slow_steps.push_back(0);
   return x.size() - 1;
 }
@@ -53,7 +53,7 @@ void ParticleStore::compact(const std::vector<char>& keep) {
   compact_vec(material, keep);
   compact_vec(id, keep);
   compact_vec(contacts, keep);
-  compact_vec(asleep, keep);
+  compact_vec(motion, keep);
   compact_vec(slow_steps, keep);
 }
 
@@ -76,12 +76,12 @@ void ParticleStore::permute(const std::vector<std::size_t>& perm) {
   permute_vec(contacts, perm, ti);
   BigArray<std::uint8_t> tu;
   BigArray<std::int32_t> ts;
-  permute_vec(asleep, perm, tu);
+  permute_vec(motion, perm, tu);
   permute_vec(slow_steps, perm, ts);
 }
 
 bool ParticleStore::any_fixed() const {
-  for (auto a : asleep)
+  for (auto a : motion)
     if (a == kFixed) return true;
   return false;
 }
@@ -89,7 +89,7 @@ bool ParticleStore::any_fixed() const {
 void ParticleStore::reserve(std::size_t n) {
   x.reserve(n); v.reserve(n); w.reserve(n); f.reserve(n); t.reserve(n); r.reserve(n);
   m.reserve(n); inv_m.reserve(n); inv_I.reserve(n); material.reserve(n); id.reserve(n);
-  contacts.reserve(n); asleep.reserve(n); slow_steps.reserve(n);
+  contacts.reserve(n); motion.reserve(n); slow_steps.reserve(n);
 }
 
 void ParticleStore::clear() { reserve(0); *this = ParticleStore{}; }

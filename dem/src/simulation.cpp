@@ -153,7 +153,7 @@ ParticleId Simulation::add_fixed_particle(const Vec3& x, double radius, int mate
     throw Error("add_fixed_particle: fixed spheres cannot be combined with 'track_energy' = true "
                 "(the ledger would miss the skipped contacts between them)");
   const ParticleId pid = add_particle(x, Vec3::Zero(), radius, material);
-  p_.asleep.back() = kFixed;
+  p_.motion.back() = kFixed;
   any_fixed_ = true;
   return pid;
 }
@@ -327,7 +327,7 @@ detail::KickArgs Simulation::kick_args() {
   a.inv_I = p_.inv_I.data();
   a.m = p_.m.data();
   a.x0 = x_at_build_.data();
-  a.zz = masks() ? p_.asleep.data() : nullptr;  // sleeping or fixed spheres are left alone
+  a.motion = masks() ? p_.motion.data() : nullptr;  // sleeping or fixed spheres are left alone
   a.remove_mark = remove_mark_.data();
   a.outflow_mark = outflow_mark_.data();
   a.hdt = 0.5 * prm_.dt;
@@ -430,7 +430,7 @@ void Simulation::check_step_lengths() const {
     if (walls_.walls[w].active && is_thin(walls_, w)) thin = w;
   if (thin < 0) return;
   for (std::size_t i = 0; i < p_.size(); ++i) {
-    if (p_.asleep[i] != kAwake) continue;
+    if (p_.motion[i] != kFree) continue;
     const double step = p_.v[i].norm() * prm_.dt;
     if (!(step > p_.r[i])) continue;
     std::ostringstream s;
@@ -491,7 +491,7 @@ void Simulation::rebuild() {
         const std::size_t o = k < n ? k : ghosts_.owner[k - n];
         if (remove_mark_[i] || remove_mark_[o])
           for (std::size_t a : {i, o})
-            if (p_.asleep[a] == kAsleep) p_.asleep[a] = kAwake;
+            if (p_.motion[a] == kAsleep) p_.motion[a] = kFree;
       }
   }
   if (any) {
@@ -554,7 +554,7 @@ bool Simulation::compute_forces(bool kick) {
   LoopInputs in{p_, ghosts_, pairs_list_, wall_list_, walls_, pairs_.data(), pairs_.size(),
                 prm_.dt, prm_.max_overlap_fraction, prm_.max_wall_overlap_fraction};
   LoopResults out{*buf_};
-  if (masks()) in.asleep = p_.asleep.data();
+  if (masks()) in.motion = p_.motion.data();
   for (int w = 0; w < int(walls_.size()); ++w)
     in.thin_walls = in.thin_walls || (walls_.walls[w].active && is_thin(walls_, w));
   in.uniform_pair = uniform_pair_;
@@ -675,12 +675,12 @@ void Simulation::update_sleep(bool full) {
   // F_missing about its weight, far below the speed that woke it.
   const std::size_t n = p_.size();
   const double vs2 = prm_.sleep_speed * prm_.sleep_speed;
-  auto& zz = p_.asleep;
+  auto& motion = p_.motion;
   auto& slow = p_.slow_steps;
   for (std::size_t i = 0; i < n; ++i) {
-    if (zz[i]) {
-      if (zz[i] == kAsleep && wake_[i]) {  // fixed spheres never wake
-        zz[i] = kAwake;
+    if (motion[i]) {
+      if (motion[i] == kAsleep && wake_[i]) {  // fixed spheres never wake
+        motion[i] = kFree;
         slow[i] = 0;
       }
       continue;
@@ -688,7 +688,7 @@ void Simulation::update_sleep(bool full) {
     const bool slow_now = p_.v[i].squaredNorm() < vs2 && p_.r[i] * p_.r[i] * p_.w[i].squaredNorm() < vs2;
     slow[i] = slow_now ? slow[i] + 1 : 0;
     if (full && slow[i] >= prm_.sleep_steps) {
-      zz[i] = kAsleep;
+      motion[i] = kAsleep;
       p_.v[i] = p_.w[i] = Vec3::Zero();
     }
   }
@@ -696,13 +696,13 @@ void Simulation::update_sleep(bool full) {
 
 std::size_t Simulation::sleeping_count() const {
   std::size_t k = 0;
-  for (auto a : p_.asleep) k += a == kAsleep;
+  for (auto a : p_.motion) k += a == kAsleep;
   return k;
 }
 
 void Simulation::wake_all() {
-  for (auto& a : p_.asleep)
-    if (a == kAsleep) a = kAwake;
+  for (auto& a : p_.motion)
+    if (a == kAsleep) a = kFree;
   std::fill(p_.slow_steps.begin(), p_.slow_steps.end(), 0);
 }
 

@@ -103,7 +103,7 @@ void expect_same_run(NormalLawKind law, bool friction, int threads, int nx = 8,
   for (Simulation* s : {&a, &b}) {
     ParticleStore& p = s->particles_mutable();
     for (std::size_t i = 0; i < p.size(); ++i)
-      if (p.asleep[i] != kFixed) p.v[i].x() += 0.02;
+      if (p.motion[i] != kFixed) p.v[i].x() += 0.02;
     s->wake_all();
   }
   // one step: the loads from the same state

@@ -81,7 +81,7 @@ void expect_run_is_steps(bool ledger, bool fixed, int threads, bool large = fals
   for (std::size_t q = 0; q < sta.size(); ++q) {
     const auto &sa = sta[q], &sb = stb[q];
     EXPECT_EQ(std::memcmp(&sa.ft, &sb.ft, sizeof sa.ft), 0) << q;
-    EXPECT_EQ(sa.dmax_branch, sb.dmax_branch) << q;
+    EXPECT_EQ(sa.signed_delta_max, sb.signed_delta_max) << q;
     active += sa.active();
   }
   EXPECT_GT(active, 200u);  // a bed in contact, not a gas

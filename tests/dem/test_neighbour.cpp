@@ -224,7 +224,7 @@ TEST(NeighbourList, HistoryStoreLayouts) {
   for (auto& h : v)
     if (u(rng) > 0.3) {
       h.ft = Vec3(u(rng), u(rng), u(rng));
-      h.dmax_branch = u(rng);
+      h.signed_delta_max = u(rng);
       ++active;
     }
   ASSERT_GT(active, 50u);
@@ -337,7 +337,7 @@ TEST(NeighbourList, SwappedPairGetsItsSpringTurnedRound) {
     ASSERT_EQ(nl.start[row + 1] - nl.start[row], 1u);
     const ContactState& h = st[nl.start[row]];
     EXPECT_EQ(h.ft, i10 < i20 ? ft : Vec3(-ft)) << "row particle id " << q.id[row];
-    EXPECT_EQ(h.dmax_branch, -1e-5);
+    EXPECT_EQ(h.signed_delta_max, -1e-5);
   }
 }
 
@@ -348,7 +348,7 @@ TEST(NeighbourList, NoPairOfTwoFixedSpheres) {
   p.add(1, Vec3(0, 0, 0), Vec3::Zero(), kRadius, 2500, 0);
   p.add(2, Vec3(1.9 * kRadius, 0, 0), Vec3::Zero(), kRadius, 2500, 0);  // overlaps sphere 1
   p.add(3, Vec3(0.95 * kRadius, 0, 1.9 * kRadius), Vec3::Zero(), kRadius, 2500, 0);
-  p.asleep[0] = p.asleep[1] = kFixed;
+  p.motion[0] = p.motion[1] = kFixed;
   GhostLayer g;
   PairList l;
   build_pair_list(p, g, 0.2 * kRadius, l);
@@ -357,7 +357,7 @@ TEST(NeighbourList, NoPairOfTwoFixedSpheres) {
     ASSERT_EQ(l.start[i + 1] - l.start[i], 1u) << "row " << i;
     EXPECT_EQ(l.partner(l.start[i]), 2u);
   }
-  p.asleep[1] = kAwake;  // one of them free: their pair is listed again
+  p.motion[1] = kFree;  // one of them free: their pair is listed again
   build_pair_list(p, g, 0.2 * kRadius, l);
   EXPECT_EQ(l.size(), 3u);
 }

@@ -70,10 +70,10 @@ TEST(Sleep, SettledPileSleepsWhereItWouldRest) {
   EXPECT_NEAR(mean_height(b), mean_height(a), 0.05 * kRadius);
   // sleepers do not move at all
   const auto x0 = b.particles().x;
-  const auto z0 = b.particles().asleep;
+  const auto motion0 = b.particles().motion;
   b.run(200);
   for (std::size_t i = 0; i < x0.size(); ++i)
-    if (z0[i] && b.particles().asleep[i]) {
+    if (motion0[i] && b.particles().motion[i]) {
       ASSERT_EQ(b.particles().x[i], x0[i]) << i;
     }
 }

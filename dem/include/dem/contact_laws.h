@@ -50,13 +50,13 @@ struct ContactState {
   Vec3 ft = Vec3::Zero();  ///< tangential spring force on i (N)
   /// the largest overlap so far (m), negative while the normal law was on its unloading branch
   /// at the last evaluation; 0 means no contact
-  double dmax_branch = 0;
-  double delta_max() const { return std::abs(dmax_branch); }
-  bool unloading() const { return dmax_branch < 0; }
+  double signed_delta_max = 0;
+  double delta_max() const { return std::abs(signed_delta_max); }
+  bool unloading() const { return signed_delta_max < 0; }
   void set_normal(double delta_max, bool unloading) {
-    dmax_branch = unloading ? -delta_max : delta_max;
+    signed_delta_max = unloading ? -delta_max : delta_max;
   }
-  bool active() const { return dmax_branch != 0; }
+  bool active() const { return signed_delta_max != 0; }
   void reset() { *this = ContactState{}; }
 };
 static_assert(sizeof(ContactState) == 32, "a contact history is 4 doubles");

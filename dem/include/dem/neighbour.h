@@ -6,7 +6,7 @@
 // loads are complete once the pair loop has passed row i, and row i reads no particle before it.
 // When a sort swaps two particles' order, the rebuild turns their stored tangential spring round
 // (transfer). A pair enters the list when |x_i - x_j| < r_i + r_j + skin, unless both are fixed
-// spheres (ParticleStore::asleep == kFixed: nothing moves them). The lists stay valid while no
+// spheres (ParticleStore::motion == kFixed: nothing moves them). The lists stay valid while no
 // pair can have closed by the skin since the build: with u_i the displacements since the build,
 // while min(2 max |u_i|, |u_max - u_min|) < skin (u_min, u_max: the componentwise bounds of the
 // u_i; the second, Galilean, bound is what keeps a translating flow's lists), and while no

@@ -11,9 +11,9 @@
 
 namespace dem {
 
-/// Values of ParticleStore::asleep.
-enum SleepState : std::uint8_t {
-  kAwake = 0,
+/// Values of ParticleStore::motion: how a sphere moves.
+enum MotionState : std::uint8_t {
+  kFree = 0,    ///< integrated every step
   kAsleep = 1,  ///< frozen until woken (SimulationParams::sleep_speed)
   kFixed = 2,   ///< fixed for good (Simulation::add_fixed_particle): never integrated, never
                 ///< woken, infinitely heavy in contacts
@@ -35,8 +35,8 @@ struct ParticleStore {
   BigArray<int> material;    ///< index into the MaterialTable
   BigArray<ParticleId> id;   ///< global stable id
   BigArray<int> contacts;    ///< particle-particle contacts, filled by Simulation::update_contact_counts()
-  // sleeping and fixed spheres (all kAwake unless sleeping is on or a fixed sphere was added)
-  BigArray<std::uint8_t> asleep;     ///< a SleepState
+  // sleeping and fixed spheres (all kFree unless sleeping is on or a fixed sphere was added)
+  BigArray<std::uint8_t> motion;     ///< a MotionState
   BigArray<std::int32_t> slow_steps; ///< consecutive steps below the sleep speed
 
   std::size_t size() const { return x.size(); }
