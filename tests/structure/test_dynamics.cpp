@@ -13,6 +13,8 @@
 
 #include <gtest/gtest.h>
 
+#include "aluminium_post.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -22,19 +24,7 @@ namespace
 {
   using structure::ElasticObstacle;
   using structure::Parameters;
-
-  Parameters
-  post(unsigned int refinement)
-  {
-    Parameters prm;
-    prm.material           = structure::Material::aluminium();
-    prm.geometry.thickness = 0.05;
-    prm.geometry.height    = 1.0;
-    prm.geometry.width     = 0.05;
-    prm.fe_degree          = 2;
-    prm.refinement         = refinement;
-    return prm;
-  }
+  using structure_test::aluminium_post;
 
   double
   euler_bernoulli_f1(const Parameters &p)
@@ -105,7 +95,7 @@ namespace
 
 TEST(Dynamics, FirstBendingFrequencyMatchesBeamTheory)
 {
-  const Parameters prm = post(0);
+  const Parameters prm = aluminium_post(0);
   ElasticObstacle  o(prm);
   o.setup();
   release_from_tip_load(o, 100.0);
@@ -120,7 +110,7 @@ TEST(Dynamics, FirstBendingFrequencyMatchesBeamTheory)
 
 TEST(Dynamics, NewmarkConservesEnergyOfFreeVibration)
 {
-  const Parameters prm = post(0);
+  const Parameters prm = aluminium_post(0);
   ElasticObstacle  o(prm);
   o.setup();
   release_from_tip_load(o, 100.0);
@@ -138,7 +128,7 @@ TEST(Dynamics, NewmarkConservesEnergyOfFreeVibration)
 
 TEST(Dynamics, EnergyAuditWithLoadAndDamping)
 {
-  Parameters prm         = post(0);
+  Parameters prm         = aluminium_post(0);
   prm.rayleigh_mass      = 5.0;
   prm.rayleigh_stiffness = 5e-5;
   ElasticObstacle o(prm);
@@ -161,7 +151,7 @@ TEST(Dynamics, EnergyAuditWithLoadAndDamping)
 
 TEST(Dynamics, RayleighDampingGivesLogarithmicDecrement)
 {
-  Parameters        prm = post(0);
+  Parameters        prm = aluminium_post(0);
   const double      omega_guess = 2 * M_PI * euler_bernoulli_f1(prm);
   // zeta = 0.01 from each term at the first bending frequency.
   prm.rayleigh_mass      = 0.02 * omega_guess;
@@ -189,7 +179,7 @@ TEST(Dynamics, RayleighDampingGivesLogarithmicDecrement)
 // Checkpoint: a run resumed from save_state / load_state repeats the uninterrupted run exactly.
 TEST(Checkpoint, SavedStateResumesIdentically)
 {
-  const Parameters prm = post(0);
+  const Parameters prm = aluminium_post(0);
   ElasticObstacle  a(prm), b(prm);
   a.setup();
   b.setup();
@@ -213,7 +203,7 @@ TEST(Checkpoint, SavedStateResumesIdentically)
   EXPECT_EQ(a.tip_displacement(), b.tip_displacement());
 
   // a state of another mesh is refused
-  ElasticObstacle c(post(1));
+  ElasticObstacle c(aluminium_post(1));
   c.setup();
   std::stringstream again;
   a.save_state(again);

@@ -14,6 +14,8 @@
 
 #include <gtest/gtest.h>
 
+#include "aluminium_post.h"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -201,10 +203,7 @@ TEST(Surface, ClosedOutwardAndMovesWithTheSolid)
 
 TEST(Stress, PeakVonMisesAtTheClampOfATipLoadedPost)
 {
-  Parameters prm;
-  prm.geometry.thickness = 0.05;
-  prm.geometry.height    = 1.0;
-  prm.geometry.width     = 0.05;
+  const Parameters prm = structure_test::aluminium_post();
   ElasticObstacle o(prm);
   o.setup();
   const double P = 100.0;
@@ -227,7 +226,7 @@ TEST(Stress, PeakVonMisesAtTheClampOfATipLoadedPost)
 
 TEST(Output, WritesVtuSeriesAndHistory)
 {
-  Parameters prm;
+  Parameters prm = structure_test::aluminium_post();
   prm.output_folder = (std::filesystem::temp_directory_path() / "structure_output_test").string();
   std::filesystem::remove_all(prm.output_folder);
   ElasticObstacle o(prm);

@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include "aluminium_post.h"
+
 #include <cmath>
 #include <cstdio>
 
@@ -17,19 +19,7 @@ namespace
 {
   using structure::ElasticObstacle;
   using structure::Parameters;
-
-  Parameters
-  post(unsigned int refinement)
-  {
-    Parameters prm;
-    prm.material            = structure::Material::aluminium();
-    prm.geometry.thickness  = 0.05;
-    prm.geometry.height     = 1.0;
-    prm.geometry.width      = 0.05;
-    prm.fe_degree           = 2;
-    prm.refinement          = refinement;
-    return prm;
-  }
+  using structure_test::aluminium_post;
 
   struct Beam
   {
@@ -59,7 +49,7 @@ namespace
     std::vector<double> errors;
     for (unsigned int r = 0; r <= 2; ++r)
       {
-        const Parameters prm = post(r);
+        const Parameters prm = aluminium_post(r);
         ElasticObstacle  obstacle(prm);
         obstacle.setup();
         apply(obstacle, magnitude);
