@@ -46,8 +46,8 @@ inline void make_kick_plan(KickPlan& plan, const PairList& pl, const GhostLayer&
   // between two deferred ones is deferred too (those kicks wait, unchanged). The marks come in
   // clusters of runs a few particles long (the partners of the edge rows of the part before and,
   // across a periodic side, of its first rows), and every run, deferred or not, costs a kick
-  // call. A 35 000-bead chute on 2 threads: 1 529 deferred beads in 404 runs, filled 1 994 in 3;
-  // 3.7 % faster (same-run A/B, session 13)
+  // call: filled, the hundreds of short runs of a part become a few long ones, for a few more
+  // deferred kicks (whose results are the same)
   constexpr std::size_t kGap = 64;
   std::size_t last = hi;  // the last deferred particle seen
   for (std::size_t a = lo; a < hi; ++a)

@@ -60,8 +60,8 @@ double mean_height(const Simulation& sim) {
 // multiply-adds), while piles poured from different seeds differ by up to 0.08 r.
 TEST(Sleep, SettledPileSleepsWhereItWouldRest) {
   Simulation a = pile(0.0), b = pile(2e-3);
-  // settled by then: at 0.5 s, over the seeds 3-8, one pile (seed 3 with session 12's list
-  // criterion) still had 20 % of its beads awake; at 0.6 s every one had 96-100 % asleep
+  // settled by then: over the seeds 3-8 at 0.6 s every pile has 96-100 % of its beads asleep
+  // (at 0.5 s one can still have 20 % awake)
   const double t_end = 0.6;
   while (a.time() < t_end) a.step();
   while (b.time() < t_end) b.step();

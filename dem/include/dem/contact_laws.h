@@ -43,9 +43,9 @@ struct ContactGeometry {
 };
 
 /// History of one contact, kept across steps and neighbour-list rebuilds (reset when it opens).
-/// 32 bytes (against 48 with a separate branch flag and the last F_n: 8-13 % faster at 140 000
-/// beads, within the noise at 35 000; docs/performance.md); the pair list keeps one only for
-/// each touching entry, in a compact store (PairList).
+/// 32 bytes, the normal law's branch in the sign of the largest overlap: the pair loop streams
+/// one history per touching entry (the pair list's compact store, PairList), and in a large
+/// scene it waits on that stream (docs/performance.md).
 struct ContactState {
   Vec3 ft = Vec3::Zero();  ///< tangential spring force on i (N)
   /// the largest overlap so far (m), negative while the normal law was on its unloading branch

@@ -41,12 +41,13 @@ struct GhostLayer {
 /// partner j < N is a real particle, j >= N the ghost j - N; bit 31 of an entry (kHistory) marks
 /// an entry that touched at the last force evaluation and so has a history.
 ///
-/// The histories are stored compactly, in entry order, only for the marked entries (1.3 per bead
-/// in a dense flow, against 4.6 entries): the pair loop reads them as one sequential stream and
-/// writes the next step's as another (hist_next, swapped after the loop), instead of reading a
-/// history slot for every entry. The store is laid out in parts, one per thread of the pair
-/// loop: part s holds the histories of rows [parts[s], parts[s+1]) from hist[start[parts[s]]] on
-/// (a part never holds more histories than it has entries, so the parts never overlap).
+/// The histories are stored compactly, in entry order, only for the marked entries (about 1.3 a row
+/// in a dense flow, against about 3.8 entries a row; docs/performance.md): the pair loop reads them
+/// as one sequential stream and writes the next step's as another (hist_next, swapped after the
+/// loop), instead of reading a history slot for every entry. The store is laid out in parts, one
+/// per thread of the pair loop: part s holds the histories of rows [parts[s], parts[s+1]) from
+/// hist[start[parts[s]]] on (a part never holds more histories than it has entries, so the parts
+/// never overlap).
 struct PairList {
   static constexpr std::uint32_t kHistory = std::uint32_t(1) << 31;
   BigArray<std::size_t> start;  ///< row offsets, size N + 1

@@ -13,7 +13,7 @@
 //   5. kick:  v += dt/2 (f/m + g),  w += dt/2 t/I;   energy ledger; stability guards
 // run(k) does k such steps, with step 5 of one and step 1 of the next in one pass over the
 // particles, done by the pair loop itself where it can (each particle as soon as its loads are
-// complete; dem/src/kernels.h): the same operations, bitwise the same state
+// complete; dem/src/pair_batched.h): the same operations, bitwise the same state
 // (tests/dem/test_integrator.cpp).
 // Forces use the half-step velocities, so the tangential spring increment v_t dt is the actual
 // relative displacement of the step. Contact laws are chosen once at setup (NormalLawKind and
