@@ -13,63 +13,30 @@ void LoadBins::add(const coupling::InterfaceImpulse& in, double interval, double
   const double mid = t - 0.5 * interval;
   const std::size_t k = mid > 0 ? std::size_t(std::floor(mid / width_)) : 0;
   if (k >= bins_.size()) bins_.resize(k + 1);
-  Bin& b = bins_[k];
-  b.duration += interval;
-  for (std::size_t p = 0; p < in.points().size(); ++p) {
-    const std::size_t tri = std::size_t(in.triangles()[p]);
-    if (tri >= b.J.size()) {
-      b.J.resize(tri + 1, dem::Vec3::Zero());
-      b.wX.resize(tri + 1, dem::Vec3::Zero());
-      b.w.resize(tri + 1, 0.0);
-    }
-    const double w = in.impulses()[p].norm();
-    b.J[tri] += in.impulses()[p];
-    b.wX[tri] += w * in.points()[p];
-    b.w[tri] += w;
-  }
+  bins_[k].add(in, interval);
 }
 
 double LoadBins::duration(double t0, double t1) const {
   double d = 0;
   for (std::size_t k = 0; k < bins_.size(); ++k) {
     const double c = (double(k) + 0.5) * width_;
-    if (c >= t0 && c <= t1) d += bins_[k].duration;
+    if (c >= t0 && c <= t1) d += bins_[k].duration();
   }
   return d;
 }
 
 std::vector<LoadPoint> LoadBins::mean_loads(double t0, double t1) const {
-  std::vector<dem::Vec3> J, wX;
-  std::vector<double> w;
-  double d = 0;
+  coupling::LoadAverage sum;
   for (std::size_t k = 0; k < bins_.size(); ++k) {
     const double c = (double(k) + 0.5) * width_;
-    if (c < t0 || c > t1) continue;
-    const Bin& b = bins_[k];
-    d += b.duration;
-    if (b.J.size() > J.size()) {
-      J.resize(b.J.size(), dem::Vec3::Zero());
-      wX.resize(b.J.size(), dem::Vec3::Zero());
-      w.resize(b.J.size(), 0.0);
-    }
-    for (std::size_t tri = 0; tri < b.J.size(); ++tri) {
-      J[tri] += b.J[tri];
-      wX[tri] += b.wX[tri];
-      w[tri] += b.w[tri];
-    }
+    if (c >= t0 && c <= t1) sum.merge(bins_[k]);
   }
-  std::vector<LoadPoint> out;
-  if (!(d > 0)) return out;
-  for (std::size_t tri = 0; tri < J.size(); ++tri)
-    if (w[tri] > 0) out.push_back({wX[tri] / w[tri], J[tri] / d});
-  return out;
+  return sum.mean_loads();
 }
 
 void LoadBins::save_state(dem::io::Writer& out) const {
   out.pod(width_);
-  out.list(bins_, [&](const Bin& b) {
-    out.pod(b.duration), out.vec(b.J), out.vec(b.wX), out.vec(b.w);
-  });
+  out.list(bins_, [&](const coupling::LoadAverage& b) { b.save_state(out); });
 }
 
 void LoadBins::load_state(dem::io::Reader& in) {
@@ -78,7 +45,7 @@ void LoadBins::load_state(dem::io::Reader& in) {
   if (width != width_)
     throw dem::Error("checkpoint '" + in.name() + "': load bins of " + std::to_string(width) +
                      " s, this run's Response/Load bin is " + std::to_string(width_) + " s");
-  in.list(bins_, [&](Bin& b) { in.pod(b.duration), in.vec(b.J), in.vec(b.wX), in.vec(b.w); });
+  in.list(bins_, [&](coupling::LoadAverage& b) { b.load_state(in); });
 }
 
 StaticResponse quasi_static_response(const structure::Parameters& prm,

@@ -2,12 +2,11 @@
 // The structural designer's reductions of a coupled run (no files, no loop; LoadBins' contents
 // go into the app's checkpoint through dem/binary_io.h):
 //
-//  * LoadBins: the interface load averaged per surface triangle in time bins of width b, the same
-//    averages as coupling::LoadAverage (per triangle: summed impulse J and its |J|-weighted mean
-//    reference point) but kept per bin, so that the steady phase, known only at the end, can be
-//    picked afterwards. The mean load over the bins [k0, k1) is F_t = sum J_t / sum duration at
-//    X_t = sum |J| X / sum |J|: resultant force exact, moment exact where a triangle's loads are
-//    parallel. (LoadAverage has no time window or merge; this is its binned form.)
+//  * LoadBins: the interface load averaged per surface triangle in time bins of width b, one
+//    coupling::LoadAverage per bin (per triangle: summed impulse J and its |J|-weighted mean
+//    reference point), so that the steady phase, known only at the end, can be picked afterwards:
+//    the bins [k0, k1) merge into F_t = sum J_t / sum duration at X_t = sum |J| X / sum |J|
+//    (resultant force exact, moment exact where a triangle's loads are parallel).
 //  * quasi_static_response: K u = f for those mean loads on a fresh obstacle (tip deflection,
 //    clamp reaction, peak von Mises and where).
 //  * dynamic amplification D = max_t |r(t)| / |r_static|, r the tip deflection (or the peak von
@@ -24,32 +23,26 @@
 namespace structural_response {
 
 /// A point force (N) at a reference point of the obstacle surface (m).
-struct LoadPoint {
-  dem::Vec3 point, force;
-};
+using LoadPoint = coupling::PointForce;
 
 class LoadBins {
  public:
   explicit LoadBins(double bin_width) : width_(bin_width) {}
-  /// Adds one coupling interval's impulses, the interval ending at time t (s, any origin).
+  /// Adds one coupling interval's impulses, the interval ending at time t (s, any origin), to the
+  /// bin of the interval's midpoint.
   void add(const coupling::InterfaceImpulse& impulse, double interval, double t);
   /// Mean loads over the bins whose centre lies in [t0, t1]; empty if none.
   std::vector<LoadPoint> mean_loads(double t0, double t1) const;
   double duration(double t0, double t1) const;  ///< accumulated time of those bins (s)
   double bin_width() const { return width_; }
-  /// Checkpoint of the bins (width, then per bin duration, J, wX, w); load_state refuses another
-  /// bin width (dem::Error naming the checkpoint).
+  /// Checkpoint of the bins (width, then per bin LoadAverage::save_state); load_state refuses
+  /// another bin width (dem::Error naming the checkpoint).
   void save_state(dem::io::Writer& out) const;
   void load_state(dem::io::Reader& in);
 
  private:
-  struct Bin {
-    double duration = 0;
-    std::vector<dem::Vec3> J, wX;
-    std::vector<double> w;
-  };
   double width_;
-  std::vector<Bin> bins_;
+  std::vector<coupling::LoadAverage> bins_;
 };
 
 struct StaticResponse {

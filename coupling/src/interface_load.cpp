@@ -78,6 +78,28 @@ dem::Vec3 LoadAverage::mean_force() const {
   return duration_ > 0 ? dem::Vec3(f / duration_) : f;
 }
 
+void LoadAverage::merge(const LoadAverage& other) {
+  duration_ += other.duration_;
+  if (other.J_.size() > J_.size()) {
+    J_.resize(other.J_.size(), dem::Vec3::Zero());
+    weighted_X_.resize(other.J_.size(), dem::Vec3::Zero());
+    weight_.resize(other.J_.size(), 0.0);
+  }
+  for (std::size_t t = 0; t < other.J_.size(); ++t) {
+    J_[t] += other.J_[t];
+    weighted_X_[t] += other.weighted_X_[t];
+    weight_[t] += other.weight_[t];
+  }
+}
+
+std::vector<PointForce> LoadAverage::mean_loads() const {
+  std::vector<PointForce> out;
+  if (!(duration_ > 0)) return out;
+  for (std::size_t t = 0; t < J_.size(); ++t)
+    if (weight_[t] > 0) out.push_back({weighted_X_[t] / weight_[t], J_[t] / duration_});
+  return out;
+}
+
 void LoadAverage::apply_to(structure::ElasticObstacle& obstacle) const {
   std::vector<structure::PointLoad> loads;
   for (std::size_t t = 0; t < J_.size(); ++t) {
@@ -91,6 +113,15 @@ void LoadAverage::apply_to(structure::ElasticObstacle& obstacle) const {
     loads.push_back(l);
   }
   obstacle.set_point_loads(loads);
+}
+
+void LoadAverage::save_state(dem::io::Writer& out) const {
+  out.pod(duration_), out.vec(J_), out.vec(weighted_X_), out.vec(weight_);
+}
+
+void LoadAverage::load_state(dem::io::Reader& in) {
+  in.pod(duration_), in.vec(J_), in.vec(weighted_X_), in.vec(weight_);
+  if (weighted_X_.size() != J_.size() || weight_.size() != J_.size()) in.corrupt();
 }
 
 }  // namespace coupling

@@ -19,6 +19,7 @@
 // on). Units: N s, N m s, J.
 #include <vector>
 
+#include "dem/binary_io.h"
 #include "dem/walls.h"
 #include "coupling/surface_wall.h"
 
@@ -58,16 +59,31 @@ class InterfaceImpulse {
   int max_contacts_ = 0;
 };
 
+/// A point force (N) at a reference point of the obstacle surface (m).
+struct PointForce {
+  dem::Vec3 point, force;
+};
+
 /// Time average of the interface load per surface triangle (for a quasi-static reference solve):
-/// per triangle the summed impulse and its |J|-weighted mean reference point. The resultant force
-/// is exact; the moment is exact where the loads of a triangle are parallel.
+/// per triangle t the summed impulse J_t = sum J_p and its |J|-weighted mean reference point
+/// X_t = sum |J_p| X_p / sum |J_p|, over the accumulated time T; the mean load is F_t = J_t / T
+/// at X_t. The resultant force is exact; the moment is exact where the loads of a triangle are
+/// parallel. Averages over disjoint times merge into the average over their union.
 class LoadAverage {
  public:
   void add(const InterfaceImpulse& interval_impulse, double interval);
+  /// Adds the sums of `other` (its time, impulses and weights), triangle by triangle.
+  void merge(const LoadAverage& other);
   double duration() const { return duration_; }
+  /// The mean point loads F_t at X_t of the loaded triangles, in triangle order; empty when no
+  /// time has been accumulated.
+  std::vector<PointForce> mean_loads() const;
   /// Mean point loads over the accumulated time (N at m), applied to `obstacle` (replacing).
   void apply_to(structure::ElasticObstacle& obstacle) const;
   dem::Vec3 mean_force() const;  ///< N
+  /// Checkpoint: the time, then per triangle J, sum |J| X and sum |J|.
+  void save_state(dem::io::Writer& out) const;
+  void load_state(dem::io::Reader& in);
 
  private:
   std::vector<dem::Vec3> J_, weighted_X_;
