@@ -43,7 +43,7 @@ struct StudyState {
   int phase = 0;                 ///< 0 deposition, 1 flow, 2 done
   long gate_step = -1;           ///< step at which the gate opened
   double gate_time = 0;          ///< s
-  double wall_seconds = 0;       ///< wall time of the previous sessions (s)
+  double wall_seconds = 0;       ///< wall time of the runs before the last --resume (s)
   // load samples (every sample interval of the flow phase)
   std::vector<double> t;                   ///< s since the gate opened
   std::vector<double> f_normal;            ///< x component of the resultant normal force (N)
@@ -63,7 +63,7 @@ struct StudyState {
 
 /// The samples reduced to the paper's numbers (study_analysis.cpp); NaN where not measurable.
 struct Reduction {
-  double wall_total = 0;                    ///< s, all sessions
+  double wall_total = 0;                    ///< s, the runs before a --resume included
   std::vector<double> avg;                  ///< moving average of the normal load (N)
   drag::SteadyPhase steady;
   std::string steady_source;

@@ -55,7 +55,7 @@ struct CaseState {
   std::vector<dem::Vec3> surface_J;  ///< per interface triangle: impulse since the last snapshot (N s)
   double surface_T = 0;              ///< time those impulses cover (s)
   long next_vtk = 0, next_sample = 0, next_profile = 0;  ///< steps of the next events
-  double wall_seconds = 0;      ///< wall time of the previous sessions (s)
+  double wall_seconds = 0;      ///< wall time of the runs before the last --resume (s)
   // canal::MassBalance's checkpoint fields (as drag_study saves them)
   std::vector<double> mass_of_id;
   std::vector<char> present;
@@ -106,7 +106,7 @@ class ResponseCase {
   coupling::CoupledSolver& make_coupler();
   void refresh_wall();
   double flow_t() const;
-  double wall_total() const;  ///< s, all sessions
+  double wall_total() const;  ///< s, the runs before a --resume included
   // loop
   void advance();
   void deposition_check(long s);

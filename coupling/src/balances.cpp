@@ -10,7 +10,7 @@ namespace coupling {
 
 dem::Vec3 structure_momentum(const structure::ElasticObstacle& obstacle) {
   using namespace dealii;
-  const auto& dh = obstacle.get_dof_handler();
+  const auto& dh = obstacle.dof_handler();
   const auto& fe = dh.get_fe();
   const double rho = obstacle.parameters().material.density;
   const QGauss<3> quadrature(fe.degree + 1);
@@ -19,7 +19,7 @@ dem::Vec3 structure_momentum(const structure::ElasticObstacle& obstacle) {
   dem::Vec3 p = dem::Vec3::Zero();
   for (const auto& cell : dh.active_cell_iterators()) {
     fv.reinit(cell);
-    fv.get_function_values(obstacle.get_velocity(), v);
+    fv.get_function_values(obstacle.velocity(), v);
     for (unsigned q = 0; q < quadrature.size(); ++q)
       for (unsigned d = 0; d < 3; ++d) p[d] += rho * v[q][d] * fv.JxW(q);
   }

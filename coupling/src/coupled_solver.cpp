@@ -32,7 +32,7 @@ CoupledSolver::CoupledSolver(dem::Simulation& sim, structure::ElasticObstacle& o
   if (obstacle_.n_dofs() == 0)
     throw std::invalid_argument("coupling: the obstacle is not set up (call setup() first)");
   surface_ = make_interface_surface(obstacle_, prm_.surface_subdivisions);
-  surface_.evaluate(obstacle_.get_displacement().begin(), x_);
+  surface_.evaluate(obstacle_.displacement().begin(), x_);
   x_prev_ = x_;
   wall_ = sim_.walls().add(make_wall_mesh(surface_, x_), prm_.wall_material, prm_.wall_name);
   sim_.walls().walls[std::size_t(wall_)].record_contacts = true;
@@ -58,7 +58,7 @@ IntervalResult CoupledSolver::advance() {
     // interval); the wall then moves from u_j to u_{j+1} over the interval
     obstacle_.do_timestep(H);
     std::swap(x_prev_, x_);
-    surface_.evaluate(obstacle_.get_displacement().begin(), x_);
+    surface_.evaluate(obstacle_.displacement().begin(), x_);
     set_wall_motion(wall_mesh(), x_, H);
   }
   // n DEM steps, the contacts' impulses summed
@@ -93,7 +93,7 @@ IntervalResult CoupledSolver::advance() {
 }
 
 double CoupledSolver::interface_gap() {
-  surface_.evaluate(obstacle_.get_displacement().begin(), x_);
+  surface_.evaluate(obstacle_.displacement().begin(), x_);
   const dem::TriangleMesh& mesh = wall_mesh();
   double gap = 0;
   for (std::size_t k = 0; k < x_.size(); ++k) gap = std::max(gap, (x_[k] - mesh.vertices[k]).norm());

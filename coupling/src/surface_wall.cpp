@@ -26,7 +26,7 @@ void InterfaceSurface::evaluate(const double* U, std::vector<dem::Vec3>& x) cons
 InterfaceSurface make_interface_surface(const structure::ElasticObstacle& obstacle,
                                         unsigned subdivisions) {
   using namespace dealii;
-  const auto& dh = obstacle.get_dof_handler();
+  const auto& dh = obstacle.dof_handler();
   const auto& fe = dh.get_fe();
   const unsigned s = subdivisions > 0 ? subdivisions : fe.degree;
   const MappingQ1<3> mapping;

@@ -35,7 +35,7 @@ namespace structure
   ElasticObstacle::ElasticObstacle(const Parameters &parameters)
     : prm(validated(parameters))
     , fe(FE_Q<3>(prm.fe_degree), 3)
-    , dof_handler(triangulation)
+    , dof_handler_(triangulation)
   {}
 
   void
@@ -57,11 +57,11 @@ namespace structure
   void
   ElasticObstacle::setup_system()
   {
-    dof_handler.distribute_dofs(fe);
+    dof_handler_.distribute_dofs(fe);
 
     const IndexSet clamped =
-      DoFTools::extract_boundary_dofs(dof_handler, ComponentMask(), {boundary::base});
-    is_clamped.assign(dof_handler.n_dofs(), false);
+      DoFTools::extract_boundary_dofs(dof_handler_, ComponentMask(), {boundary::base});
+    is_clamped.assign(dof_handler_.n_dofs(), false);
     clamped_dofs.clear();
     for (const auto i : clamped)
       {
@@ -69,9 +69,9 @@ namespace structure
         clamped_dofs.push_back(i);
       }
 
-    dof_component.assign(dof_handler.n_dofs(), 0);
+    dof_component.assign(dof_handler_.n_dofs(), 0);
     std::vector<types::global_dof_index> dof_indices(fe.n_dofs_per_cell());
-    for (const auto &cell : dof_handler.active_cell_iterators())
+    for (const auto &cell : dof_handler_.active_cell_iterators())
       {
         cell->get_dof_indices(dof_indices);
         for (unsigned int k = 0; k < dof_indices.size(); ++k)
@@ -79,8 +79,8 @@ namespace structure
       }
 
     // Unconstrained pattern: the clamped rows are needed for the reaction.
-    DynamicSparsityPattern dsp(dof_handler.n_dofs());
-    DoFTools::make_sparsity_pattern(dof_handler, dsp);
+    DynamicSparsityPattern dsp(dof_handler_.n_dofs());
+    DoFTools::make_sparsity_pattern(dof_handler_, dsp);
     sparsity_pattern.copy_from(dsp);
 
     mass_matrix.reinit(sparsity_pattern);
@@ -90,9 +90,9 @@ namespace structure
     factorized_dt   = 0.0;
     static_factored = false;
 
-    for (auto *v : {&displacement, &velocity, &point_load_vector, &surface_load_vector,
+    for (auto *v : {&displacement_, &velocity_, &point_load_vector, &surface_load_vector,
                     &load_vector})
-      v->reinit(dof_handler.n_dofs());
+      v->reinit(dof_handler_.n_dofs());
     current_time  = 0.0;
     work_external = 0.0;
     work_damping  = 0.0;
@@ -121,7 +121,7 @@ namespace structure
 
     mass_matrix      = 0.0;
     stiffness_matrix = 0.0;
-    for (const auto &cell : dof_handler.active_cell_iterators())
+    for (const auto &cell : dof_handler_.active_cell_iterators())
       {
         fe_values.reinit(cell);
         cell_mass      = 0.0;
@@ -211,12 +211,12 @@ namespace structure
     Vector<double> rhs(load_vector);
     zero_clamped(rhs);
     static_solver.solve(rhs);
-    displacement = rhs;
-    velocity     = 0.0;
+    displacement_ = rhs;
+    velocity_     = 0.0;
 
     // R = K u - f at the clamped DoFs.
-    Vector<double> residual(displacement.size());
-    stiffness_matrix.vmult(residual, displacement);
+    Vector<double> residual(displacement_.size());
+    stiffness_matrix.vmult(residual, displacement_);
     residual -= load_vector;
     update_reaction(residual);
     update_surface();
@@ -225,7 +225,7 @@ namespace structure
   void
   ElasticObstacle::restart_at_rest()
   {
-    velocity      = 0.0;
+    velocity_      = 0.0;
     current_time  = 0.0;
     work_external = 0.0;
     work_damping  = 0.0;
@@ -252,10 +252,10 @@ namespace structure
   void
   ElasticObstacle::save_state(std::ostream &out) const
   {
-    const std::uint64_t n = displacement.size();
+    const std::uint64_t n = displacement_.size();
     write_pod(out, n);
     for (const dealii::Vector<double> *v :
-         {&displacement, &velocity, &point_load_vector, &surface_load_vector, &load_vector})
+         {&displacement_, &velocity_, &point_load_vector, &surface_load_vector, &load_vector})
       out.write(reinterpret_cast<const char *>(v->begin()), std::streamsize(sizeof(double) * n));
     write_pod(out, current_time);
     write_pod(out, work_external);
@@ -280,13 +280,13 @@ namespace structure
   {
     std::uint64_t n = 0;
     read_pod(in, n);
-    if (n != displacement.size())
+    if (n != displacement_.size())
       throw std::invalid_argument("structure: load_state: the state has " + std::to_string(n) +
                                   " DoFs, this obstacle " +
-                                  std::to_string(displacement.size()) +
+                                  std::to_string(displacement_.size()) +
                                   " (set up the same geometry, degree and refinement first)");
     for (dealii::Vector<double> *v :
-         {&displacement, &velocity, &point_load_vector, &surface_load_vector, &load_vector})
+         {&displacement_, &velocity_, &point_load_vector, &surface_load_vector, &load_vector})
       {
         in.read(reinterpret_cast<char *>(v->begin()), std::streamsize(sizeof(double) * n));
         if (!in)
@@ -326,10 +326,10 @@ namespace structure
     assemble_load_vector();
 
     // (M + dt/2 C + dt^2/4 K) du = dt M v_n + dt^2/2 (F - K u_n)
-    const unsigned int n = displacement.size();
+    const unsigned int n = displacement_.size();
     Vector<double>     Mv(n), Ku(n), du(n);
-    mass_matrix.vmult(Mv, velocity);
-    stiffness_matrix.vmult(Ku, displacement);
+    mass_matrix.vmult(Mv, velocity_);
+    stiffness_matrix.vmult(Ku, displacement_);
     du = load_vector;
     du -= Ku;
     du *= 0.5 * dt * dt;
@@ -337,15 +337,15 @@ namespace structure
     zero_clamped(du);
     effective_solver.solve(du);
 
-    Vector<double> v_new(velocity);
+    Vector<double> v_new(velocity_);
     v_new *= -1.0;
     v_new.add(2.0 / dt, du); // v_{n+1} = 2 du/dt - v_n
 
     // Reaction over the step: R = K (u_bar + beta v_bar) + M (a_bar + alpha v_bar) - F,
     // needed only in the clamped rows.
-    Vector<double> u_part(displacement), m_part(v_new);
+    Vector<double> u_part(displacement_), m_part(v_new);
     u_part.add(0.5 + prm.rayleigh_stiffness / dt, du);
-    m_part -= velocity;
+    m_part -= velocity_;
     m_part *= 1.0 / dt;
     m_part.add(prm.rayleigh_mass / dt, du);
     reaction = Tensor<1, 3>();
@@ -366,8 +366,8 @@ namespace structure
                        prm.rayleigh_stiffness * stiffness_matrix.matrix_norm_square(du)) /
                       dt;
 
-    displacement += du;
-    velocity = v_new;
+    displacement_ += du;
+    velocity_ = v_new;
     current_time += dt;
     update_surface();
   }
@@ -400,8 +400,8 @@ namespace structure
     // load's half kick, the clamped rows' share (M dv - dt/2 dF there) comes from the clamp
     Vector<double> Mdv(delta.size());
     mass_matrix.vmult(Mdv, delta);
-    work_external += (velocity * Mdv) + 0.5 * (delta * Mdv);
-    velocity += delta;
+    work_external += (velocity_ * Mdv) + 0.5 * (delta * Mdv);
+    velocity_ += delta;
     for (const auto i : clamped_dofs)
       reaction[dof_component[i]] += (Mdv[i] - half_kick[i]) / dt;
     update_surface();
@@ -410,12 +410,12 @@ namespace structure
   double
   ElasticObstacle::kinetic_energy() const
   {
-    return 0.5 * mass_matrix.matrix_norm_square(velocity);
+    return 0.5 * mass_matrix.matrix_norm_square(velocity_);
   }
 
   double
   ElasticObstacle::strain_energy() const
   {
-    return 0.5 * stiffness_matrix.matrix_norm_square(displacement);
+    return 0.5 * stiffness_matrix.matrix_norm_square(displacement_);
   }
 } // namespace structure

@@ -35,7 +35,7 @@ namespace structure
     template <typename TractionOfNormal>
     void
     add_face_load(const Mapping<3> &mapping, const FESystem<3> &fe,
-                  const DoFHandler<3> &dof_handler, types::boundary_id b,
+                  const DoFHandler<3> &dof_handler_, types::boundary_id b,
                   const TractionOfNormal &traction, Vector<double> &f)
     {
       const QGauss<2> quadrature(fe.degree + 1);
@@ -44,7 +44,7 @@ namespace structure
       std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
       Vector<double>                       cell_rhs(fe.n_dofs_per_cell());
       unsigned int                         n_faces = 0;
-      for (const auto &cell : dof_handler.active_cell_iterators())
+      for (const auto &cell : dof_handler_.active_cell_iterators())
         for (const unsigned int face_no : cell->face_indices())
           if (cell->face(face_no)->at_boundary() && cell->face(face_no)->boundary_id() == b)
             {
@@ -167,14 +167,14 @@ namespace structure
   void
   ElasticObstacle::add_surface_traction(types::boundary_id b, const Tensor<1, 3> &t)
   {
-    add_face_load(mapping, fe, dof_handler, b, [&t](const Tensor<1, 3> &) { return t; },
+    add_face_load(mapping, fe, dof_handler_, b, [&t](const Tensor<1, 3> &) { return t; },
                   surface_load_vector);
   }
 
   void
   ElasticObstacle::add_surface_pressure(types::boundary_id b, double p)
   {
-    add_face_load(mapping, fe, dof_handler, b,
+    add_face_load(mapping, fe, dof_handler_, b,
                   [p](const Tensor<1, 3> &n) { return -p * n; }, surface_load_vector);
   }
 
@@ -196,8 +196,8 @@ namespace structure
   LoadResultant
   ElasticObstacle::load_resultant(const Point<3> &about) const
   {
-    std::vector<Point<3>> support(dof_handler.n_dofs());
-    DoFTools::map_dofs_to_support_points(mapping, dof_handler, support);
+    std::vector<Point<3>> support(dof_handler_.n_dofs());
+    DoFTools::map_dofs_to_support_points(mapping, dof_handler_, support);
     LoadResultant r;
     for (unsigned int i = 0; i < support.size(); ++i)
       {
@@ -217,7 +217,7 @@ namespace structure
     surface_vertex_dofs.clear();
     std::map<unsigned int, unsigned int> surface_index_of_vertex;
 
-    for (const auto &cell : dof_handler.active_cell_iterators())
+    for (const auto &cell : dof_handler_.active_cell_iterators())
       for (const unsigned int face_no : cell->face_indices())
         {
           const auto face = cell->face(face_no);
@@ -278,8 +278,8 @@ namespace structure
       for (unsigned int d = 0; d < 3; ++d)
         {
           const auto i                   = surface_vertex_dofs[k][d];
-          surface_mesh.positions[k][d]  = surface_mesh.reference_positions[k][d] + displacement[i];
-          surface_mesh.velocities[k][d] = velocity[i];
+          surface_mesh.positions[k][d]  = surface_mesh.reference_positions[k][d] + displacement_[i];
+          surface_mesh.velocities[k][d] = velocity_[i];
         }
   }
 
@@ -288,19 +288,19 @@ namespace structure
   {
     Tensor<1, 3> u;
     for (unsigned int k = 0; k < tip_stencil.dofs.size(); ++k)
-      u[tip_stencil.components[k]] += tip_stencil.weights[k] * displacement[tip_stencil.dofs[k]];
+      u[tip_stencil.components[k]] += tip_stencil.weights[k] * displacement_[tip_stencil.dofs[k]];
     return u;
   }
 
   Tensor<1, 3>
   ElasticObstacle::displacement_at(const Point<3> &p) const
   {
-    const auto [cell, unit] = GridTools::find_active_cell_around_point(mapping, dof_handler, p);
+    const auto [cell, unit] = GridTools::find_active_cell_around_point(mapping, dof_handler_, p);
     std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
     cell->get_dof_indices(dofs);
     Tensor<1, 3> u;
     for (unsigned int k = 0; k < dofs.size(); ++k)
-      u[fe.system_to_component_index(k).first] += fe.shape_value(k, unit) * displacement[dofs[k]];
+      u[fe.system_to_component_index(k).first] += fe.shape_value(k, unit) * displacement_[dofs[k]];
     return u;
   }
 } // namespace structure

@@ -93,12 +93,12 @@ namespace structure
       3, DataComponentInterpretation::component_is_part_of_vector);
 
     DataOut<3> data_out;
-    data_out.attach_dof_handler(dof_handler);
-    data_out.add_data_vector(displacement, std::vector<std::string>(3, "displacement"),
+    data_out.attach_dof_handler(dof_handler_);
+    data_out.add_data_vector(displacement_, std::vector<std::string>(3, "displacement"),
                              DataOut<3>::type_dof_data, vector3);
-    data_out.add_data_vector(velocity, std::vector<std::string>(3, "velocity"),
+    data_out.add_data_vector(velocity_, std::vector<std::string>(3, "velocity"),
                              DataOut<3>::type_dof_data, vector3);
-    data_out.add_data_vector(displacement, stress);
+    data_out.add_data_vector(displacement_, stress);
     data_out.build_patches(mapping, fe.degree);
     data_out.set_flags(DataOutBase::VtkFlags(time, step));
 
@@ -140,10 +140,10 @@ namespace structure
     const FEValuesExtractors::Vector   u(0);
     std::vector<SymmetricTensor<2, 3>> eps(quadrature.size());
     StressPeak                         peak;
-    for (const auto &cell : dof_handler.active_cell_iterators())
+    for (const auto &cell : dof_handler_.active_cell_iterators())
       {
         fe_values.reinit(cell);
-        fe_values[u].get_function_symmetric_gradients(displacement, eps);
+        fe_values[u].get_function_symmetric_gradients(displacement_, eps);
         for (const unsigned int q : fe_values.quadrature_point_indices())
           {
             const double s = von_mises_stress(C * eps[q]);

@@ -194,10 +194,10 @@ TEST(Checkpoint, SavedStateResumesIdentically)
   b.load_state(state);
   for (int k = 0; k < 20; ++k)
     b.do_timestep(dt);
-  for (unsigned int i = 0; i < a.get_displacement().size(); ++i)
+  for (unsigned int i = 0; i < a.displacement().size(); ++i)
     {
-      EXPECT_EQ(a.get_displacement()[i], b.get_displacement()[i]) << "dof " << i;
-      EXPECT_EQ(a.get_velocity()[i], b.get_velocity()[i]) << "dof " << i;
+      EXPECT_EQ(a.displacement()[i], b.displacement()[i]) << "dof " << i;
+      EXPECT_EQ(a.velocity()[i], b.velocity()[i]) << "dof " << i;
     }
   EXPECT_EQ(a.external_work(), b.external_work());
   EXPECT_EQ(a.tip_displacement(), b.tip_displacement());

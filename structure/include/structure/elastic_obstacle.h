@@ -159,10 +159,10 @@ namespace structure
     /// std::invalid_argument when the point is off the surface.
     PointStencil locate_on_surface(const dealii::Point<3> &p) const;
 
-    const dealii::DoFHandler<3>  &get_dof_handler() const { return dof_handler; }
-    const dealii::Vector<double> &get_displacement() const { return displacement; }
-    const dealii::Vector<double> &get_velocity() const { return velocity; }
-    unsigned int                  n_dofs() const { return dof_handler.n_dofs(); }
+    const dealii::DoFHandler<3>  &dof_handler() const { return dof_handler_; }
+    const dealii::Vector<double> &displacement() const { return displacement_; }
+    const dealii::Vector<double> &velocity() const { return velocity_; }
+    unsigned int                  n_dofs() const { return dof_handler_.n_dofs(); }
     unsigned int                  n_cells() const { return triangulation.n_active_cells(); }
     const Parameters             &parameters() const { return prm; }
 
@@ -182,7 +182,7 @@ namespace structure
 
     dealii::Triangulation<3> triangulation;
     dealii::FESystem<3>      fe;
-    dealii::DoFHandler<3>    dof_handler;
+    dealii::DoFHandler<3>    dof_handler_;
     dealii::MappingQ1<3>     mapping;
 
     dealii::SparsityPattern      sparsity_pattern;
@@ -201,8 +201,8 @@ namespace structure
     std::vector<dealii::types::global_dof_index> clamped_dofs;
     std::vector<unsigned int>    dof_component; // vector component (0, 1, 2) of each DoF
 
-    dealii::Vector<double> displacement;
-    dealii::Vector<double> velocity;
+    dealii::Vector<double> displacement_;
+    dealii::Vector<double> velocity_;
     dealii::Vector<double> point_load_vector;
     dealii::Vector<double> surface_load_vector;
     dealii::Vector<double> load_vector; // sum of the two
