@@ -4,6 +4,7 @@
 // belongs to (materials, pair table, normal law, the walls' kinds, materials and geometry), so
 // that loading refuses another scene. Format: dem/binary_io.h after an 8-byte magic.
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -20,7 +21,7 @@ template <class IO, class P>
 void particles_io(IO& io, P& p) {
   io.vec(p.x); io.vec(p.v); io.vec(p.w); io.vec(p.f); io.vec(p.t); io.vec(p.r); io.vec(p.m);
   io.vec(p.inv_m); io.vec(p.inv_I); io.vec(p.material); io.vec(p.id); io.vec(p.contacts);
-  io.vec(p.asleep); io.vec(p.slow_steps);
+  io.vec(p.motion); io.vec(p.slow_steps);
 }
 
 /// One wall as the file holds it: what the scene must match, and its state.
@@ -63,6 +64,29 @@ constexpr double kPositionTolerance = 1e-9;
 constexpr double kShapeTolerance = 1e-12;
 
 bool near(const Vec3& a, const Vec3& b, double tol) { return (a - b).norm() <= tol; }
+
+/// A bool as the file holds it (one byte): anything but 0 or 1 is corrupt (a bool object of
+/// another value is undefined behaviour).
+void read_bool(io::Reader& r, bool& b) {
+  static_assert(sizeof(bool) == 1, "a stored bool is one byte");
+  std::uint8_t c = 0;
+  r.pod(c);
+  if (c > 1) r.corrupt();
+  b = c != 0;
+}
+
+/// A CSR row index read from the file: empty (never built), or start[0] = 0, ascending, ending
+/// at `entries`, with at most `max_rows` rows. Otherwise the file is corrupt.
+template <class V>
+void check_rows(const io::Reader& r, const V& start, std::size_t entries, std::size_t max_rows) {
+  if (start.empty()) {
+    if (entries != 0) r.corrupt();
+    return;
+  }
+  if (start.size() - 1 > max_rows || start.front() != 0 || start.back() != entries) r.corrupt();
+  for (std::size_t i = 0; i + 1 < start.size(); ++i)
+    if (start[i] > start[i + 1]) r.corrupt();
+}
 }  // namespace
 
 void Simulation::save_checkpoint(const std::string& path) const {
@@ -157,29 +181,60 @@ void Simulation::read_checkpoint(const std::string& path,
   r.pod(removed_total_); r.pod(inserted_total_); r.pod(removed_outflow_); r.pod(ledger_);
   r.pod(last_kinetic_); r.pod(reference_kinetic_); r.pod(elastic_bound_);
   r.pod(last_elastic_bound_);
-  r.pod(energy_floor_); r.pod(skin_); r.pod(wall_disp_since_build_); r.pod(need_rebuild_);
+  r.pod(energy_floor_); r.pod(skin_); r.pod(wall_disp_since_build_); read_bool(r, need_rebuild_);
   prm_.dt = dt;
   particles_io(r, p_);
   r.vec(remove_mark_); r.vec(outflow_mark_); r.vec(x_at_build_);
   r.vec(ghosts_.owner); r.vec(ghosts_.shift); r.vec(ghosts_.x);
   std::vector<ContactState> pair_states;
   r.vec(pairs_list_.start); r.vec(pairs_list_.j); r.vec(pair_states);
+  // the arrays must fit together before anything indexes them: one size per particle, ghosts of
+  // existing particles, lists whose rows and entries stay inside the particles and the ghosts
+  const std::size_t n = p_.size();
+  for (std::size_t size :
+       {p_.v.size(), p_.w.size(), p_.f.size(), p_.t.size(), p_.r.size(), p_.m.size(),
+        p_.inv_m.size(), p_.inv_I.size(), p_.material.size(), p_.id.size(), p_.contacts.size(),
+        p_.motion.size(), p_.slow_steps.size(), remove_mark_.size(), outflow_mark_.size(),
+        x_at_build_.size()})
+    if (size != n) r.corrupt();
+  if (ghosts_.shift.size() != ghosts_.size() || ghosts_.x.size() != ghosts_.size()) r.corrupt();
+  for (std::uint32_t o : ghosts_.owner)
+    if (o >= n) r.corrupt();
+  check_rows(r, pairs_list_.start, pairs_list_.j.size(), n);
+  for (std::size_t q = 0; q < pairs_list_.size(); ++q)
+    if (pairs_list_.partner(q) >= pairs_list_.rows() + ghosts_.size()) r.corrupt();
+  if (pair_states.size() != pairs_list_.size()) r.corrupt();
+  if (pairs_list_.start.empty()) pairs_list_.start.assign(1, 0);  // never built: no rows
   pairs_list_.set_states(pair_states, 1);
   pairs_list_.ascending = is_ascending(pairs_list_, ghosts_);
   r.vec(wall_list_.start); r.vec(wall_list_.wall); r.vec(wall_list_.prim);
   r.vec(wall_list_.state); r.vec(wall_list_.rows_with_walls);
+  check_rows(r, wall_list_.start, wall_list_.wall.size(), n);
+  if (wall_list_.prim.size() != wall_list_.wall.size() ||
+      wall_list_.state.size() != wall_list_.wall.size())
+    r.corrupt();
+  for (std::uint32_t i : wall_list_.rows_with_walls)
+    if (std::size_t(i) + 1 >= wall_list_.start.size()) r.corrupt();
+  // lists that do not cover every particle (particles added since, or never built) are built
+  // again before the next step
+  if (pairs_list_.rows() != n || wall_list_.start.size() != n + 1) need_rebuild_ = true;
   // the scene as the file holds it
   std::vector<FileWall> fw;
   r.list(fw, [&](FileWall& x) {
     r.str(x.name);
     r.pod(x.kind); r.pod(x.material); r.pod(x.index);
     r.pod(x.velocity); r.pod(x.torque_ref); r.pod(x.force); r.pod(x.torque);
-    r.pod(x.n_contacts); r.pod(x.work); r.pod(x.active); r.pod(x.remove_at);
+    r.pod(x.n_contacts); r.pod(x.work); read_bool(r, x.active); r.pod(x.remove_at);
   });
   std::vector<Plane> planes;
   std::vector<Rectangle> rectangles;
   std::vector<Box> boxes;
   r.vec(planes); r.vec(rectangles); r.vec(boxes);
+  for (const Rectangle& g : rectangles) {  // the bool inside, as read_bool
+    std::uint8_t c = 0;
+    std::memcpy(&c, reinterpret_cast<const char*>(&g) + offsetof(Rectangle, two_sided), 1);
+    if (c > 1) r.corrupt();
+  }
   std::vector<FileMesh> fm;
   r.list(fm, [&](FileMesh& m) {
     r.vec(m.vertices); r.vec(m.vertex_velocity); r.vec(m.triangles); r.pod(m.patch_angle_deg);
@@ -320,6 +375,12 @@ void Simulation::read_checkpoint(const std::string& path,
     const int w = wall_list_.wall[q];
     if (w < 0 || std::size_t(w) >= walls_.size())
       throw Error(where + " is corrupt: a wall-list entry names wall " + std::to_string(w));
+    const Wall& wl = walls_.walls[std::size_t(w)];
+    if (!replaced[std::size_t(w)] && wl.kind == WallKind::Mesh &&  // (a replaced one: rebuilt)
+        (wall_list_.prim[q] < 0 ||
+         std::size_t(wall_list_.prim[q]) >= walls_.meshes[wl.index].triangles.size()))
+      throw Error(where + " is corrupt: a wall-list entry names triangle " +
+                  std::to_string(wall_list_.prim[q]) + " of wall '" + wl.name + "'");
     if (replaced[std::size_t(w)]) wall_list_.state[q].reset();
   }
   for (char c : replaced) any_replaced = any_replaced || c;
@@ -331,6 +392,8 @@ void Simulation::read_checkpoint(const std::string& path,
   for (int m : p_.material)
     if (m < 0 || m >= int(materials_.size()))
       throw Error(where + " is corrupt: a particle of material " + std::to_string(m));
+  for (ParticleId id : p_.id)  // ids index tables of next_id_ entries
+    if (id >= next_id_) throw Error(where + " is corrupt: a particle of id " + std::to_string(id));
   any_fixed_ = p_.any_fixed();
   loads_cleared_ = false;  // the loads come from the file (a run stopped mid-step had zeroed them)
   ++list_version_;         // a list of its own

@@ -14,7 +14,11 @@
 //
 // Reader throws dem::Error naming the checkpoint ("checkpoint '<name>' is truncated or unreadable"
 // when the stream ends or fails, "... is corrupt" when a stored size exceeds the sanity limits:
-// 2^36 elements for vec and list, 2^30 bytes for str).
+// 2^36 elements for vec and list, 2^30 bytes for str). A count that the rest of the stream cannot
+// hold is "truncated" before anything is allocated (a stream that cannot tell its size, a pipe,
+// is read in steps of 1 MiB, a list element by element): a corrupt count never allocates more
+// than the bytes present.
+#include <algorithm>
 #include <cstdint>
 #include <istream>
 #include <ostream>
@@ -39,6 +43,9 @@ inline constexpr bool is_plain_data_v =
 
 inline constexpr std::uint64_t kMaxElements = std::uint64_t(1) << 36;  ///< vec, list
 inline constexpr std::uint64_t kMaxStringBytes = std::uint64_t(1) << 30;
+/// Reader grows a vector or string by at most this many bytes per read from a stream of unknown
+/// size.
+inline constexpr std::uint64_t kChunkBytes = std::uint64_t(1) << 20;
 
 /// Writes the format above to a stream. The stream's state is the caller's to check (after
 /// close(), for a file: a full disk shows there).
@@ -77,7 +84,7 @@ class Writer {
 /// Reads the format above; `name` (usually the file's path) is what the errors name.
 class Reader {
  public:
-  Reader(std::istream& in, std::string name) : in_(in), name_(std::move(name)) {}
+  Reader(std::istream& in, std::string name) : in_(in), name_(std::move(name)) { find_end(); }
 
   template <class T>
   void pod(T& v) {
@@ -88,21 +95,37 @@ class Reader {
   template <class T, class A>
   void vec(std::vector<T, A>& v) {
     static_assert(is_plain_data_v<T>, "dem::io::Reader::vec: T must be plain data");
-    v.resize(count(kMaxElements));
-    if (!v.empty())
-      in_.read(reinterpret_cast<char*>(v.data()), std::streamsize(sizeof(T) * v.size()));
-    check();
+    const std::uint64_t n = count(kMaxElements, sizeof(T));
+    v.clear();
+    // at once where the stream's size vouched for the count, else in steps (see count())
+    const std::uint64_t step = known_end_ ? n : std::max<std::uint64_t>(1, kChunkBytes / sizeof(T));
+    for (std::uint64_t done = 0; done < n;) {
+      const std::uint64_t k = std::min(step, n - done);
+      v.resize(done + k);
+      in_.read(reinterpret_cast<char*>(v.data() + done), std::streamsize(sizeof(T) * k));
+      check();
+      done += k;
+    }
   }
   void str(std::string& s) {
-    s.resize(count(kMaxStringBytes));
-    in_.read(s.data(), std::streamsize(s.size()));
-    check();
+    const std::uint64_t n = count(kMaxStringBytes, 1);
+    s.clear();
+    const std::uint64_t step = known_end_ ? n : kChunkBytes;
+    for (std::uint64_t done = 0; done < n;) {
+      const std::uint64_t k = std::min(step, n - done);
+      s.resize(done + k);
+      in_.read(s.data() + done, std::streamsize(k));
+      check();
+      done += k;
+    }
   }
-  /// Resizes v to the stored count, then f(x) for each element (f reads x with this Reader).
+  /// The stored count of elements, each default-constructed and then read by f(x) (f reads x
+  /// with this Reader); v grows one element at a time, as the stream yields them.
   template <class T, class F>
   void list(std::vector<T>& v, F f) {
-    v.resize(count(kMaxElements));
-    for (auto& x : v) f(x);
+    const std::uint64_t n = count(kMaxElements, 0);
+    v.clear();
+    for (std::uint64_t k = 0; k < n; ++k) f(v.emplace_back());
   }
 
   const std::string& name() const { return name_; }
@@ -117,15 +140,36 @@ class Reader {
   void check() const {
     if (!in_) truncated();
   }
-  std::uint64_t count(std::uint64_t limit) {
+  /// A stored count of elements of `bytes` bytes each. Where the stream tells its size (a file),
+  /// a count whose bytes the rest of the stream cannot hold is "truncated" before anything is
+  /// allocated; where it cannot (a pipe), vec and str read in steps of kChunkBytes, so memory
+  /// grows only with the bytes that arrive.
+  std::uint64_t count(std::uint64_t limit, std::uint64_t bytes) {
     std::uint64_t n = 0;
     pod(n);
     if (n > limit) corrupt();
+    if (known_end_ && bytes > 0) {
+      const std::streamoff here = in_.tellg();
+      if (here < 0 || here > end_ || n > std::uint64_t(end_ - here) / bytes) truncated();
+    }
     return n;
+  }
+  void find_end() {
+    const std::streampos here = in_.tellg();
+    if (here < 0) return;
+    if (in_.seekg(0, std::ios::end)) {
+      end_ = in_.tellg();
+      known_end_ = end_ >= 0;
+    }
+    in_.clear();
+    in_.seekg(here);
+    if (!in_) known_end_ = false;
   }
 
   std::istream& in_;
   std::string name_;
+  std::streamoff end_ = -1;
+  bool known_end_ = false;
 };
 
 }  // namespace dem::io
