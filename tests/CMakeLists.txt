@@ -17,6 +17,10 @@ if(AVAL_WITH_DEALII)
   endforeach()
 endif()
 
+# The readers' fuzz targets: their committed corpora replay as tests Fuzz*Corpus (label fuzz);
+# AVAL_FUZZ=ON (clang) builds them as libFuzzer binaries (tests/fuzz/CMakeLists.txt).
+add_subdirectory(fuzz)
+
 # Checks on the repository's text (no build needed): no absolute machine path in any tracked
 # file, no word "session" in README.md and docs/ (tests/check_repository_text.py).
 find_package(Python3 COMPONENTS Interpreter QUIET)
