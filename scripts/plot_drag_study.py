@@ -76,7 +76,9 @@ def get(summary, key):
 def save(fig, d, name):
     path = os.path.join(d, name)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    # through a temporary file: a run killed mid-write leaves no half-written plot
+    fig.savefig(path + ".tmp.png", dpi=120)
+    os.replace(path + ".tmp.png", path)
     plt.close(fig)
     print("wrote", path)
 

@@ -14,6 +14,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 
+def save(fig, path):
+    """Through a temporary file: a run killed mid-write leaves no half-written plot."""
+    fig.savefig(path + ".tmp.png", dpi=150)
+    os.replace(path + ".tmp.png", path)
+
+
 def columns(path):
     with open(path) as f:
         rows = list(csv.DictReader(f))
@@ -44,7 +50,7 @@ def main(out):
                  (s.get("peak_force_N", float("nan")), s.get("impulse_x_N_s", float("nan"))))
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "force_history.png"), dpi=150)
+    save(fig, os.path.join(out, "force_history.png"))
 
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.plot(h["t_s"], [1e6 * u for u in h["tip_ux_m"]], lw=0.8, color="C1", label="tip u_x")
@@ -59,7 +65,7 @@ def main(out):
                  (s.get("max_deflection_m") or float("nan"), s.get("dynamic_amplification") or float("nan")))
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "deflection_history.png"), dpi=150)
+    save(fig, os.path.join(out, "deflection_history.png"))
 
     fig, ax = plt.subplots(figsize=(5, 4))
     fr = [0.8 + 0.05 * k for k in range(int((8 - 0.8) / 0.05))]
@@ -76,7 +82,7 @@ def main(out):
     ax.set_ylabel("alpha = F / (rho v^2 h w)")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "alpha_vs_froude.png"), dpi=150)
+    save(fig, os.path.join(out, "alpha_vs_froude.png"))
 
 
 if __name__ == "__main__":

@@ -59,7 +59,9 @@ void validate(const CanalParams& p) {
   require(p.lattice_spacing > 1 && p.lattice_spacing < 3, "lattice_spacing", p.lattice_spacing,
           "(1, 3)");
   require(p.jitter >= 0 && p.jitter < 1, "jitter", p.jitter, "[0, 1)");
-  require(p.dt_fraction > 0 && p.dt_fraction <= 0.5, "dt_fraction", p.dt_fraction, "(0, 0.5]");
+  const double bound = dem::SimulationParams{}.max_dt_fraction;  // the engine's default bound
+  require(p.dt_fraction > 0 && p.dt_fraction <= bound, "dt_fraction", p.dt_fraction,
+          ("(0, " + std::to_string(bound) + "] (the engine's max_dt_fraction)").c_str());
   require(p.max_wall_overlap > 0 && p.max_wall_overlap <= 1, "max_wall_overlap",
           p.max_wall_overlap, "(0, 1]");
   require(p.sleep_speed >= 0 && std::isfinite(p.sleep_speed), "sleep_speed", p.sleep_speed,

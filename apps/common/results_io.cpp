@@ -11,16 +11,20 @@ namespace {
 
 using dem::Error;
 
+// Every result file is written to path + ".tmp" and renamed to path when complete: a run killed
+// or failing mid-write leaves the previous file (or none), never a half-written one.
 std::ofstream open_for_writing(const std::string& path) {
-  std::ofstream out(path);
-  if (!out) throw Error("cannot open '" + path + "' for writing");
+  std::ofstream out(path + ".tmp");
+  if (!out) throw Error("cannot open '" + path + ".tmp' for writing");
   out.precision(10);
   return out;
 }
 
 void finish(std::ofstream& out, const std::string& path) {
-  out.flush();
-  if (!out) throw Error("error while writing '" + path + "'");
+  out.close();
+  if (!out) throw Error("error while writing '" + path + ".tmp' (disk full?)");
+  if (std::rename((path + ".tmp").c_str(), path.c_str()) != 0)
+    throw Error("cannot rename '" + path + ".tmp' to '" + path + "'");
 }
 
 // "nan" for NaN (numpy and Python's float() read it), the %g form with 10 digits otherwise.

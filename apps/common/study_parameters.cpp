@@ -1,6 +1,7 @@
 #include "study_parameters.h"
 
 #include "text_format.h"
+#include "dem/simulation.h"
 
 #include <deal.II/base/patterns.h>
 #include <deal.II/base/utilities.h>
@@ -167,9 +168,11 @@ void declare_scene(Declarer& d) {
 // The run: Time, Measurements, Output.
 void declare_run(Declarer& d) {
   d.enter("Time");
-  d.entry("Time step fraction", "0.1", Patterns::Double(1e-4, 0.5),
+  d.entry("Time step fraction", "0.1",
+        Patterns::Double(1e-4, dem::SimulationParams{}.max_dt_fraction),
         "dt = this fraction of the engine's critical step (stiffest branch k_n^2, smallest mass; "
-        "the engine refuses more than 0.5).");
+        "the engine refuses more than its bound, dem::SimulationParams::max_dt_fraction = 0.2, "
+        "where a dense elastic packing still keeps its energy).");
   d.entry("Verlet skin", "0", Patterns::Double(0, 2),
         "Neighbour-list skin in mean diameters; 0: the engine's default (0.2 d). The lists are "
         "rebuilt when two beads may have closed by the skin (from the spread of their "

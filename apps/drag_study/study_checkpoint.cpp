@@ -1,7 +1,10 @@
-// The drag study's checkpoint in <output>/checkpoint: engine.ckpt (dem::Simulation) and
-// study.ckpt (magic, parameter text, thread count, step, the StudyState, the mass balance), each
-// written to a temporary file and renamed. A resumed run continues bitwise identically to an
-// uninterrupted one at the same thread count.
+// The drag study's checkpoint in <output>/checkpoint: engine-<step>.ckpt (dem::Simulation) and
+// study.ckpt (magic, parameter text, thread count, step, the engine file's name, the StudyState,
+// the mass balance), each written to a temporary file and renamed. The engine file comes first and
+// is named by its step, and study.ckpt names it: a run killed between the two writes still finds
+// the pair of its previous checkpoint (older engine files are removed once study.ckpt names a
+// newer one). A resumed run continues bitwise identically to an uninterrupted one at the same
+// thread count.
 #include <omp.h>
 
 #include <filesystem>
@@ -17,7 +20,7 @@ namespace drag_study {
 
 namespace {
 
-constexpr char kMagic[8] = {'D', 'R', 'A', 'G', 'S', 'T', 'D', '1'};
+constexpr char kMagic[8] = {'D', 'R', 'A', 'G', 'S', 'T', 'D', '2'};  // 2: names its engine file
 
 // a profile in the dem/binary_io.h format, both directions (IO is dem::io::Writer or Reader)
 template <class IO, class P>
@@ -34,7 +37,8 @@ void slice(IO& io, P& p) {
 void DragStudy::save_checkpoint() {
   const std::string dir = out_ + "/checkpoint";
   std::filesystem::create_directories(dir);
-  scene_.sim->save_checkpoint(dir + "/engine.ckpt");
+  const std::string engine = "engine-" + std::to_string(scene_.sim->step_count()) + ".ckpt";
+  scene_.sim->save_checkpoint(dir + "/" + engine);
   st_.mass_of_id = balance_.mass_of_id;
   st_.present = balance_.present;
   st_.mb_inserted = balance_.inserted();
@@ -51,6 +55,7 @@ void DragStudy::save_checkpoint() {
     w.str(prm_text_);
     w.pod(int(omp_get_max_threads()));
     w.pod(scene_.sim->step_count());
+    w.str(engine);
     w.pod(st_.phase), w.pod(st_.gate_step), w.pod(st_.gate_time), w.pod(wall_total);
     w.vec(st_.t), w.vec(st_.f_normal), w.vec(st_.f_total), w.vec(st_.n_contacts);
     w.vec(st_.tractions);
@@ -71,6 +76,12 @@ void DragStudy::save_checkpoint() {
     out.close();
     if (!out) throw dem::Error("writing study checkpoint '" + tmp + "' failed (disk full?)");
   });
+  // study.ckpt names the new engine file now: the older ones are no longer needed
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name != engine && name.rfind("engine-", 0) == 0 && e.path().extension() == ".ckpt")
+      std::filesystem::remove(e.path());
+  }
   last_checkpoint_ = std::chrono::steady_clock::now();
 }
 
@@ -87,7 +98,8 @@ void DragStudy::load_checkpoint() {
     apps_ckpt::write_text(out_ + "/parameters.prm", prm_text_);
   int threads = 0;
   long step = 0;
-  r.pod(threads), r.pod(step);
+  std::string engine;
+  r.pod(threads), r.pod(step), r.str(engine);
   if (threads != omp_get_max_threads())
     std::cout << "[drag_study] warning: the checkpoint was written with " << threads
               << " threads, this run has " << omp_get_max_threads()
@@ -108,7 +120,7 @@ void DragStudy::load_checkpoint() {
   r.vec(st_.mass_of_id), r.vec(st_.present);
   r.pod(st_.mb_inserted), r.pod(st_.mb_removed), r.pod(st_.mb_mass_inserted),
       r.pod(st_.mb_mass_removed);
-  scene_.sim->load_checkpoint(dir + "/engine.ckpt");
+  scene_.sim->load_checkpoint(dir + "/" + engine);
   if (scene_.sim->step_count() != step)
     throw dem::Error("--resume: engine checkpoint at step " +
                      std::to_string(scene_.sim->step_count()) + " but study checkpoint at step " +

@@ -13,3 +13,17 @@ if(TARGET structural_response_app)
   aval_add_test(NAME app_test_structural_response SOURCES test_structural_response.cpp
                 LIBS structural_response_app LABELS app)
 endif()
+
+# The drag study's bad inputs (docs/reliability.md's catalogue): refused when read, named.
+aval_add_test(NAME app_test_bad_inputs SOURCES test_bad_inputs.cpp
+              LIBS study_parameters dem LABELS app)
+
+# Kill and resume: the drag study killed with SIGKILL at random moments, resumed, ends with the
+# uninterrupted run's results bitwise (2 threads); no output file is ever half written.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND AND TARGET drag_study)
+  add_test(NAME KillAndResumeDragStudy
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/kill_resume.py
+                   $<TARGET_FILE:drag_study> ${CMAKE_CURRENT_BINARY_DIR}/kill_resume_scratch)
+  set_tests_properties(KillAndResumeDragStudy PROPERTIES LABELS app TIMEOUT 600 RUN_SERIAL TRUE)
+endif()

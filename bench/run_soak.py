@@ -1,0 +1,81 @@
+#!/usr/bin/env python3
+"""Soak: the drag study's quick preset run end to end with different seeds (the radius and
+jitter generator, Grains/Seed), one after the other. For each run: the exit status, the mass
+balance (summary.json's mass_balance_error_kg against the inserted mass), the peak resident
+memory of the process (getrusage of the child), the wall time and the steady load. Writes
+docs/results/reliability/soak.json (or --json) with the build (git commit) and the processor.
+
+usage: bench/run_soak.py [--exe build/apps/drag_study/drag_study] [--runs 10] [--threads 2]
+"""
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def processor():
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor()
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--exe", default=os.path.join(ROOT, "build/apps/drag_study/drag_study"))
+    ap.add_argument("--runs", type=int, default=10)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--json", default=os.path.join(ROOT, "docs/results/reliability/soak.json"))
+    a = ap.parse_args()
+    commit = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"],
+                            capture_output=True, text=True).stdout.strip()
+    runs = []
+    with tempfile.TemporaryDirectory() as scratch:
+        for seed in range(1, a.runs + 1):
+            out = os.path.join(scratch, f"seed{seed}")
+            cmd = [a.exe, "--preset", "quick", "--set", f"Grains/Seed={seed}",
+                   "--set", "Output/Plots=false", "--set", "Output/VTK interval=0",
+                   "--output", out]
+            t0 = time.time()
+            log = open(out + ".log", "w")
+            p = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT,
+                                 env=dict(os.environ, OMP_NUM_THREADS=str(a.threads),
+                                          OMP_WAIT_POLICY="PASSIVE"))
+            _, status, usage = os.wait4(p.pid, 0)
+            wall = time.time() - t0
+            rc = os.waitstatus_to_exitcode(status)
+            r = {"seed": seed, "exit_code": rc, "wall_s": round(wall, 2),
+                 "peak_rss_MiB": round(usage.ru_maxrss / 1024, 1)}
+            if rc == 0:
+                s = json.load(open(os.path.join(out, "summary.json")))
+                r["mass_balance_error_kg"] = s["mass_balance_error_kg"]
+                r["mass_balance_error_rel"] = s["mass_balance_error_kg"] / s["mass_inserted_kg"]
+                r["steady_force_N"] = s["steady_force_N"]
+                r["Cd"] = s["Cd"]
+            runs.append(r)
+            print(json.dumps(r), flush=True)
+    rss = [r["peak_rss_MiB"] for r in runs]
+    result = {"commit": commit, "processor": processor(), "threads": a.threads,
+              "runs": runs, "all_exit_0": all(r["exit_code"] == 0 for r in runs),
+              "max_mass_balance_error_rel": max(abs(r.get("mass_balance_error_rel", 1))
+                                                for r in runs),
+              "peak_rss_MiB_min_max": [min(rss), max(rss)]}
+    os.makedirs(os.path.dirname(a.json), exist_ok=True)
+    with open(a.json + ".tmp", "w") as f:
+        json.dump(result, f, indent=1)
+    os.replace(a.json + ".tmp", a.json)
+    print("wrote", a.json)
+    return 0 if result["all_exit_0"] else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
