@@ -4,13 +4,14 @@
 // periods of the plate's first bending mode (2.6 kHz). The contacts act on the plate as 25 springs
 // of k2 = 1e5 N/m for the whole run, and the beads' settling bounces excite every mode of the mesh.
 //
-// Measured (docs/structural-response.md, "Interface stability"): undamped, the synchronous
-// scheme's plate energy grows (21 x the static strain energy in the first ms, 101 x in the
-// third); with 2 % stiffness-proportional damping of the first mode (the app's default) it stays
-// bounded and decays towards the static value, and so does the lagged scheme's (the default).
-// (Undamped, the lagged scheme stays bounded here but not in the canal run.) The growth vanishes when the modes with omega H >> 1 are
-// damped, as expected for a kick (impulse) splitting whose drift rotates unresolved fast modes by
-// nearly pi each step (the trapezoidal rule): the kicks resonate with them.
+// Measured (docs/structural-response.md, "Interface stability"): the plate energy stays bounded in
+// every scheme, damped or not: undamped, the synchronous scheme's plate energy peaks at 11.3 x
+// the static strain energy in the first ms and at 11.1 x in the third (the beads' settling
+// bounces, never damped); with 2 % stiffness-proportional damping of the first mode it decays
+// towards the static value (10.7 x, then 5.8 x). The layer's lanes lie on the edges and diagonals
+// of the plate face's triangulation: a contact counted in both triangles of a shared edge (two
+// springs in parallel) fed a growth of the undamped plate energy; one contact per smooth patch
+// (dem/src/wall_contacts.cpp) keeps it bounded.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -113,13 +114,15 @@ TEST(PressedLayer, DampedLaggedSchemeKeepsThePlateEnergyBounded) {
   EXPECT_LT(t.last, t.first);
 }
 
-TEST(PressedLayer, UndampedSynchronousSchemeResonatesWithTheMeshModes) {
-  // why the app damps by default: the same run undamped
+TEST(PressedLayer, UndampedSynchronousSchemeStaysBounded) {
+  // the same run undamped: no growth (an elastic plate under elastic contacts gains no energy),
+  // and bounded as the damped runs are
   const PressedRun r = pressed(WallMotion::synchronous, 0.0);
   const Thirds t = report("synchronous, undamped", r);
   EXPECT_LT(r.impulse_residual, 1e-9);
   EXPECT_LT(std::abs(r.energy_residual), 1e-9 * std::abs(r.work));
-  EXPECT_GT(t.last, 2 * t.first);
+  EXPECT_LT(t.last, 1.1 * t.first);
+  EXPECT_LT(t.last, 16 * r.static_energy);
 }
 
 }  // namespace
