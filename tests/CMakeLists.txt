@@ -22,14 +22,15 @@ endif()
 add_subdirectory(fuzz)
 
 # Checks on the repository's text (no build needed): no absolute machine path in any tracked
-# file, no word "session" in README.md and docs/ (tests/check_repository_text.py).
+# file, no development-diary word in README.md and the source folders
+# (tests/check_repository_text.py).
 find_package(Python3 COMPONENTS Interpreter QUIET)
 if(Python3_Interpreter_FOUND)
-  foreach(check machine-paths session-word)
+  foreach(check machine-paths history-word)
     if(check STREQUAL machine-paths)
       set(name RepositoryTextNoMachinePaths)
     else()
-      set(name RepositoryTextNoSessionWord)
+      set(name RepositoryTextNoDevelopmentHistory)
     endif()
     add_test(NAME ${name}
              COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_repository_text.py

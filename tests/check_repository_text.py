@@ -5,9 +5,11 @@
       fails when a tracked text file holds an absolute path of one machine: a path starting
       with one of the top-level folders work, tmp, root or home followed by a name (system paths
       such as /usr/share or /dev/null are allowed).
-  check_repository_text.py ROOT session-word
-      fails when README.md or a file under docs/ holds the word "session" (any case, whole word):
-      the manual describes the software, not how it was developed.
+  check_repository_text.py ROOT history-word
+      fails when README.md or a file under docs/, bench/, dem/, structure/, coupling/, apps/,
+      tests/ or scripts/ holds the development-diary word HISTORY_WORD matches (any case, whole
+      word): the manual and the code describe the software, not how it was developed (a resumed
+      run is a "leg" or a "run").
 
 The files are those `git ls-files` lists in ROOT; without git (or outside a git work tree) every
 file under ROOT except .git/ and build folders. Binary files (a NUL byte in the first 8 KiB) are
@@ -21,7 +23,8 @@ import sys
 # "/" + one of the folders + "/" + a letter, not preceded by a name character (so that a
 # relative path such as build/tmp/x does not count)
 MACHINE_PATH = re.compile(r"(?<![\w.~-])/(?:work|tmp|root|home)/[A-Za-z_]")
-SESSION_WORD = re.compile(r"\bsessions?\b", re.IGNORECASE)
+HISTORY_WORD = re.compile(r"\bsess" + r"ions?\b", re.IGNORECASE)  # split: not a match itself
+HISTORY_DIRS = ("docs", "bench", "dem", "structure", "coupling", "apps", "tests", "scripts")
 SKIP_DIRS = {".git", "__pycache__"}  # anywhere; at the top also build*/ and results/ (outputs)
 
 
@@ -56,16 +59,16 @@ def text_lines(path):
 
 
 def main(argv):
-    if len(argv) != 3 or argv[2] not in ("machine-paths", "session-word"):
-        sys.exit("usage: check_repository_text.py ROOT machine-paths|session-word")
+    if len(argv) != 3 or argv[2] not in ("machine-paths", "history-word"):
+        sys.exit("usage: check_repository_text.py ROOT machine-paths|history-word")
     root, check = argv[1], argv[2]
     if check == "machine-paths":
         pattern = MACHINE_PATH
         files = tracked_files(root)
     else:
-        pattern = SESSION_WORD
+        pattern = HISTORY_WORD
         files = [f for f in tracked_files(root)
-                 if f == "README.md" or f.startswith("docs/") or f.startswith("docs" + os.sep)]
+                 if f == "README.md" or f.replace(os.sep, "/").split("/")[0] in HISTORY_DIRS]
     found = 0
     for rel in files:
         lines = text_lines(os.path.join(root, rel))
@@ -76,7 +79,7 @@ def main(argv):
                 found += 1
                 print(f"{rel}:{i}: {line.strip()[:200]}")
     what = ("absolute machine path(s)" if check == "machine-paths"
-            else 'use(s) of the word "session" in README.md or docs/')
+            else "use(s) of the development-diary word")
     if found:
         print(f"{found} {what} found ({len(files)} files checked)")
         return 1

@@ -27,3 +27,16 @@ if(Python3_Interpreter_FOUND AND TARGET drag_study)
                    $<TARGET_FILE:drag_study> ${CMAKE_CURRENT_BINARY_DIR}/kill_resume_scratch)
   set_tests_properties(KillAndResumeDragStudy PROPERTIES LABELS app TIMEOUT 600 RUN_SERIAL TRUE)
 endif()
+
+# The parameter reference in docs/parameters/ is the apps' own --print-parameters output
+# (scripts/gen_parameter_docs writes it): a declaration changed without regenerating it fails.
+foreach(app drag_study structural_response)
+  if(TARGET ${app})
+    add_test(NAME ParameterDocsMatch_${app}
+             COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:${app}>
+                     -DDOC=${PROJECT_SOURCE_DIR}/docs/parameters/${app}.prm
+                     -DOUT=${CMAKE_CURRENT_BINARY_DIR}/${app}_parameters.prm
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/compare_parameter_docs.cmake)
+    set_tests_properties(ParameterDocsMatch_${app} PROPERTIES LABELS app)
+  endif()
+endforeach()
