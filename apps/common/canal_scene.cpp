@@ -46,6 +46,12 @@ void validate(const CanalParams& p) {
   require(p.h_o > 0 && p.h_o <= p.wall_height, "h_o", p.h_o, "(0, wall_height] m");
   require(p.l_o > 0 && p.l_o < p.width, "l_o", p.l_o, "(0, width) m");
   require(p.thickness > 0, "thickness", p.thickness, "> 0 m");
+  require(p.gate_opening > 0 && p.gate_opening <= p.wall_height, "gate_opening", p.gate_opening,
+          "(0, wall_height] m");
+  require(p.gate_opening_time > 0 && p.gate_opening_time <= 10, "gate_opening_time",
+          p.gate_opening_time, "(0, 10] s");
+  require(p.gate_thickness > 0 && p.gate_thickness < 0.5 * p.flow_length, "gate_thickness",
+          p.gate_thickness, "(0, flow_length / 2) m");
   require(p.face_from_end > 0 && p.face_from_end < p.flow_length, "face_from_end",
           p.face_from_end, "(0, flow_length) m");
   require(p.radius > 0 && p.radius < 0.1 * p.width, "radius", p.radius, "(0, width/10) m");
@@ -133,6 +139,45 @@ dem::Box obstacle_box(const CanalParams& p, const CanalGeometry& g) {
   return b;
 }
 
+dem::Box gate_box(const CanalParams& p, const CanalGeometry& g) {
+  dem::Box b;
+  b.half = Vec3(0.5 * p.gate_thickness, 0.5 * p.wall_height, 0.5 * p.width);
+  b.centre = Vec3(g.x_gate + 0.5 * p.gate_thickness, 0.5 * p.wall_height, 0.5 * p.width);
+  return b;
+}
+
+void open_gate(dem::Simulation& sim, const CanalParams& p, const CanalGeometry& g) {
+  dem::Wall& w = sim.walls().walls.at(std::size_t(g.wall_gate));
+  w.velocity = Vec3(0, p.gate_opening / p.gate_opening_time, 0);
+  w.move_until = sim.time() + p.gate_opening_time;
+}
+
+DepositVolume deposit_volume(const dem::Simulation& sim, const CanalGeometry& g, double column) {
+  if (!(column > 0)) throw dem::Error("deposit_volume: column side must be > 0");
+  const int nx = std::max(1, int(std::ceil(g.x_gate / column)));
+  const int nz = std::max(1, int(std::ceil(g.width / column)));
+  std::vector<double> top(std::size_t(nx) * nz, 0.0);
+  DepositVolume v;
+  const auto& P = sim.particles();
+  for (std::size_t i = 0; i < P.size(); ++i) {
+    const Vec3& x = P.x[i];
+    if (x.x() < 0 || x.x() >= g.x_gate) continue;
+    v.solid += bead_volume(P.r[i]);
+    const int ix = std::min(nx - 1, int(x.x() / column));
+    const int iz = std::clamp(int(x.z() / column), 0, nz - 1);
+    double& t = top[std::size_t(ix) * nz + iz];
+    t = std::max(t, x.y() + P.r[i]);
+  }
+  // columns at the tank's ends and sides are cut by the walls: their area is what lies inside
+  for (int ix = 0; ix < nx; ++ix)
+    for (int iz = 0; iz < nz; ++iz) {
+      const double ax = std::min(g.x_gate, (ix + 1) * column) - ix * column;
+      const double az = std::min(g.width, (iz + 1) * column) - iz * column;
+      v.bulk += top[std::size_t(ix) * nz + iz] * ax * az;
+    }
+  return v;
+}
+
 CanalScene build_canal(const CanalParams& p) {
   validate(p);
   CanalScene sc;
@@ -185,12 +230,7 @@ CanalScene build_canal(const CanalParams& p) {
     back.u = Vec3::UnitY(), back.v = Vec3::UnitZ();  // normal +x
     back.half_u = 0.5 * H, back.half_v = 0.5 * W;
     ws.add(back, 1, "tank back wall");
-    dem::Rectangle gate;
-    gate.centre = Vec3(g.x_gate, 0.5 * H, 0.5 * W);
-    gate.u = Vec3::UnitZ(), gate.v = Vec3::UnitY();  // normal -x
-    gate.half_u = 0.5 * W, gate.half_v = 0.5 * H;
-    g.wall_gate = ws.add(gate, 1, "gate");
-    ws.walls[g.wall_gate].remove_at = p.gate_time;
+    g.wall_gate = ws.add(gate_box(p, g), 1, "gate");
   }
   if (p.obstacle) g.wall_obstacle = ws.add(obstacle_box(p, g), 2, "obstacle");
 

@@ -6,12 +6,17 @@
 // the base pointing up (base at y = 0), z across the width (lateral walls at z = 0 and z = W).
 // Gravity g (sin a, -cos a, 0) for a slope a from horizontal.
 //
-//   x in [0, L_tank]            the tank, closed at x = L_tank by the gate (removed at gate_time)
+//   x in [0, L_tank]            the tank, closed at x = L_tank by the gate (lifted to a slot)
 //   x in [L_tank, L_tank+L_flow] the flow zone; the obstacle sits on the centre line near its end
 //   x > L_tank + L_flow          grains fall off the canal's end and leave the domain (removed)
 //
-// Walls (all one-sided rectangles facing the grains, material "wall"): base, left (z = 0), right
-// (z = W); the gate (material "wall") at x = L_tank, height = wall height. The obstacle is an
+// Walls (one-sided rectangles facing the grains, material "wall"): base, left (z = 0), right
+// (z = W), the tank's back wall (x = 0). The gate (material "wall") is a box of thickness
+// gate_thickness just downstream of x = L_tank, spanning the width and the wall height; open_gate
+// lifts it (along +y, normal to the base) by gate_opening in gate_opening_time at constant speed,
+// which leaves a slot of that height at the base through which the tank discharges, as the
+// experiment's manual gate (paper sec. 2). gate_opening >= the deposit's depth is a dam break.
+// The obstacle is an
 // oriented box (material "obstacle") standing on the base: "frontal" is a flat plate of width l_o
 // (z), height h_o (y) and thickness t (x) whose upstream face is at x = face_x; "45deg" is a square
 // prism of side l_o / sqrt(2) yawed 45 deg about y, an edge pointing upstream at x = face_x: its
@@ -47,7 +52,9 @@ struct CanalParams {
   double flow_length = 1.0;    ///< flow zone, from the gate to the canal's end (m)
   double width = 0.2;          ///< W (m)
   double wall_height = 0.5;    ///< height of the lateral walls and of the gate (m)
-  double gate_time = 1e30;     ///< the gate vanishes at this time (s); the app sets it
+  double gate_opening = 0.05;  ///< slot height the gate is lifted to (m), in (0, wall_height]
+  double gate_opening_time = 0.1;  ///< time the gate takes to reach its opening (s), > 0
+  double gate_thickness = 0.01;    ///< gate box thickness along x (m)
   // --- obstacle
   bool obstacle = true;
   std::string obstacle_shape = "frontal";  ///< "frontal" or "45deg"
@@ -119,6 +126,22 @@ Eigen::Vector3d canal_gravity(double slope_deg);
 
 /// The obstacle as a box (frontal plate or 45 deg prism), on the centre line.
 dem::Box obstacle_box(const CanalParams& p, const CanalGeometry& g);
+
+/// The gate box (closed: its lower face on the base).
+dem::Box gate_box(const CanalParams& p, const CanalGeometry& g);
+
+/// Starts lifting the gate now: velocity gate_opening / gate_opening_time along +y until
+/// now + gate_opening_time (dem::Wall::move_until), when it stops with the slot open.
+void open_gate(dem::Simulation& sim, const CanalParams& p, const CanalGeometry& g);
+
+/// The deposit's volumes: solid (sum of the bead volumes) and bulk, the volume under its free
+/// surface: the canal floor cut into square columns of side `column` (m) in (x, z); a column's
+/// height is the highest bead top (y + r) in it; bulk = sum of column heights x column area over
+/// the tank (x < x_gate). The free surface's roughness adds about half a bead radius of height.
+struct DepositVolume {
+  double solid = 0, bulk = 0;  ///< m^3
+};
+DepositVolume deposit_volume(const dem::Simulation& sim, const CanalGeometry& g, double column);
 
 /// Builds the whole scene (validate() first). Throws dem::Error if the lattice cannot hold the
 /// requested beads below the wall height.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <string>
 #include <utility>
@@ -74,26 +75,64 @@ std::vector<MeasurementWindow> measurement_windows(const std::vector<double>& ds
 
 // ---------------------------------------------------------------------------------------------
 
-SteadyPhase detect_steady_phase(const std::vector<double>& t, const std::vector<double>& y,
-                                const SteadyPhaseOptions& opt) {
+namespace {
+
+// the smoothed signal (NaN as 0) and its active flow [ia, ib]: avg >= active_fraction * max
+struct ActiveFlow {
+  std::vector<double> avg;
+  std::size_t ia = 0, ib = 0;
+};
+
+ActiveFlow active_flow(const char* who, const std::vector<double>& t, const std::vector<double>& y,
+                       const SteadyPhaseOptions& opt) {
   if (t.size() != y.size())
-    throw Error("detect_steady_phase: " + std::to_string(t.size()) + " times but " +
+    throw Error(std::string(who) + ": " + std::to_string(t.size()) + " times but " +
                 std::to_string(y.size()) + " values");
   if (t.size() < 3)
-    throw Error("detect_steady_phase: " + std::to_string(t.size()) +
+    throw Error(std::string(who) + ": " + std::to_string(t.size()) +
                 " samples; at least 3 are needed");
   std::vector<double> clean(y);
   for (double& v : clean)
     if (std::isnan(v)) v = 0.0;
-  const std::vector<double> avg = dem::moving_average(t, clean, opt.smoothing_window);
-
-  const double peak = *std::max_element(avg.begin(), avg.end());
+  ActiveFlow a;
+  a.avg = dem::moving_average(t, clean, opt.smoothing_window);
+  const double peak = *std::max_element(a.avg.begin(), a.avg.end());
   if (!(peak > 0.0))
-    throw Error("detect_steady_phase: the smoothed signal is never positive (max " + num(peak) +
+    throw Error(std::string(who) + ": the smoothed signal is never positive (max " + num(peak) +
                 "); no flow to analyse");
-  std::size_t ia = 0, ib = avg.size() - 1;
-  while (avg[ia] < opt.active_fraction * peak) ++ia;
-  while (avg[ib] < opt.active_fraction * peak) --ib;
+  a.ib = a.avg.size() - 1;
+  while (a.avg[a.ia] < opt.active_fraction * peak) ++a.ia;
+  while (a.avg[a.ib] < opt.active_fraction * peak) --a.ib;
+  return a;
+}
+
+SteadyPhase central_part(const std::vector<double>& t, const ActiveFlow& a) {
+  SteadyPhase out;
+  const double duration = t[a.ib] - t[a.ia];
+  out.fallback = true;
+  out.t0 = t[a.ia] + 0.2 * duration;
+  out.t1 = t[a.ib] - 0.2 * duration;
+  std::size_t j0 = a.ia, j1 = a.ib;
+  while (j0 < a.ib && t[j0] < out.t0) ++j0;
+  while (j1 > j0 && t[j1] > out.t1) --j1;
+  out.level = median(a.avg, j0, j1);
+  return out;
+}
+
+}  // namespace
+
+SteadyPhase central_three_fifths(const std::vector<double>& t, const std::vector<double>& y,
+                                 const SteadyPhaseOptions& opt) {
+  SteadyPhase s = central_part(t, active_flow("central_three_fifths", t, y, opt));
+  s.fallback = false;
+  return s;
+}
+
+SteadyPhase detect_steady_phase(const std::vector<double>& t, const std::vector<double>& y,
+                                const SteadyPhaseOptions& opt) {
+  const ActiveFlow a = active_flow("detect_steady_phase", t, y, opt);
+  const auto& avg = a.avg;
+  const std::size_t ia = a.ia, ib = a.ib;
   const double duration = t[ib] - t[ia];
 
   SteadyPhase out;
@@ -114,13 +153,36 @@ SteadyPhase detect_steady_phase(const std::vector<double>& t, const std::vector<
     out.level = level;
     return out;
   }
-  out.fallback = true;
-  out.t0 = t[ia] + 0.2 * duration;
-  out.t1 = t[ib] - 0.2 * duration;
-  std::size_t j0 = ia, j1 = ib;
-  while (j0 < ib && t[j0] < out.t0) ++j0;
-  while (j1 > j0 && t[j1] > out.t1) --j1;
-  out.level = median(avg, j0, j1);
+  return central_part(t, a);
+}
+
+BlockError block_average(const std::vector<double>& y, std::size_t min_blocks) {
+  std::vector<double> v;
+  for (double x : y)
+    if (std::isfinite(x)) v.push_back(x);
+  if (min_blocks < 2 || v.size() < 2 * min_blocks)
+    throw Error("block_average: " + std::to_string(v.size()) + " finite samples; at least " +
+                std::to_string(2 * std::max<std::size_t>(min_blocks, 2)) + " are needed");
+  BlockError out;
+  out.n = v.size();
+  double sum = 0;
+  for (double x : v) sum += x;
+  out.mean = sum / double(v.size());
+  for (std::size_t b = 1; v.size() / b >= min_blocks; b *= 2) {
+    const std::size_t nb = v.size() / b;
+    double s1 = 0, s2 = 0;
+    for (std::size_t k = 0; k < nb; ++k) {
+      double m = 0;
+      for (std::size_t j = 0; j < b; ++j) m += v[k * b + j];
+      m /= double(b);
+      s1 += m, s2 += m * m;
+    }
+    const double mb = s1 / double(nb);
+    const double var = std::max(0.0, s2 / double(nb) - mb * mb) * double(nb) / double(nb - 1);
+    const double se = std::sqrt(var / double(nb));
+    if (b == 1) out.se_naive = se;
+    if (se >= out.se) out.se = se, out.block_size = b;
+  }
   return out;
 }
 
@@ -178,6 +240,48 @@ std::optional<double> detect_influence_zone(const std::vector<double>& distance,
   return std::nullopt;
 }
 
+double basal_shape_index(const dem::BinnedProfile& p, double z_centre, double l_o, double width,
+                         double wall_margin) {
+  double sc = 0, nc = 0, sf = 0, nf = 0;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    if (p.count[k] == 0 || !std::isfinite(p.mean[k].x())) continue;
+    const double z = p.centre(k);
+    const double w = double(p.count[k]);
+    if (std::abs(z - z_centre) < 0.5 * l_o)
+      sc += w * p.mean[k].x(), nc += w;
+    else if (z >= wall_margin && z <= width - wall_margin)
+      sf += w * p.mean[k].x(), nf += w;
+  }
+  if (nc == 0 || nf == 0 || !(sf > 0)) return std::numeric_limits<double>::quiet_NaN();
+  return (sc / nc) / (sf / nf);
+}
+
+std::optional<double> influence_zone_from_shape(const std::vector<double>& distance,
+                                                const std::vector<double>& shape, double s_ref,
+                                                double drop) {
+  if (distance.size() != shape.size())
+    throw Error("influence_zone_from_shape: " + std::to_string(distance.size()) +
+                " distances but " + std::to_string(shape.size()) + " shape indices");
+  if (!(s_ref > 0)) throw Error("influence_zone_from_shape: S_ref = " + num(s_ref) + " must be > 0");
+  std::vector<std::pair<double, double>> pts;
+  for (std::size_t k = 0; k < distance.size(); ++k)
+    if (std::isfinite(distance[k]) && std::isfinite(shape[k])) pts.emplace_back(distance[k], shape[k]);
+  if (pts.size() < 2)
+    throw Error("influence_zone_from_shape: " + std::to_string(pts.size()) +
+                " finite points; at least 2 are needed");
+  std::sort(pts.begin(), pts.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  const double thr = (1 - drop) * s_ref;
+  if (pts.front().second < thr) return std::nullopt;  // slowed already at the farthest window
+  for (std::size_t k = 1; k < pts.size(); ++k) {
+    if (pts[k].second >= thr) continue;
+    const auto& a = pts[k - 1];  // at or above the threshold, farther
+    const auto& b = pts[k];      // below it, nearer
+    const double f = (a.second - thr) / (a.second - b.second);
+    return a.first + f * (b.first - a.first);
+  }
+  return std::nullopt;
+}
+
 // ---------------------------------------------------------------------------------------------
 
 double reference_height(double h_top, double h_o) { return std::min(h_top, h_o); }
@@ -195,11 +299,10 @@ double drag_coefficient(double force, double rho_glass, double phi_mean, double 
 
 double normal_gravity(double g, double slope_deg) { return g * std::cos(slope_deg * M_PI / 180.0); }
 
-double froude_number(double ux, double h_f, double g, double slope_deg) {
+double froude_number(double ux, double h_f, double g) {
   require_positive("flow thickness h_f", h_f);
-  const double gn = normal_gravity(g, slope_deg);
-  require_positive("normal gravity g cos(slope)", gn);
-  return ux / std::sqrt(gn * h_f);
+  require_positive("gravity g", g);
+  return ux / std::sqrt(g * h_f);
 }
 
 double pressure_coefficient(double force, double rho, double v, double h, double w) {

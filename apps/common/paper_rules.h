@@ -69,6 +69,26 @@ struct SteadyPhase {
 SteadyPhase detect_steady_phase(const std::vector<double>& t, const std::vector<double>& y,
                                 const SteadyPhaseOptions& opt = {});
 
+/// The paper's proportion read literally: the central 3/5 of the active flow of y(t) (steps 1, 2
+/// and 4 of detect_steady_phase, without the search for a run near a level): each thickness
+/// window's own plateau. level = median of the smoothed signal over it; fallback = false.
+SteadyPhase central_three_fifths(const std::vector<double>& t, const std::vector<double>& y,
+                                 const SteadyPhaseOptions& opt = {});
+
+/// Mean of a time series and its standard error allowing for autocorrelation, by block averaging
+/// (Flyvbjerg and Petersen 1989): the series is cut into blocks of 1, 2, 4, ... samples; at each
+/// level the standard error is std(block means) / sqrt(n_blocks - 1); it grows with the block
+/// length until the blocks are longer than the correlation time, then levels off. se is the
+/// largest value over the levels that keep at least min_blocks blocks (a conservative plateau
+/// reading); se_naive is level 0's (the error if the samples were independent). NaN samples are
+/// skipped. Throws dem::Error for fewer than 2 * min_blocks finite samples.
+struct BlockError {
+  double mean = 0, se = 0, se_naive = 0;
+  std::size_t n = 0;           ///< finite samples
+  std::size_t block_size = 1;  ///< samples per block at the level that gave se
+};
+BlockError block_average(const std::vector<double>& y, std::size_t min_blocks = 8);
+
 // ---------------------------------------------------------------------------------------------
 // Influence zone (paper sec. 5.1, D_c = 3.75 l_o)
 
@@ -96,6 +116,29 @@ std::optional<double> detect_influence_zone(const std::vector<double>& distance,
                                             const std::vector<double>& velocity,
                                             const InfluenceZoneOptions& opt = {});
 
+/// The paper's rule for D_c (sec. 5.1, fig. 7): "the flow starts to slow down in the central part
+/// of the [basal lateral velocity profiles] when D_s/l_o < 3.75". The central part of a basal
+/// lateral profile u_x(z) is the band in front of the obstacle, |z - z_centre| < l_o / 2; its
+/// flanks are the rest of the width minus wall_margin at each wall (where the walls slow the
+/// flow whatever the obstacle does). The shape index of a profile is
+///   S = mean u_x over the central bins / mean u_x over the flank bins
+/// (bins weighted by their grain counts). Upstream of the influence zone S keeps the value of the
+/// undisturbed flow, S_ref (the profiles far upstream, e.g. D_s >= 7.5 l_o); the obstacle lowers S
+/// as the windows near it.
+double basal_shape_index(const dem::BinnedProfile& p, double z_centre, double l_o, double width,
+                         double wall_margin);
+
+/// D_c from the shape indices S(d) at distances d (m) upstream and the undisturbed S_ref: walking
+/// from the farthest window toward the obstacle, the first window where S < (1 - drop) S_ref
+/// marks the slowing; D_c is interpolated linearly between it and the window before it (the
+/// last one at or above the threshold). Empty when no window is below the threshold (no slowing
+/// measured) or the farthest one already is (the zone reaches past the windows). Points need not
+/// be sorted; NaN points are skipped. Throws dem::Error for fewer than 2 finite points,
+/// mismatched sizes or S_ref <= 0.
+std::optional<double> influence_zone_from_shape(const std::vector<double>& distance,
+                                                const std::vector<double>& shape, double s_ref,
+                                                double drop);
+
 // ---------------------------------------------------------------------------------------------
 // Dimensionless numbers
 
@@ -111,10 +154,11 @@ double drag_coefficient(double force, double rho_glass, double phi_mean, double 
 /// Gravity component normal to a base inclined slope_deg from horizontal: g cos(slope) (m/s^2).
 double normal_gravity(double g = 9.81, double slope_deg = 43.0);
 
-/// Froude number, eq. (2): Fr = U_x / sqrt(g_n h_f), with g_n = g cos(slope) the gravity component
-/// normal to the base (the hydraulic convention for flows on slopes: it sets the hydrostatic
-/// pressure in the layer). U_x (m/s), h_f (m).
-double froude_number(double ux, double h_f, double g = 9.81, double slope_deg = 43.0);
+/// Froude number, eq. (2): Fr = U_x / sqrt(g h_f), "where g is the gravity constant" (the
+/// paper's words): g = 9.81 m/s^2 by default. U_x (m/s), h_f (m). The hydraulic convention for
+/// flows on slopes uses the normal component instead: pass g = normal_gravity(9.81, slope), which
+/// raises Fr by 1/sqrt(cos slope) (17 % at 43 deg).
+double froude_number(double ux, double h_f, double g = 9.81);
 
 /// Designers' pressure coefficient alpha = F / (rho v^2 h w) (dimensionless), with rho the flow's
 /// bulk density (rho_glass <Phi>, kg/m^3), v its velocity (m/s), h the loaded height and w the

@@ -72,14 +72,18 @@ void write_force_history_csv(const std::string& path, const std::vector<double>&
 }
 
 void write_thickness_csv(const std::string& path, const std::vector<ThicknessRow>& rows) {
-  std::vector<std::vector<double>> cols(4);
+  std::vector<std::vector<double>> cols(7);
   for (const auto& r : rows) {
     cols[0].push_back(r.ds_over_lo);
     cols[1].push_back(r.ds);
     cols[2].push_back(r.h_top);
     cols[3].push_back(r.h_top_std);
+    cols[4].push_back(r.h_top_se);
+    cols[5].push_back(r.t0);
+    cols[6].push_back(r.t1);
   }
-  write_columns_csv(path, {"ds_over_lo", "ds_m", "h_top_m", "h_top_std_m"}, cols);
+  write_columns_csv(path, {"ds_over_lo", "ds_m", "h_top_m", "h_top_std_m", "h_top_se_m",
+                           "plateau_t0_s", "plateau_t1_s"}, cols);
 }
 
 void write_thickness_history_csv(const std::string& path, const std::vector<double>& t,

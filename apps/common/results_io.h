@@ -36,6 +36,8 @@ void write_force_history_csv(const std::string& path, const std::vector<double>&
 /// One row of thickness.csv: steady-phase flow thickness h_top at a window (m).
 struct ThicknessRow {
   double ds_over_lo = 0, ds = 0, h_top = 0, h_top_std = 0;
+  double h_top_se = 0;       ///< block-averaged standard error of h_top (m)
+  double t0 = 0, t1 = 0;     ///< the window's own plateau (s after the gate)
 };
 void write_thickness_csv(const std::string& path, const std::vector<ThicknessRow>& rows);
 

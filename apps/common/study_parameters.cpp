@@ -93,6 +93,18 @@ void declare_scene(Declarer& d) {
   d.entry("Wall height", "0.5", Patterns::Double(0.01, 5),
         "Height of the lateral walls and of the gate (m). The tank lattice fills the tank up to "
         "this height at most.");
+  d.entry("Gate opening", "0.05", Patterns::Double(0.001, 5),
+        "Height of the slot at the base that the gate is lifted to (m), at most the wall height. "
+        "The gate is a box closing the tank's lower end (x = Tank length); when the deposit has "
+        "settled it rises along the base normal at constant speed for Gate opening time, then "
+        "stops, and the tank discharges through the slot (the experiment's manual gate). The "
+        "default is the calibrated value (docs/drag-study.md, the calibration): the opening that "
+        "gives the steady flow depth at D_s = 5 l_o of the paper. A value at or above the "
+        "deposit's depth releases the tank as a dam break.");
+  d.entry("Gate opening time", "0.1", Patterns::Double(1e-4, 10),
+        "Time the gate takes to rise to its opening (s); a hand-lifted gate takes about 0.1 s.");
+  d.entry("Gate thickness", "0.01", Patterns::Double(1e-4, 1),
+        "Thickness of the gate box along the canal (m).");
   d.leave();
 
   d.enter("Obstacle");
@@ -203,6 +215,13 @@ void declare_run(Declarer& d) {
         "scale sum(m) |g| d_mean (lifting every bead by one mean diameter).");
   d.entry("Flow time", "3.0", Patterns::Double(0, 100),
         "Simulated time after the gate opens (s).");
+  d.entry("Deposit file", "", Patterns::Anything(),
+        "Start from a settled deposit instead of settling the tank: an engine checkpoint, the "
+        "checkpoint/deposit.ckpt that every run writes into its output folder when its gate "
+        "opens. Its beads replace the tank lattice; its scene must equal this one (materials, "
+        "pairs, walls) except the obstacle wall, which takes this run's shape and height (a "
+        "sweep of obstacles, or a calibration of the gate, on one deposit); the gate then opens "
+        "at once. Empty: settle here.");
   d.leave();
 
   d.enter("Measurements");
@@ -236,8 +255,24 @@ void declare_run(Declarer& d) {
   d.entry("Basal bin width", "1.0", Patterns::Double(0.1, 10),
         "Width of the basal-profile bins across the canal, in mean diameters.");
   d.entry("Influence drop", "0.05", Patterns::Double(0.001, 0.9),
-        "D_c: where the centre-line velocity first falls this fraction below its upstream "
-        "plateau, walking toward the obstacle.");
+        "D_c, the paper's rule (sec. 5.1, fig. 7): the relative drop of the basal lateral "
+        "profile's central part (|z - W/2| < l_o/2) against its flanks, below the undisturbed "
+        "flow's ratio (the reference windows), that marks the slowing. Walking from the farthest "
+        "influence window toward the obstacle, D_c is where the drop first exceeds this value "
+        "(interpolated). The summary also reports D_c at 3 % and 10 %.");
+  d.entry("Influence windows", "2.5, 3, 3.5, 3.75, 4, 4.5, 5",
+        Patterns::List(Patterns::Double(0.1, 1000), 2, 50),
+        "D_s/l_o of the windows whose basal lateral profiles locate D_c.");
+  d.entry("Influence reference windows", "7.5, 10, 12.5",
+        Patterns::List(Patterns::Double(0.1, 1000), 1, 20),
+        "D_s/l_o of the windows whose basal lateral profiles give the undisturbed flow's "
+        "centre-to-flank ratio.");
+  d.entry("Influence window lengths", "8, 4, 2", Patterns::List(Patterns::Double(0.5, 100), 1, 5),
+        "Lengths along the flow of the influence windows, in mean diameters; the first gives "
+        "D_c, the others its sensitivity to the window's length.");
+  d.entry("Influence wall margin", "2", Patterns::Double(0, 20),
+        "Flank bins closer than this many mean diameters to a lateral wall are left out of the "
+        "centre-to-flank ratio.");
   d.entry("Steady tolerance", "0.10", Patterns::Double(0.001, 1),
         "Steady phase: allowed relative deviation of the moving-averaged load from its level.");
   d.leave();
@@ -337,6 +372,9 @@ StudyParams StudyParameters::get() const {
   c.flow_length = P.get_double("Flow zone length");
   c.width = P.get_double("Width");
   c.wall_height = P.get_double("Wall height");
+  c.gate_opening = P.get_double("Gate opening");
+  c.gate_opening_time = P.get_double("Gate opening time");
+  c.gate_thickness = P.get_double("Gate thickness");
   P.leave_subsection();
   P.enter_subsection("Obstacle");
   c.obstacle = P.get_bool("Present");
@@ -382,6 +420,7 @@ StudyParams StudyParameters::get() const {
   s.deposition_max_time = P.get_double("Deposition maximum time");
   s.deposition_ke_ratio = P.get_double("Deposition kinetic energy ratio");
   s.flow_time = P.get_double("Flow time");
+  s.deposit_file = P.get("Deposit file");
   P.leave_subsection();
   P.enter_subsection("Measurements");
   s.sample_interval = P.get_double("Sample interval");
@@ -401,6 +440,16 @@ StudyParams StudyParameters::get() const {
   s.basal_layer_grains = P.get_double("Basal layer");
   s.basal_dz_grains = P.get_double("Basal bin width");
   s.influence_drop = P.get_double("Influence drop");
+  auto list = [&](const char* name) {
+    std::vector<double> v;
+    for (const auto& x : dealii::Utilities::split_string_list(P.get(name)))
+      v.push_back(dealii::Utilities::string_to_double(x));
+    return v;
+  };
+  s.influence_ds = list("Influence windows");
+  s.influence_ref_ds = list("Influence reference windows");
+  s.influence_lengths = list("Influence window lengths");
+  s.influence_wall_margin = P.get_double("Influence wall margin");
   s.steady_tolerance = P.get_double("Steady tolerance");
   P.leave_subsection();
   P.enter_subsection("Output");
@@ -426,6 +475,8 @@ StudyParams StudyParameters::get() const {
   double far = 0;
   for (double r : s.ds_over_lo) far = std::max(far, r);
   far = std::max(far, s.fine_ds_max);
+  for (double r : s.influence_ds) far = std::max(far, r);
+  for (double r : s.influence_ref_ds) far = std::max(far, r);
   if (far * c.l_o + 0.5 * side > c.flow_length - c.face_from_end)
     fail("the farthest window (D_s/l_o = " + std::to_string(far) + ", l_o = " +
          std::to_string(c.l_o) + " m, half side " + std::to_string(0.5 * side) +

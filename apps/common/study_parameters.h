@@ -22,6 +22,7 @@ struct StudyParams {
   double deposition_max_time = 1.0;    ///< s
   double deposition_ke_ratio = 1e-4;   ///< stop when KE < ratio * sum(m) |g| d_mean
   double flow_time = 3.0;              ///< s after the gate opens
+  std::string deposit_file;            ///< engine checkpoint of a settled deposit; empty: settle
   // measurements
   double sample_interval = 1e-3;       ///< force and thickness samples (s)
   double profile_interval = 1e-2;      ///< velocity and solid-fraction profile samples (s)
@@ -36,7 +37,11 @@ struct StudyParams {
   double profile_height = 0.1;         ///< profiles cover y in [0, this) (m)
   double basal_layer_grains = 1.0;     ///< basal profile: grains with y_centre < this * d
   double basal_dz_grains = 1.0;        ///< basal profile bin width in mean diameters
-  double influence_drop = 0.05;        ///< D_c: relative velocity drop
+  double influence_drop = 0.05;        ///< D_c: relative drop of the centre-to-flank ratio
+  std::vector<double> influence_ds{2.5, 3, 3.5, 3.75, 4, 4.5, 5};  ///< D_c windows (D_s/l_o)
+  std::vector<double> influence_ref_ds{7.5, 10, 12.5};  ///< undisturbed reference (D_s/l_o)
+  std::vector<double> influence_lengths{8, 4, 2};       ///< window lengths (mean diameters)
+  double influence_wall_margin = 2;    ///< flank bins this close to a wall left out (diameters)
   double steady_tolerance = 0.10;      ///< steady phase: allowed |avg - level| / level
   // output
   double vtk_interval = 0.05;          ///< particle/obstacle VTK snapshots (s); 0: none

@@ -36,6 +36,8 @@ struct ProfileSample {
   std::vector<dem::SliceProfile> phi;         ///< per paper window
   std::vector<dem::BinnedProfile> fine_v;     ///< per fine window
   std::vector<dem::SliceProfile> fine_phi;    ///< per fine window
+  /// basal lateral profiles for D_c: [length][influence window, then reference window]
+  std::vector<std::vector<dem::BinnedProfile>> dc_basal;
 };
 
 /// Everything the study accumulates (saved in the app's checkpoint next to the engine's).
@@ -43,6 +45,7 @@ struct StudyState {
   int phase = 0;                 ///< 0 deposition, 1 flow, 2 done
   long gate_step = -1;           ///< step at which the gate opened
   double gate_time = 0;          ///< s
+  double deposit_bulk = 0, deposit_solid = 0;  ///< the deposit when the gate opened (m^3)
   double wall_seconds = 0;       ///< wall time of the runs before the last --resume (s)
   // load samples (every sample interval of the flow phase)
   std::vector<double> t;                   ///< s since the gate opened
@@ -76,12 +79,18 @@ struct Reduction {
   std::size_t n_prof = 0;                   ///< profile samples in the steady phase
   // centre line at the fine windows
   std::vector<double> dist, ucl, hcl, hcl_std;
-  std::optional<double> dc;                 ///< detected D_c (m)
+  std::optional<double> dc;                 ///< detected D_c (m), the paper's rule
   std::string dc_note;
+  /// the paper's rule per window length (first: the headline) and drop (3, 5 -> influence_drop,
+  /// 10 %): D_c (m, NaN when not detected); the shape indices and the reference, per length
+  std::vector<std::array<double, 3>> dc_by_length;
+  std::vector<std::vector<double>> shape;   ///< [length][influence window]
+  std::vector<double> shape_ref;            ///< [length]
+  std::optional<double> dc_centreline;      ///< the centre-line velocity rule (secondary)
   double Dc = 0;                            ///< D_c used (m)
   std::size_t kdc = 0;                      ///< fine window nearest D_c
   // eq. (8) and eq. (2) at D_c
-  double h_top = 0, h_ref = 0, ux = 0, uf = 0, phim = 0, Cd = 0, Fr = 0;
+  double h_top = 0, h_ref = 0, ux = 0, uf = 0, phim = 0, Cd = 0, Fr = 0, Fr_gcos = 0;
   std::string cd_note;
   bool in_steady(double t) const { return t >= steady.t0 && t <= steady.t1; }
 };
@@ -132,6 +141,8 @@ class DragStudy {
   dem::Box box_;
   double d_mean_ = 0;
   std::vector<drag::MeasurementWindow> paper_w_, fine_w_;
+  /// D_c windows: [length][influence windows, then reference windows]
+  std::vector<std::vector<drag::MeasurementWindow>> dc_w_;
   long k_sample_ = 1, k_profile_ = 1, k_vtk_ = 0;
   std::chrono::steady_clock::time_point start_, last_progress_, last_checkpoint_;
   long steps_at_start_ = 0;

@@ -22,6 +22,32 @@ double bulk_ux(const dem::BinnedProfile& p) {
   return n > 0 ? s / n : kNaN;
 }
 
+// h_top at one window over its own plateau: the central 3/5 of its own active flow (its
+// thickness smoothed by the load's moving-average window at >= 20 % of its peak), the paper's
+// proportion; mean, std and block-averaged standard error of the samples in it
+drag::ThicknessRow own_plateau(const drag::MeasurementWindow& w, const std::vector<double>& t,
+                               const std::vector<double>& h, double smoothing) {
+  drag::ThicknessRow row{w.ds_over_lo, w.ds, kNaN, kNaN, kNaN, kNaN, kNaN};
+  try {
+    drag::SteadyPhaseOptions opt;
+    opt.smoothing_window = smoothing;
+    const drag::SteadyPhase ph = drag::central_three_fifths(t, h, opt);
+    row.t0 = ph.t0, row.t1 = ph.t1;
+  } catch (const dem::Error&) {
+    return row;  // no grain ever in this window
+  }
+  std::vector<double> in;
+  dem::RunningStats rs;
+  for (std::size_t j = 0; j < h.size(); ++j)
+    if (t[j] >= row.t0 && t[j] <= row.t1 && std::isfinite(h[j])) in.push_back(h[j]), rs.add(h[j]);
+  if (rs.n) row.h_top = rs.mean, row.h_top_std = rs.stddev();
+  try {
+    row.h_top_se = drag::block_average(in).se;
+  } catch (const dem::Error&) {
+  }
+  return row;
+}
+
 }  // namespace
 
 Reduction DragStudy::reduce() const {
@@ -59,13 +85,8 @@ Reduction DragStudy::reduce() const {
 // h_top per paper window and the steady-phase time averages of the profiles
 void DragStudy::reduce_profiles(Reduction& r) const {
   const auto& t = st_.t;
-  for (std::size_t k = 0; k < paper_w_.size(); ++k) {
-    dem::RunningStats rs;
-    for (std::size_t j = 0; j < st_.h_paper[k].size(); ++j)
-      if (r.in_steady(t[j]) && std::isfinite(st_.h_paper[k][j])) rs.add(st_.h_paper[k][j]);
-    r.trows.push_back({paper_w_[k].ds_over_lo, paper_w_[k].ds, rs.n ? rs.mean : kNaN,
-                       rs.n ? rs.stddev() : kNaN});
-  }
+  for (std::size_t k = 0; k < paper_w_.size(); ++k)
+    r.trows.push_back(own_plateau(paper_w_[k], t, st_.h_paper[k], prm_.moving_average));
   const std::size_t np = paper_w_.size(), nf = fine_w_.size();
   r.wall.resize(np), r.centre.resize(np), r.basal.resize(np), r.fine_v.resize(nf);
   r.phi.resize(np), r.fine_phi.resize(nf);
@@ -90,25 +111,61 @@ void DragStudy::reduce_at_influence_zone(Reduction& r) const {
   const auto& t = st_.t;
   const std::size_t nf = fine_w_.size();
   for (std::size_t k = 0; k < nf; ++k) {
-    dem::RunningStats rs;
-    for (std::size_t j = 0; j < st_.h_fine[k].size(); ++j)
-      if (r.in_steady(t[j]) && std::isfinite(st_.h_fine[k][j])) rs.add(st_.h_fine[k][j]);
-    r.hcl.push_back(rs.n ? rs.mean : kNaN);
-    r.hcl_std.push_back(rs.n ? rs.stddev() : kNaN);
+    const drag::ThicknessRow row = own_plateau(fine_w_[k], t, st_.h_fine[k], prm_.moving_average);
+    r.hcl.push_back(row.h_top);
+    r.hcl_std.push_back(row.h_top_std);
     r.ucl.push_back(r.n_prof ? bulk_ux(r.fine_v[k].mean()) : kNaN);
     r.dist.push_back(fine_w_[k].ds);
   }
+  // the centre-line velocity rule (secondary): where u(d) falls below its upstream trend
   std::vector<double> dd, uu;
   for (std::size_t k = 0; k < nf; ++k)
     if (std::isfinite(r.ucl[k])) dd.push_back(r.dist[k]), uu.push_back(r.ucl[k]);
-  r.dc_note = "detected";
   try {
     drag::InfluenceZoneOptions io;
     io.drop = prm_.influence_drop;
-    r.dc = drag::detect_influence_zone(dd, uu, io);
-    if (!r.dc) r.dc_note = "not detected (no slowing or no plateau): the paper's 3.75 l_o is used";
-  } catch (const dem::Error& e) {
-    r.dc_note = std::string("not detected (") + e.what() + "): the paper's 3.75 l_o is used";
+    r.dc_centreline = drag::detect_influence_zone(dd, uu, io);
+  } catch (const dem::Error&) {
+  }
+  // the paper's rule: the central part of the basal lateral profiles slows (fig. 7), per window
+  // length and drop; the first length and influence_drop give D_c
+  const std::size_t ni = prm_.influence_ds.size();
+  const double d = 2 * c.radius;
+  const std::array<double, 3> drops{0.03, prm_.influence_drop, 0.10};
+  r.dc_note = "detected";
+  for (std::size_t L = 0; L < dc_w_.size(); ++L) {
+    std::vector<dem::ProfileAverage> avg(dc_w_[L].size());
+    for (const auto& s : st_.profiles)
+      if (r.in_steady(s.t) && L < s.dc_basal.size())
+        for (std::size_t k = 0; k < avg.size() && k < s.dc_basal[L].size(); ++k)
+          avg[k].add(s.dc_basal[L][k]);
+    std::vector<double> shape(avg.size(), kNaN), dist;
+    for (std::size_t k = 0; k < avg.size(); ++k)
+      if (avg[k].samples())
+        shape[k] = drag::basal_shape_index(avg[k].mean(), scene_.geom.z_centre, c.l_o, c.width,
+                                           prm_.influence_wall_margin * d);
+    dem::RunningStats ref;
+    for (std::size_t k = ni; k < shape.size(); ++k)
+      if (std::isfinite(shape[k])) ref.add(shape[k]);
+    for (std::size_t k = 0; k < ni; ++k) dist.push_back(dc_w_[L][k].ds);
+    std::vector<double> si(shape.begin(), shape.begin() + long(ni));
+    std::array<double, 3> dcs{kNaN, kNaN, kNaN};
+    for (std::size_t q = 0; q < drops.size(); ++q) {
+      try {
+        const auto v = drag::influence_zone_from_shape(dist, si, ref.n ? ref.mean : kNaN, drops[q]);
+        if (v) dcs[q] = *v;
+      } catch (const dem::Error& e) {
+        if (L == 0 && q == 1) r.dc_note = std::string("not detected (") + e.what() + ")";
+      }
+    }
+    r.dc_by_length.push_back(dcs);
+    r.shape.push_back(si);
+    r.shape_ref.push_back(ref.n ? ref.mean : kNaN);
+  }
+  if (!r.dc_by_length.empty() && std::isfinite(r.dc_by_length[0][1])) r.dc = r.dc_by_length[0][1];
+  if (!r.dc) {
+    if (r.dc_note == "detected") r.dc_note = "not detected (no slowing within the windows)";
+    r.dc_note += ": the paper's 3.75 l_o is used";
   }
   r.Dc = r.dc ? *r.dc : 3.75 * c.l_o;
   r.kdc = 0;
@@ -116,7 +173,7 @@ void DragStudy::reduce_at_influence_zone(Reduction& r) const {
     if (std::abs(r.dist[k] - r.Dc) < std::abs(r.dist[r.kdc] - r.Dc)) r.kdc = k;
 
   r.h_top = r.hcl[r.kdc];
-  r.h_ref = r.ux = r.uf = r.phim = r.Cd = r.Fr = kNaN;
+  r.h_ref = r.ux = r.uf = r.phim = r.Cd = r.Fr = r.Fr_gcos = kNaN;
   r.cd_note = "ok";
   try {
     if (!r.n_prof) throw dem::Error("no profile sample in the steady phase");
@@ -128,7 +185,9 @@ void DragStudy::reduce_at_influence_zone(Reduction& r) const {
     r.uf = dem::height_average(vp, r.h_top).x();
     r.phim = dem::height_average(sp, std::min(r.h_ref, double(sp.size() - 1) * sp.dy));
     r.Cd = drag::drag_coefficient(r.Fs.mean, c.density, r.phim, r.ux, c.l_o, r.h_ref);
-    r.Fr = drag::froude_number(r.uf, r.h_top, 9.81, c.slope_deg);
+    // eq. (2) with the <U_x> of eq. (8) (the same window and average) and h_top there
+    r.Fr = drag::froude_number(r.ux, r.h_top);
+    r.Fr_gcos = drag::froude_number(r.ux, r.h_top, drag::normal_gravity(9.81, c.slope_deg));
   } catch (const dem::Error& e) {
     r.cd_note = e.what();
   }

@@ -20,7 +20,7 @@ namespace drag_study {
 
 namespace {
 
-constexpr char kMagic[8] = {'D', 'R', 'A', 'G', 'S', 'T', 'D', '2'};  // 2: names its engine file
+constexpr char kMagic[8] = {'D', 'R', 'A', 'G', 'S', 'T', 'D', '3'};  // 3: the deposit's volumes
 
 // a profile in the dem/binary_io.h format, both directions (IO is dem::io::Writer or Reader)
 template <class IO, class P>
@@ -57,6 +57,7 @@ void DragStudy::save_checkpoint() {
     w.pod(scene_.sim->step_count());
     w.str(engine);
     w.pod(st_.phase), w.pod(st_.gate_step), w.pod(st_.gate_time), w.pod(wall_total);
+    w.pod(st_.deposit_bulk), w.pod(st_.deposit_solid);
     w.vec(st_.t), w.vec(st_.f_normal), w.vec(st_.f_total), w.vec(st_.n_contacts);
     w.vec(st_.tractions);
     w.list(st_.h_paper, [&](const std::vector<double>& v) { w.vec(v); });
@@ -67,6 +68,9 @@ void DragStudy::save_checkpoint() {
         w.list(*v, [&](const dem::BinnedProfile& p) { prof(w, p); });
       for (auto* v : {&s.phi, &s.fine_phi})
         w.list(*v, [&](const dem::SliceProfile& p) { slice(w, p); });
+      w.list(s.dc_basal, [&](const std::vector<dem::BinnedProfile>& v) {
+        w.list(v, [&](const dem::BinnedProfile& p) { prof(w, p); });
+      });
     });
     for (auto* v : {&st_.vtk_particles, &st_.vtk_obstacle})
       w.list(*v, [&](const std::pair<double, std::string>& e) { w.pod(e.first), w.str(e.second); });
@@ -105,6 +109,7 @@ void DragStudy::load_checkpoint() {
               << " threads, this run has " << omp_get_max_threads()
               << ": the continuation is valid but not bitwise identical" << std::endl;
   r.pod(st_.phase), r.pod(st_.gate_step), r.pod(st_.gate_time), r.pod(st_.wall_seconds);
+  r.pod(st_.deposit_bulk), r.pod(st_.deposit_solid);
   r.vec(st_.t), r.vec(st_.f_normal), r.vec(st_.f_total), r.vec(st_.n_contacts);
   r.vec(st_.tractions);
   r.list(st_.h_paper, [&](std::vector<double>& v) { r.vec(v); });
@@ -114,6 +119,9 @@ void DragStudy::load_checkpoint() {
     for (auto* v : {&s.wall, &s.centre, &s.basal, &s.fine_v})
       r.list(*v, [&](dem::BinnedProfile& p) { prof(r, p); });
     for (auto* v : {&s.phi, &s.fine_phi}) r.list(*v, [&](dem::SliceProfile& p) { slice(r, p); });
+    r.list(s.dc_basal, [&](std::vector<dem::BinnedProfile>& v) {
+      r.list(v, [&](dem::BinnedProfile& p) { prof(r, p); });
+    });
   });
   for (auto* v : {&st_.vtk_particles, &st_.vtk_obstacle})
     r.list(*v, [&](std::pair<double, std::string>& e) { r.pod(e.first), r.str(e.second); });

@@ -146,17 +146,53 @@ void DragStudy::write_summary(const Reduction& r) const {
   sum.set("D_c_detected", r.dc ? 1 : 0);
   sum.set("D_c_note", r.dc_note);
   sum.set("D_c_window_over_lo", fine_w_[r.kdc].ds_over_lo);
+  sum.set("D_c_rule", "basal lateral profiles (paper fig. 7): centre-to-flank ratio below (1 - " +
+                          num(prm_.influence_drop) + ") x the reference windows' ratio");
+  for (std::size_t L = 0; L < r.dc_by_length.size(); ++L) {
+    const std::string len = num(prm_.influence_lengths[L]) + "d";
+    sum.set("D_c_over_lo_drop3_len" + len, r.dc_by_length[L][0] / c.l_o);
+    sum.set("D_c_over_lo_drop" + num(100 * prm_.influence_drop) + "_len" + len,
+            r.dc_by_length[L][1] / c.l_o);
+    sum.set("D_c_over_lo_drop10_len" + len, r.dc_by_length[L][2] / c.l_o);
+    sum.set("basal_shape_ref_len" + len, r.shape_ref[L]);
+  }
+  sum.set("D_c_centreline_over_lo", r.dc_centreline ? *r.dc_centreline / c.l_o : kNaN);
+  sum.set("tangential_over_normal_load", [&] {
+    double fx = 0, fy = 0;  // F_y / F_x of the resultant over the steady phase
+    for (std::size_t j = 0; j < st_.t.size(); ++j)
+      if (r.in_steady(st_.t[j])) fx += st_.f_total[j].x(), fy += st_.f_total[j].y();
+    return fx != 0 ? fy / fx : kNaN;
+  }());
   sum.set("Cd", r.Cd);
   sum.set("Cd_note", r.cd_note);
   sum.set("Fr", r.Fr);
-  sum.set("Fr_gravity", "g cos(slope), with U_flow_m_s (depth average over h_top) and h_top");
+  sum.set("Fr_g_cos_theta", r.Fr_gcos);
+  sum.set("Fr_definition", "eq. (2): U_mean_m_s / sqrt(g h_top_m), g = 9.81 m/s^2 (the paper's "
+                           "gravity constant); Fr_g_cos_theta with g cos(slope)");
   sum.set("Cd_thibert_at_Fr",
           std::isfinite(r.Fr) && r.Fr > 0 ? drag::thibert_drag_coefficient(r.Fr) : kNaN);
   sum.set("pressure_coefficient_alpha",
           std::isfinite(r.Cd)
               ? drag::pressure_coefficient(r.Fs.mean, c.density * r.phim, r.ux, r.h_ref, c.l_o)
               : kNaN);
-  for (const auto& row : r.trows) sum.set("h_top_ds" + num(row.ds_over_lo) + "_m", row.h_top);
+  for (const auto& row : r.trows) {
+    sum.set("h_top_ds" + num(row.ds_over_lo) + "_m", row.h_top);
+    sum.set("h_top_ds" + num(row.ds_over_lo) + "_se_m", row.h_top_se);
+    if (row.ds_over_lo == 2.5) sum.set("h_top_2p5_lo_m", row.h_top);
+    if (row.ds_over_lo == 5) sum.set("h_top_5_lo_m", row.h_top);
+  }
+  {  // the load's standard error over the steady phase, allowing for autocorrelation
+    std::vector<double> f;
+    for (std::size_t j = 0; j < st_.t.size(); ++j)
+      if (r.in_steady(st_.t[j])) f.push_back(st_.f_normal[j]);
+    double se = kNaN;
+    try {
+      se = drag::block_average(f).se;
+    } catch (const dem::Error&) {
+    }
+    sum.set("steady_force_se_N", se);
+    sum.set("steady_duration_s", r.steady.t1 - r.steady.t0);
+  }
   sum.set("n_particles", double(balance_.inserted()));
   sum.set("n_in_canal_end", double(sim.particles().size()));
   sum.set("n_removed", double(sim.removed_count()));
@@ -167,6 +203,11 @@ void DragStudy::write_summary(const Reduction& r) const {
           balance_.mass_in_canal() + balance_.mass_removed() - balance_.mass_inserted());
   sum.set("simulated_time_s", sim.time());
   sum.set("gate_time_s", st_.gate_time);
+  sum.set("gate_opening_m", c.gate_opening);
+  sum.set("gate_opening_time_s", c.gate_opening_time);
+  sum.set("deposit_volume_m3", st_.deposit_bulk);
+  sum.set("deposit_solid_volume_m3", st_.deposit_solid);
+  sum.set("deposit_file", prm_.deposit_file);
   sum.set("flow_time_s", st_.t.back());
   sum.set("wall_time_s", r.wall_total);
   sum.set("steps", steps);

@@ -34,9 +34,17 @@ std::string DragStudy::run(bool resume) {
     load_checkpoint();
   } else {
     apps_ckpt::write_text(out_ + "/parameters.prm", prm_text_);
-    sim.setup();
+    if (prm_.deposit_file.empty()) {
+      sim.setup();
+    } else {
+      // the deposit's beads and state; this run's obstacle in place of the deposit's
+      sim.load_checkpoint(prm_.deposit_file, {"obstacle"});
+      std::cout << "[drag_study] deposit " << prm_.deposit_file << ": " << sim.particles().size()
+                << " beads at t = " << num(sim.time()) << " s" << std::endl;
+    }
     balance_.init(sim);
     if (k_vtk_ > 0) write_snapshot();
+    if (!prm_.deposit_file.empty()) open_gate();
   }
   start_ = last_progress_ = last_checkpoint_ = std::chrono::steady_clock::now();
   steps_at_start_ = sim.step_count();
@@ -79,7 +87,15 @@ void DragStudy::deposition_check() {
 
 void DragStudy::open_gate() {
   auto& sim = *scene_.sim;
-  sim.walls().walls[scene_.geom.wall_gate].remove_at = sim.time();
+  const canal::DepositVolume v = canal::deposit_volume(sim, scene_.geom, 2 * d_mean_);
+  st_.deposit_bulk = v.bulk, st_.deposit_solid = v.solid;
+  std::cout << "[drag_study] deposit: bulk volume " << num(1e3 * v.bulk) << " l, solid "
+            << num(1e3 * v.solid) << " l (solid fraction " << num(v.solid / v.bulk)
+            << "); the gate rises to " << num(prm_.scene.gate_opening) << " m in "
+            << num(prm_.scene.gate_opening_time) << " s" << std::endl;
+  std::filesystem::create_directories(out_ + "/checkpoint");
+  sim.save_checkpoint(out_ + "/checkpoint/deposit.ckpt");
+  canal::open_gate(sim, prm_.scene, scene_.geom);
   st_.phase = 1;
   st_.gate_step = sim.step_count();
   st_.gate_time = sim.time();

@@ -84,6 +84,12 @@ void DragStudy::sample_profiles() {
     s.fine_v.push_back(dem::velocity_profile(P, w.window, dy, nb));
     s.fine_phi.push_back(dem::solid_fraction_profile(P, w.window, dyp, nl));
   }
+  for (const auto& ws : dc_w_) {
+    s.dc_basal.emplace_back();
+    for (const auto& w : ws)
+      s.dc_basal.back().push_back(dem::basal_lateral_profile(
+          P, w.window.x_min, w.window.x_max, prm_.basal_layer_grains * d_mean_, 0.0, dz, nz));
+  }
   st_.profiles.push_back(std::move(s));
 }
 

@@ -28,6 +28,11 @@ void DragStudy::setup_scene() {
   for (double r = prm_.fine_ds_min; r <= prm_.fine_ds_max + 1e-9; r += prm_.fine_ds_step)
     fine.push_back(r);
   fine_w_ = drag::measurement_windows(fine, c.l_o, g.face_x, g.z_centre, side);
+  std::vector<double> dc_ds = prm_.influence_ds;
+  dc_ds.insert(dc_ds.end(), prm_.influence_ref_ds.begin(), prm_.influence_ref_ds.end());
+  dc_w_.clear();
+  for (double len : prm_.influence_lengths)  // only x_min, x_max matter (basal profiles span W)
+    dc_w_.push_back(drag::measurement_windows(dc_ds, c.l_o, g.face_x, g.z_centre, len * d_mean_));
   const double dt = sim.params().dt;
   k_sample_ = std::max(1L, std::lround(prm_.sample_interval / dt));
   k_profile_ = std::max(1L, std::lround(prm_.profile_interval / dt / double(k_sample_))) * k_sample_;

@@ -107,7 +107,7 @@ void ResponseCase::deposition_check(long s) {
     std::cout << tag_ << "deposition over at t = " << num(sim.time()) << " s (KE " << num(ke)
               << " J = " << num(ke / st_.potential_scale) << " x the potential scale"
               << (settled ? "" : "; maximum time reached") << "); the gate opens" << std::endl;
-    sim.walls().walls[std::size_t(scene_.geom.wall_gate)].remove_at = sim.time();
+    canal::open_gate(sim, p_.scene, scene_.geom);
     st_.phase = 1, st_.gate_step = s, st_.gate_time = sim.time();
     st_.next_sample = s + k_sample_, st_.next_profile = s + k_profile_;
   }

@@ -66,7 +66,7 @@ void ResponseCase::reduce_flow(CaseReduction& r) const {
     r.phim = dem::height_average(spf, std::min(r.h_ref, double(spf.size() - 1) * spf.dy));
     r.alpha = drag::pressure_coefficient(r.Fns.mean, c.density * r.phim, r.ux, r.h_ref, c.l_o);
     r.alpha_full = drag::pressure_coefficient(r.Fs.mean, c.density * r.phim, r.ux, r.h_ref, c.l_o);
-    r.Fr = drag::froude_number(r.uf, r.h_top, 9.81, c.slope_deg);
+    r.Fr = drag::froude_number(r.ux, r.h_top);  // eq. (2), g = 9.81, U as in Cd
   } catch (const dem::Error& e) {
     r.flow_note = e.what();
   }

@@ -15,7 +15,7 @@
 namespace dem {
 
 namespace {
-constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '4'};  // 4: with the scene
+constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '5'};  // 5: walls' move_until
 
 template <class IO, class P>
 void particles_io(IO& io, P& p) {
@@ -33,6 +33,7 @@ struct FileWall {
   double work = 0;
   bool active = true;
   double remove_at = 0;
+  double move_until = 0;
 };
 
 struct FileMesh {
@@ -116,6 +117,7 @@ void Simulation::save_checkpoint(const std::string& path) const {
     w.pod(int(wl.kind)); w.pod(wl.material); w.pod(wl.index);
     w.pod(wl.velocity); w.pod(wl.torque_ref); w.pod(wl.force); w.pod(wl.torque);
     w.pod(wl.n_contacts); w.pod(wl.work); w.pod(wl.active); w.pod(wl.remove_at);
+    w.pod(wl.move_until);
   }
   w.vec(walls_.planes); w.vec(walls_.rectangles);
   std::vector<Box> boxes = walls_.boxes;
@@ -225,6 +227,7 @@ void Simulation::read_checkpoint(const std::string& path,
     r.pod(x.kind); r.pod(x.material); r.pod(x.index);
     r.pod(x.velocity); r.pod(x.torque_ref); r.pod(x.force); r.pod(x.torque);
     r.pod(x.n_contacts); r.pod(x.work); read_bool(r, x.active); r.pod(x.remove_at);
+    r.pod(x.move_until);
   });
   std::vector<Plane> planes;
   std::vector<Rectangle> rectangles;
@@ -298,9 +301,11 @@ void Simulation::read_checkpoint(const std::string& path,
       differs("kind", kind_name(WallKind(f.kind)), kind_name(sw.kind));
     if (f.material != sw.material)
       differs("material", std::to_string(f.material), std::to_string(sw.material));
-    // a wall that moves (its own velocity, or a mesh's vertices) keeps the file's position; a
-    // static one must stand where the scene puts it
-    const bool moves = f.velocity.norm() > 0 || sw.velocity.norm() > 0;
+    // a wall that moves (its own velocity, or a mesh's vertices) or has moved and stopped (a
+    // finite move_until) keeps the file's position; a static one must stand where the scene
+    // puts it
+    const bool moves = f.velocity.norm() > 0 || sw.velocity.norm() > 0 ||
+                       std::isfinite(f.move_until) || std::isfinite(sw.move_until);
     const double tp = moves ? std::numeric_limits<double>::infinity() : kPositionTolerance;
     const auto ok_index = [&](std::size_t n) {
       if (f.index < 0 || std::size_t(f.index) >= n) throw Error(where + " is corrupt: wall '" +
@@ -367,7 +372,7 @@ void Simulation::read_checkpoint(const std::string& path,
     }
     sw.velocity = f.velocity; sw.torque_ref = f.torque_ref; sw.force = f.force;
     sw.torque = f.torque; sw.n_contacts = f.n_contacts; sw.work = f.work; sw.active = f.active;
-    sw.remove_at = f.remove_at;
+    sw.remove_at = f.remove_at; sw.move_until = f.move_until;
   }
   // replaced walls: no contact carries over, and the lists are built again for their geometry
   bool any_replaced = false;

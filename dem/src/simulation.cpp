@@ -483,7 +483,7 @@ void Simulation::run(long steps) {
 }
 
 bool Simulation::advance_and_forces(bool kick) {
-  const double wall_disp = walls_.advance(prm_.dt);
+  const double wall_disp = walls_.advance(time_, prm_.dt);
   wall_disp_since_build_ += wall_disp;
   time_ += prm_.dt;
   ++step_;

@@ -204,7 +204,7 @@ int WallSet::primitives(int w) const {
   return walls[w].kind == WallKind::Mesh ? int(meshes[walls[w].index].triangles.size()) : 1;
 }
 
-double WallSet::advance(double dt) {
+double WallSet::advance(double time, double dt) {
   double dmax = 0;
   for (auto& w : walls) {
     if (w.kind == WallKind::Mesh) {
@@ -216,7 +216,9 @@ double WallSet::advance(double dt) {
       continue;
     }
     if (w.velocity.squaredNorm() == 0) continue;
-    const Vec3 d = dt * w.velocity;
+    const double moving = std::clamp(w.move_until - time, 0.0, dt);
+    const Vec3 d = moving * w.velocity;
+    if (time + dt >= w.move_until) w.velocity = Vec3::Zero();
     dmax = std::max(dmax, d.norm());
     w.torque_ref += d;
     switch (w.kind) {

@@ -104,12 +104,23 @@ namespace structure
 
     std::ostringstream name;
     name << "obstacle_" << std::setw(6) << std::setfill('0') << step << ".vtu";
-    std::ofstream vtu(std::filesystem::path(prm.output_folder) / name.str());
-    data_out.write_vtu(vtu);
+    // each file is written to a temporary name and renamed: a run killed meanwhile never
+    // leaves a half-written VTU or series behind
+    const std::filesystem::path dir(prm.output_folder);
+    {
+      std::ofstream vtu(dir / (name.str() + ".tmp"));
+      data_out.write_vtu(vtu);
+      AssertThrow(vtu, ExcMessage("cannot write " + (dir / name.str()).string()));
+    }
+    std::filesystem::rename(dir / (name.str() + ".tmp"), dir / name.str());
 
     pvd_records.emplace_back(time, name.str());
-    std::ofstream pvd(std::filesystem::path(prm.output_folder) / "obstacle.pvd");
-    DataOutBase::write_pvd_record(pvd, pvd_records);
+    {
+      std::ofstream pvd(dir / "obstacle.pvd.tmp");
+      DataOutBase::write_pvd_record(pvd, pvd_records);
+      AssertThrow(pvd, ExcMessage("cannot write " + (dir / "obstacle.pvd").string()));
+    }
+    std::filesystem::rename(dir / "obstacle.pvd.tmp", dir / "obstacle.pvd");
   }
 
   void

@@ -40,3 +40,6 @@ foreach(app drag_study structural_response)
     set_tests_properties(ParameterDocsMatch_${app} PROPERTIES LABELS app)
   endif()
 endforeach()
+
+# The tank's gate: a slot that holds a bead larger than it and passes a smaller one.
+aval_add_test(NAME app_test_gate SOURCES test_gate.cpp LIBS canal_scene LABELS app)

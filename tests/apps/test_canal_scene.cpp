@@ -33,7 +33,6 @@ canal::CanalParams tiny() {
 
 TEST(CanalScene, WallsObstacleAndGravity) {
   auto p = tiny();
-  p.gate_time = 0.01;
   const auto sc = canal::build_canal(p);
   const auto& ws = sc.sim->walls();
   for (const char* name : {"base", "left wall", "right wall", "tank back wall", "gate", "obstacle"})
@@ -49,12 +48,17 @@ TEST(CanalScene, WallsObstacleAndGravity) {
   EXPECT_NEAR(l.u.cross(l.v).z(), 1.0, 1e-12);
   EXPECT_NEAR(r.u.cross(r.v).z(), -1.0, 1e-12);
   EXPECT_NEAR(r.centre.z(), 0.06, 1e-12);
-  // the gate faces upstream at x = tank length and vanishes at its time
+  // the gate: a box whose upstream face closes the tank at x = tank length, from the base to the
+  // wall height, across the width, at rest until opened
   const auto& gw = ws.walls[sc.geom.wall_gate];
-  const auto& g = ws.rectangles[gw.index];
-  EXPECT_NEAR(g.u.cross(g.v).x(), -1.0, 1e-12);
-  EXPECT_NEAR(g.centre.x(), 0.1, 1e-12);
-  EXPECT_EQ(gw.remove_at, 0.01);
+  ASSERT_EQ(gw.kind, dem::WallKind::Box);
+  const auto& g = ws.boxes[gw.index];
+  EXPECT_NEAR(g.centre.x() - g.half.x(), 0.1, 1e-12);
+  EXPECT_NEAR(2 * g.half.x(), p.gate_thickness, 1e-12);
+  EXPECT_NEAR(g.centre.y() - g.half.y(), 0.0, 1e-12);
+  EXPECT_NEAR(2 * g.half.y(), p.wall_height, 1e-12);
+  EXPECT_NEAR(2 * g.half.z(), p.width, 1e-12);
+  EXPECT_EQ(gw.velocity.norm(), 0.0);
   // materials: walls 1 (grain-wall pair), obstacle 2 (grain-obstacle pair), Table 1(b)
   EXPECT_EQ(gw.material, 1);
   EXPECT_EQ(ws.walls[sc.geom.wall_obstacle].material, 2);
@@ -91,19 +95,30 @@ TEST(CanalScene, FortyFiveDegreeObstacleHasAnEdgeUpstream) {
   EXPECT_NEAR(zmax - zmin, p.l_o, 1e-12);
 }
 
-TEST(CanalScene, GateVanishesAtItsTime) {
+// open_gate lifts the gate along +y at gate_opening / gate_opening_time and stops it exactly at
+// the opening, whatever the step phase of the stop
+TEST(CanalScene, GateRisesToItsOpeningAndStops) {
   auto p = tiny();
-  p.gate_time = 20 * 1e-5;
+  p.gate_opening = 0.012;
+  p.gate_opening_time = 2.5e-4;  // not a whole number of steps
   auto sc = canal::build_canal(p);
   auto& sim = *sc.sim;
   sim.setup();
-  const auto& gate = sim.walls().walls[sc.geom.wall_gate];
-  EXPECT_TRUE(gate.active);
-  while (sim.time() + sim.params().dt < p.gate_time) sim.step();
-  EXPECT_TRUE(gate.active) << "t = " << sim.time();
-  sim.step();
-  sim.step();
-  EXPECT_FALSE(gate.active) << "t = " << sim.time();
+  for (int k = 0; k < 10; ++k) sim.step();
+  const auto& gw = sim.walls().walls[sc.geom.wall_gate];
+  const auto& g = sim.walls().boxes[gw.index];
+  const double y0 = g.centre.y(), t_open = sim.time();
+  canal::open_gate(sim, p, sc.geom);
+  EXPECT_NEAR(gw.velocity.y(), 0.012 / 2.5e-4, 1e-9);
+  const double dt = sim.params().dt;
+  while (sim.time() + dt < t_open + 0.5 * p.gate_opening_time) sim.step();
+  // halfway: the gate has risen by the speed times the time since it opened
+  EXPECT_NEAR(g.centre.y() - y0, (sim.time() - t_open) * 0.012 / 2.5e-4, 1e-12);
+  while (sim.time() < t_open + 2 * p.gate_opening_time) sim.step();
+  EXPECT_NEAR(g.centre.y() - y0, 0.012, 1e-12);
+  EXPECT_EQ(gw.velocity.norm(), 0.0);
+  // its lower face is the slot's top
+  EXPECT_NEAR(g.centre.y() - g.half.y(), 0.012, 1e-12);
 }
 
 TEST(CanalScene, BeadsWithoutOverlapAndWithTheRadiusScatter) {
@@ -168,7 +183,8 @@ TEST(CanalScene, CountFromTankVolume) {
 
 TEST(CanalScene, ShortRunKeepsTheMassBalance) {
   auto p = tiny();
-  p.gate_time = 0.02;
+  p.gate_opening = p.wall_height;  // the whole gate lifted: the tank empties
+  p.gate_opening_time = 0.005;
   auto sc = canal::build_canal(p);
   auto& sim = *sc.sim;
   sim.setup();
@@ -184,6 +200,8 @@ TEST(CanalScene, ShortRunKeepsTheMassBalance) {
   const long steps = 8000;
   for (long s = 1; s <= steps; ++s) {
     sim.step();
+    if (sim.walls().walls[sc.geom.wall_gate].move_until > 1e30 && sim.time() >= 0.02)
+      canal::open_gate(sim, p, sc.geom);
     if (s % 200 == 0) {
       ASSERT_NO_THROW(mb.check(sim)) << "step " << s;
     }
@@ -192,7 +210,7 @@ TEST(CanalScene, ShortRunKeepsTheMassBalance) {
   EXPECT_EQ(sim.particles().size() + mb.removed(), mb.inserted());
   EXPECT_NEAR(mb.mass_in_canal() + mb.mass_removed(), mb.mass_inserted(), 1e-12);
   EXPECT_EQ(mb.removed(), sim.removed_count());
-  // the flow left the tank once the gate vanished at 0.02 s
+  // the flow left the tank once the gate rose at 0.02 s
   double xmax = 0;
   for (const auto& x : sim.particles().x) xmax = std::max(xmax, x.x());
   EXPECT_GT(sim.time(), 0.02);
@@ -310,3 +328,48 @@ TEST(DragStudyParameters, ResumeMayChangeOnlyNonPhysicsEntries) {
 }
 
 }  // namespace
+
+// A deposit settled with obstacle A (a 2 cm frontal plate) and given obstacle B (a 3 cm 45 deg
+// prism) by load_checkpoint's replace_walls equals the deposit settled in a scene built with B:
+// the obstacle is far downstream of the tank, so the deposit never touches it, and after the gate
+// opens and the flow runs into B both runs stay bitwise equal.
+TEST(ObstacleReplacement, SwappedDepositEqualsADepositBuiltWithIt) {
+  auto a = tiny();
+  auto b = tiny();
+  b.obstacle_shape = "45deg";
+  b.h_o = 0.03;
+  const long settle = 3000, flow = 30000;  // 0.03 s, then 0.33 s (the gate rises in 0.1 s)
+  const std::string ckpt = ::testing::TempDir() + "obstacle_swap.ckpt";
+  auto run_flow = [&](canal::CanalScene& sc) {
+    canal::open_gate(*sc.sim, b, sc.geom);
+    for (long s = 0; s < flow; ++s) sc.sim->step();
+  };
+  // A's deposit, saved; B placed in it
+  auto sa = canal::build_canal(a);
+  sa.sim->setup();
+  for (long s = 0; s < settle; ++s) sa.sim->step();
+  sa.sim->save_checkpoint(ckpt);
+  auto swapped = canal::build_canal(b);
+  EXPECT_THROW(swapped.sim->load_checkpoint(ckpt), dem::Error);  // not without naming it
+  swapped.sim->load_checkpoint(ckpt, {"obstacle"});
+  run_flow(swapped);
+  // B's own deposit
+  auto direct = canal::build_canal(b);
+  direct.sim->setup();
+  for (long s = 0; s < settle; ++s) direct.sim->step();
+  run_flow(direct);
+  const auto& P = swapped.sim->particles();
+  const auto& Q = direct.sim->particles();
+  ASSERT_EQ(P.size(), Q.size());
+  double reached = 0;
+  for (std::size_t i = 0; i < P.size(); ++i) {
+    ASSERT_EQ(P.id[i], Q.id[i]);
+    EXPECT_EQ(P.x[i], Q.x[i]) << "particle " << P.id[i];
+    EXPECT_EQ(P.v[i], Q.v[i]) << "particle " << P.id[i];
+    reached = std::max(reached, P.x[i].x());
+  }
+  const auto& wb = swapped.sim->walls().walls[swapped.geom.wall_obstacle];
+  EXPECT_EQ(wb.force, direct.sim->walls().walls[direct.geom.wall_obstacle].force);
+  EXPECT_EQ(swapped.sim->walls().boxes[wb.index].half.y(), 0.015);
+  EXPECT_GT(reached, swapped.geom.face_x - 0.02) << "the flow should reach obstacle B";
+}

@@ -32,8 +32,10 @@ TEST(DragCoefficient, Eq8HandComputed) {
 // g_n = 9.81 cos 43 deg = 7.174579812884 m/s^2; Fr = 3 / sqrt(g_n 0.03) = 6.466397408638.
 TEST(Froude, Eq2WithNormalGravity) {
   EXPECT_NEAR(drag::normal_gravity(), 7.174579812884, 1e-11);
-  EXPECT_NEAR(drag::froude_number(3.0, 0.03), 6.466397408638, 1e-11);
-  EXPECT_NEAR(drag::froude_number(3.0, 0.03, 9.81, 0.0), 3.0 / std::sqrt(9.81 * 0.03), 1e-12);
+  // eq. (2) with the gravity constant (the paper's definition), and the slope-normal variant
+  EXPECT_NEAR(drag::froude_number(3.0, 0.03), 3.0 / std::sqrt(9.81 * 0.03), 1e-12);
+  EXPECT_NEAR(drag::froude_number(3.0, 0.03), 5.530107, 1e-6);
+  EXPECT_NEAR(drag::froude_number(3.0, 0.03, drag::normal_gravity()), 6.466397408638, 1e-11);
   EXPECT_THROW(drag::froude_number(3.0, 0.0), dem::Error);
   EXPECT_NEAR(drag::thibert_drag_coefficient(5.5), 1.18, 0.005);  // paper sec. 5.3
 }
@@ -202,9 +204,10 @@ TEST(ResultsIo, CsvColumnsAndJson) {
   EXPECT_THROW(drag::write_force_history_csv(dir + "/x.csv", {0.0}, {1.0, 2.0}, {1.0}),
                dem::Error);
 
-  drag::write_thickness_csv(dir + "/thickness.csv", {{2.5, 0.1, 0.021, 0.001}});
+  drag::write_thickness_csv(dir + "/thickness.csv", {{2.5, 0.1, 0.021, 0.001, 0.0002, 0.3, 0.9}});
   EXPECT_EQ(slurp(dir + "/thickness.csv"),
-            "ds_over_lo,ds_m,h_top_m,h_top_std_m\n2.5,0.1,0.021,0.001\n");
+            "ds_over_lo,ds_m,h_top_m,h_top_std_m,h_top_se_m,plateau_t0_s,plateau_t1_s\n"
+            "2.5,0.1,0.021,0.001,0.0002,0.3,0.9\n");
 
   const dem::Vec3 nan3 = dem::Vec3::Constant(std::nan(""));
   const dem::BinnedProfile p{0.0, 0.005, {dem::Vec3(3, 0, 0), nan3}, {4, 0}};
@@ -231,6 +234,76 @@ TEST(ResultsIo, CsvColumnsAndJson) {
             "{\n  \"Cd\": 2.5,\n  \"shape\": \"frontal \\\"A\\\"\",\n  \"n\": 3,\n"
             "  \"D_c_over_lo\": null\n}\n");
   EXPECT_THROW(drag::write_summary_json("/nonexistent-dir/summary.json", s), dem::Error);
+}
+
+// Each thickness window's own plateau: a trapezoid rising from t = 1 to 2 s, flat to 6 s, falling
+// to 7 s. Active (>= 20 % of the peak): [1.2, 6.8] s, D = 5.6 s; central 3/5: [2.32, 5.68] s.
+TEST(OwnPlateau, CentralThreeFifthsOfTheActiveFlow) {
+  std::vector<double> t, y;
+  for (int k = 0; k <= 8000; ++k) {
+    const double tk = 1e-3 * k;
+    t.push_back(tk);
+    y.push_back(tk < 1 ? 0 : tk < 2 ? tk - 1 : tk < 6 ? 1 : tk < 7 ? 7 - tk : 0);
+  }
+  const auto ph = drag::central_three_fifths(t, y);
+  EXPECT_NEAR(ph.t0, 1.2 + 0.2 * 5.6, 2e-3);
+  EXPECT_NEAR(ph.t1, 6.8 - 0.2 * 5.6, 2e-3);
+  EXPECT_NEAR(ph.level, 1.0, 1e-12);
+  EXPECT_FALSE(ph.fallback);
+  EXPECT_THROW(drag::central_three_fifths(t, std::vector<double>(t.size(), 0.0)), dem::Error);
+}
+
+// Block averaging against the analytic standard error of the mean of an AR(1) series
+// y_k = phi y_{k-1} + e_k: var(mean) = sigma_y^2 / n (1 + phi) / (1 - phi), 4.36 x the naive
+// error at phi = 0.9. Tolerance 20 % (the estimate's own scatter at 2^16 samples is ~8 %); white
+// noise gives se = se_naive within 20 %.
+TEST(BlockAverage, RecoversTheErrorOfACorrelatedSeries) {
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> e(0.0, 1.0);
+  const double phi = 0.9;
+  const std::size_t n = 1 << 16;
+  std::vector<double> y(n), w(n);
+  double prev = 0;
+  for (std::size_t k = 0; k < n; ++k) prev = phi * prev + e(rng), y[k] = 5 + prev, w[k] = e(rng);
+  const double sigma_y = 1 / std::sqrt(1 - phi * phi);
+  const double exact = sigma_y / std::sqrt(double(n)) * std::sqrt((1 + phi) / (1 - phi));
+  const auto b = drag::block_average(y);
+  EXPECT_NEAR(b.mean, 5.0, 4 * exact);
+  EXPECT_NEAR(b.se, exact, 0.2 * exact);
+  EXPECT_LT(b.se_naive, 0.35 * b.se);  // the naive error is 4.36 x too small
+  const auto bw = drag::block_average(w);
+  EXPECT_NEAR(bw.se, 1 / std::sqrt(double(n)), 0.2 / std::sqrt(double(n)));
+  EXPECT_THROW(drag::block_average(std::vector<double>(10, 1.0)), dem::Error);
+}
+
+// The paper's D_c rule on synthetic basal profiles: a 20 cm wide canal, 1 cm bins; central bins
+// (|z - 10 cm| < l_o / 2 = 2 cm) at 0.8, flanks at 1.0, the bins within 2 cm of a wall at 0.1
+// (left out): S = 0.8.
+TEST(InfluenceZone, PaperRuleOnBasalProfiles) {
+  dem::BinnedProfile p;
+  p.origin = 0, p.width = 0.01;
+  for (int k = 0; k < 20; ++k) {
+    const double z = 0.005 + 0.01 * k;
+    const double u = std::abs(z - 0.1) < 0.02 ? 0.8 : (z < 0.02 || z > 0.18) ? 0.1 : 1.0;
+    p.mean.push_back(dem::Vec3(u, 0, 0));
+    p.count.push_back(10);
+  }
+  EXPECT_NEAR(drag::basal_shape_index(p, 0.1, 0.04, 0.2, 0.02), 0.8, 1e-12);
+  // S(d) = S_ref for d >= 4 l_o, falling by 10 % per l_o nearer: the 5 % threshold is crossed at
+  // 3.5 l_o exactly, 3 % at 3.7 l_o, 10 % at 3 l_o
+  const double lo = 0.04, sref = 1.3;
+  std::vector<double> d, S;
+  for (double r : {2.5, 3.0, 3.5, 3.75, 4.0, 4.5, 5.0}) {
+    d.push_back(r * lo);
+    S.push_back(sref * (r >= 4 ? 1.0 : 1 - 0.1 * (4 - r)));
+  }
+  EXPECT_NEAR(*drag::influence_zone_from_shape(d, S, sref, 0.05) / lo, 3.5, 1e-12);
+  EXPECT_NEAR(*drag::influence_zone_from_shape(d, S, sref, 0.03) / lo, 3.7, 1e-12);
+  EXPECT_NEAR(*drag::influence_zone_from_shape(d, S, sref, 0.10) / lo, 3.0, 1e-12);
+  // no slowing: empty; slowed at the farthest window: empty; bad reference: error
+  EXPECT_FALSE(drag::influence_zone_from_shape(d, std::vector<double>(7, sref), sref, 0.05));
+  EXPECT_FALSE(drag::influence_zone_from_shape(d, std::vector<double>(7, 0.5 * sref), sref, 0.05));
+  EXPECT_THROW(drag::influence_zone_from_shape(d, S, 0.0, 0.05), dem::Error);
 }
 
 }  // namespace

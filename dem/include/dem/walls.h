@@ -7,8 +7,8 @@
 // the centre is on or behind a one-sided surface (planes, rectangles) or inside a box, where the
 // surface normal is used and delta = r + depth.
 //
-// Walls move rigidly with a constant translation velocity (a gate can also be removed at a given
-// time); mesh vertices can move with individual velocities (set by the coupling), and a contact's
+// Walls move rigidly with a constant translation velocity, optionally until a given time, when
+// they stop (a gate lifted to its opening); a wall can also be removed at a given time; mesh vertices can move with individual velocities (set by the coupling), and a contact's
 // wall velocity is then interpolated at the contact point with the triangle's barycentric weights.
 // Each wall accumulates the force and torque the particles exert on it, and can record its
 // individual contacts (point, force) when asked (it costs nothing when not).
@@ -97,6 +97,9 @@ struct Wall {
   int material = 0;
   int index = 0;                 ///< index into the kind's geometry array in WallSet
   Vec3 velocity = Vec3::Zero();  ///< rigid translation velocity (planes, rectangles, boxes)
+  /// the rigid translation stops at this time: the step that passes it moves the wall only up
+  /// to it, then velocity becomes zero (a lifted gate stops at its opening height)
+  double move_until = std::numeric_limits<double>::infinity();
   double remove_at = std::numeric_limits<double>::infinity();  ///< the wall vanishes at this time
   bool record_contacts = false;
   Vec3 torque_ref = Vec3::Zero();  ///< reference point for the torque
@@ -125,9 +128,9 @@ struct WallSet {
   std::size_t size() const { return walls.size(); }
   /// Number of primitives (triangles for meshes, 1 otherwise).
   int primitives(int wall) const;
-  /// Moves rigid walls by velocity*dt and mesh vertices by their velocities; returns the largest
-  /// displacement of this call (m).
-  double advance(double dt);
+  /// Moves rigid walls by velocity * (the part of [time, time + dt] before their move_until) and
+  /// mesh vertices by their velocities * dt; returns the largest displacement of this call (m).
+  double advance(double time, double dt);
   /// Deactivates walls whose remove_at time has passed; returns true if any changed.
   bool update_active(double time);
   /// Axis-aligned bounds of a primitive (for the broad phase).
