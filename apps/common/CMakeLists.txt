@@ -34,3 +34,15 @@ target_include_directories(study_parameters PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(study_parameters SYSTEM PUBLIC ${DEAL_II_INCLUDE_DIRS})
 target_compile_definitions(study_parameters PUBLIC ${DEAL_II_USER_DEFINITIONS})
 target_link_libraries(study_parameters PUBLIC canal_scene ${DEAL_II_TARGET_RELEASE})
+
+# build_info: the commit the apps were built from (apps_build::commit()), regenerated at every
+# build by cmake/write_build_info.cmake and recompiled only when the commit changes.
+set(BUILD_INFO_CPP ${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp)
+add_custom_target(build_info_source
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${BUILD_INFO_CPP}
+          -P ${PROJECT_SOURCE_DIR}/cmake/write_build_info.cmake
+  BYPRODUCTS ${BUILD_INFO_CPP}
+  COMMENT "build_info.cpp from git describe")
+add_library(build_info STATIC ${BUILD_INFO_CPP})
+add_dependencies(build_info build_info_source)
+target_include_directories(build_info PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

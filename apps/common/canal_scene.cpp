@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numeric>
 #include <random>
 #include <sstream>
@@ -12,11 +13,38 @@ namespace {
 
 using dem::Vec3;
 
+// the apps' parameter path of each CanalParams field (apps/common/study_parameters.cpp)
+const char* parameter_path(const std::string& field) {
+  static const std::map<std::string, const char*> path = {
+      {"slope_deg", "Canal/Slope"}, {"tank_length", "Canal/Tank length"},
+      {"flow_length", "Canal/Flow zone length"}, {"width", "Canal/Width"},
+      {"wall_height", "Canal/Wall height"}, {"gate_opening", "Canal/Gate opening"},
+      {"gate_opening_time", "Canal/Gate opening time"},
+      {"gate_thickness", "Canal/Gate thickness"}, {"obstacle_shape", "Obstacle/Shape"},
+      {"h_o", "Obstacle/Height"}, {"l_o", "Obstacle/Width"}, {"thickness", "Obstacle/Thickness"},
+      {"face_from_end", "Obstacle/Distance from canal end"}, {"radius", "Grains/Mean radius"},
+      {"radius_scatter", "Grains/Radius scatter"}, {"density", "Grains/Density"},
+      {"fill_solid_fraction", "Grains/Fill solid fraction"}, {"fill_volume", "Grains/Fill volume"},
+      {"lattice_spacing", "Grains/Lattice spacing"}, {"jitter", "Grains/Jitter"},
+      {"dt_fraction", "Time/Time step fraction"}, {"max_wall_overlap", "Time/Maximum wall overlap"},
+      {"sleep_speed", "Time/Sleep speed"}, {"sleep_steps", "Time/Sleep steps"},
+      {"skin", "Time/Verlet skin"}};
+  const auto it = path.find(field);
+  return it == path.end() ? "" : it->second;
+}
+
+// "canal scene: parameter 'Canal/Gate opening' (gate_opening) = 0.9; allowed: ..."
 template <class T>
 void require(bool ok, const char* name, T value, const char* allowed) {
   if (ok) return;
   std::ostringstream s;
-  s << "canal scene: parameter '" << name << "' = " << value << "; allowed: " << allowed;
+  const std::string entry = parameter_path(name);
+  s << "canal scene: parameter ";
+  if (entry.empty())
+    s << "'" << name << "'";
+  else
+    s << "'" << entry << "' (" << name << ")";
+  s << " = " << value << "; allowed: " << allowed;
   throw dem::Error(s.str());
 }
 

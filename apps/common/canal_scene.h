@@ -52,7 +52,7 @@ struct CanalParams {
   double flow_length = 1.0;    ///< flow zone, from the gate to the canal's end (m)
   double width = 0.2;          ///< W (m)
   double wall_height = 0.5;    ///< height of the lateral walls and of the gate (m)
-  double gate_opening = 0.05;  ///< slot height the gate is lifted to (m), in (0, wall_height]
+  double gate_opening = 0.10;  ///< slot height the gate is lifted to (m), in (0, wall_height]
   double gate_opening_time = 0.1;  ///< time the gate takes to reach its opening (s), > 0
   double gate_thickness = 0.01;    ///< gate box thickness along x (m)
   // --- obstacle

@@ -93,7 +93,7 @@ void declare_scene(Declarer& d) {
   d.entry("Wall height", "0.5", Patterns::Double(0.01, 5),
         "Height of the lateral walls and of the gate (m). The tank lattice fills the tank up to "
         "this height at most.");
-  d.entry("Gate opening", "0.05", Patterns::Double(0.001, 5),
+  d.entry("Gate opening", "0.10", Patterns::Double(0.001, 5),
         "Height of the slot at the base that the gate is lifted to (m), at most the wall height. "
         "The gate is a box closing the tank's lower end (x = Tank length); when the deposit has "
         "settled it rises along the base normal at constant speed for Gate opening time, then "
@@ -482,6 +482,9 @@ StudyParams StudyParameters::get() const {
          std::to_string(c.l_o) + " m, half side " + std::to_string(0.5 * side) +
          " m) reaches past the gate: Canal/Flow zone length = " + std::to_string(c.flow_length) +
          " m minus Obstacle/Distance from canal end must be larger, or the windows nearer");
+  if (!s.deposit_file.empty() && !std::ifstream(s.deposit_file))
+    fail("Time/Deposit file = '" + s.deposit_file + "' cannot be read; allowed: an engine "
+         "checkpoint (a run's checkpoint/deposit.ckpt), or empty to settle the tank");
   if (s.fine_ds_min > s.fine_ds_max)
     fail("Measurements/Fine window first = " + std::to_string(s.fine_ds_min) +
          " exceeds Fine window last = " + std::to_string(s.fine_ds_max));

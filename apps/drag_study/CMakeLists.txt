@@ -6,7 +6,7 @@ target_include_directories(drag_study_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(drag_study_app
   PRIVATE DRAG_STUDY_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_drag_study.py")
 target_link_libraries(drag_study_app PUBLIC study_parameters canal_scene paper_rules results_io
-  vtk_output)
+  vtk_output build_info)
 
 add_executable(drag_study main.cpp)
 target_link_libraries(drag_study PRIVATE drag_study_app Boost::program_options)

@@ -10,6 +10,7 @@
 #include <limits>
 
 #include "checkpoint_file.h"
+#include "build_info.h"
 #include "study.h"
 #include "text_format.h"
 
@@ -58,6 +59,17 @@ void DragStudy::write_tables(const Reduction& r) const {
     for (const auto& w : fine_w_) ds.push_back(w.ds_over_lo);
     drag::write_columns_csv(p, {"ds_over_lo", "ds_m", "ux_bulk_m_s", "h_top_m", "h_top_std_m"},
                             {ds, r.dist, r.ucl, r.hcl, r.hcl_std});
+  });
+  atomic_write(o + "influence_zone.csv", [&](const std::string& p) {
+    // the paper's D_c rule: each influence window's centre-to-flank ratio S of its basal lateral
+    // profile, per window length, with the reference ratio S_ref of the undisturbed flow
+    std::vector<double> len, ds, S, ref;
+    for (std::size_t L = 0; L < r.shape.size(); ++L)
+      for (std::size_t k = 0; k < r.shape[L].size(); ++k)
+        len.push_back(prm_.influence_lengths[L]), ds.push_back(prm_.influence_ds[k]),
+            S.push_back(r.shape[L][k]), ref.push_back(r.shape_ref[L]);
+    drag::write_columns_csv(p, {"window_length_d", "ds_over_lo", "shape_index", "shape_ref"},
+                            {len, ds, S, ref});
   });
   if (!r.n_prof) return;
   std::vector<drag::VelocityProfileRecord> vrec, brec;
@@ -124,6 +136,7 @@ void DragStudy::write_summary(const Reduction& r) const {
   const auto& c = prm_.scene;
   drag::Summary sum;
   sum.set("preset", prm_.preset);
+  sum.set("build_commit", apps_build::commit());
   const double steps = double(sim.step_count());
   sum.set("steady_force_N", r.Fs.mean);
   sum.set("steady_force_std_N", r.As.stddev);

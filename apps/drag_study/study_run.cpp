@@ -19,7 +19,6 @@ using apps_text::hms;
 using apps_text::num;
 
 std::string DragStudy::run(bool resume) {
-  std::filesystem::create_directories(out_ + "/vtk");
   setup_scene();
   auto& sim = *scene_.sim;
   std::cout << "[drag_study] preset " << prm_.preset << ": " << sim.particles().size()
@@ -30,18 +29,20 @@ std::string DragStudy::run(bool resume) {
             << "[drag_study] dt = " << sim.params().dt << " s = " << prm_.scene.dt_fraction
             << " x critical " << scene_.dt_critical << " s (" << scene_.dt_reason << "); "
             << omp_get_max_threads() << " threads" << std::endl;
+  std::filesystem::create_directories(out_ + "/vtk");
   if (resume) {
     load_checkpoint();
   } else {
-    apps_ckpt::write_text(out_ + "/parameters.prm", prm_text_);
     if (prm_.deposit_file.empty()) {
       sim.setup();
     } else {
-      // the deposit's beads and state; this run's obstacle in place of the deposit's
+      // the deposit's beads and state; this run's obstacle in place of the deposit's (read
+      // before anything is written: a deposit that does not fit leaves the folder as it was)
       sim.load_checkpoint(prm_.deposit_file, {"obstacle"});
       std::cout << "[drag_study] deposit " << prm_.deposit_file << ": " << sim.particles().size()
                 << " beads at t = " << num(sim.time()) << " s" << std::endl;
     }
+    apps_ckpt::write_text(out_ + "/parameters.prm", prm_text_);
     balance_.init(sim);
     if (k_vtk_ > 0) write_snapshot();
     if (!prm_.deposit_file.empty()) open_gate();

@@ -9,7 +9,7 @@ target_include_directories(structural_response_app PUBLIC ${CMAKE_CURRENT_SOURCE
 target_compile_definitions(structural_response_app
   PRIVATE STRUCTURAL_RESPONSE_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_structural_response.py")
 target_link_libraries(structural_response_app PUBLIC study_parameters coupling canal_scene
-  paper_rules results_io vtk_output)
+  paper_rules results_io vtk_output build_info)
 
 add_executable(structural_response main.cpp)
 target_link_libraries(structural_response PRIVATE structural_response_app Boost::program_options)

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <iostream>
 
+#include "build_info.h"
 #include "response_case.h"
 #include "results_io.h"
 #include "text_format.h"
@@ -62,6 +63,7 @@ void ResponseCase::fill_summary(const CaseReduction& r, CaseResult& res) const {
   const bool el = elastic_;
   drag::Summary& sum = res.summary;
   sum.set("preset", p_.preset);
+  sum.set("build_commit", apps_build::commit());
   sum.set("case", el ? "elastic" : "rigid");
   sum.set("peak_von_mises_Pa", el ? st_.peak_vm.von_mises : kNaN);
   sum.set("peak_von_mises_x_m", el ? res.peak_location.x() : kNaN);

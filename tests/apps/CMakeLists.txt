@@ -28,6 +28,14 @@ if(Python3_Interpreter_FOUND AND TARGET drag_study)
   set_tests_properties(KillAndResumeDragStudy PROPERTIES LABELS app TIMEOUT 600 RUN_SERIAL TRUE)
 endif()
 
+# A bad input never touches an earlier results folder (each refused, named, every file kept).
+if(Python3_Interpreter_FOUND AND TARGET drag_study)
+  add_test(NAME BadInputKeepsEarlierResults
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_keeps_results.py
+                   $<TARGET_FILE:drag_study> ${CMAKE_CURRENT_BINARY_DIR}/bad_input_scratch)
+  set_tests_properties(BadInputKeepsEarlierResults PROPERTIES LABELS app TIMEOUT 600)
+endif()
+
 # The parameter reference in docs/parameters/ is the apps' own --print-parameters output
 # (scripts/gen_parameter_docs writes it): a declaration changed without regenerating it fails.
 foreach(app drag_study structural_response)

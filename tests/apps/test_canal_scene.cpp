@@ -353,10 +353,12 @@ TEST(ObstacleReplacement, SwappedDepositEqualsADepositBuiltWithIt) {
   EXPECT_THROW(swapped.sim->load_checkpoint(ckpt), dem::Error);  // not without naming it
   swapped.sim->load_checkpoint(ckpt, {"obstacle"});
   run_flow(swapped);
-  // B's own deposit
+  // B's own deposit; its lists rebuilt where the replacement rebuilds the swapped run's (the
+  // list build times set the summation order, hence the last bits)
   auto direct = canal::build_canal(b);
   direct.sim->setup();
   for (long s = 0; s < settle; ++s) direct.sim->step();
+  direct.sim->invalidate_lists();
   run_flow(direct);
   const auto& P = swapped.sim->particles();
   const auto& Q = direct.sim->particles();

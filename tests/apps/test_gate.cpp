@@ -19,6 +19,7 @@ double bead_after_gate(double r, double slot) {
   p.width = 0.03;
   p.wall_height = 0.05;
   p.obstacle = false;
+  p.l_o = p.h_o = p.thickness = 0.01;
   p.radius = r;
   p.radius_scatter = 0;
   p.n_particles = 1;

@@ -29,12 +29,13 @@ TEST(DragCoefficient, Eq8HandComputed) {
               2.0202020202020 / 2, 1e-12);
 }
 
-// g_n = 9.81 cos 43 deg = 7.174579812884 m/s^2; Fr = 3 / sqrt(g_n 0.03) = 6.466397408638.
-TEST(Froude, Eq2WithNormalGravity) {
+// eq. (2): Fr = 3 / sqrt(9.81 x 0.03) = 5.530013; with g_n = 9.81 cos 43 deg = 7.174579812884
+// m/s^2 instead, 3 / sqrt(g_n 0.03) = 6.466397408638.
+TEST(Froude, Eq2WithTheGravityConstant) {
   EXPECT_NEAR(drag::normal_gravity(), 7.174579812884, 1e-11);
   // eq. (2) with the gravity constant (the paper's definition), and the slope-normal variant
   EXPECT_NEAR(drag::froude_number(3.0, 0.03), 3.0 / std::sqrt(9.81 * 0.03), 1e-12);
-  EXPECT_NEAR(drag::froude_number(3.0, 0.03), 5.530107, 1e-6);
+  EXPECT_NEAR(drag::froude_number(3.0, 0.03), 5.530013, 1e-6);
   EXPECT_NEAR(drag::froude_number(3.0, 0.03, drag::normal_gravity()), 6.466397408638, 1e-11);
   EXPECT_THROW(drag::froude_number(3.0, 0.0), dem::Error);
   EXPECT_NEAR(drag::thibert_drag_coefficient(5.5), 1.18, 0.005);  // paper sec. 5.3

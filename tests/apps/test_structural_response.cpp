@@ -252,7 +252,8 @@ void set_tiny_case(sr::Parameters& prm) {
         "Grains/Number of particles=300", "Time/Deposition minimum time=0.02",
         "Time/Deposition maximum time=0.05", "Time/Flow time=0.35",
         "Measurements/Window positions=1", "Measurements/Fine window first=0.5",
-        "Measurements/Fine window last=1", "Response/Flow window distance=1.5",
+        "Measurements/Fine window last=1", "Measurements/Influence windows=0.5, 1",
+        "Measurements/Influence reference windows=1.5", "Response/Flow window distance=1.5",
         "Obstacle/Thickness=0.01", "Coupling/Substeps=2", "Coupling/Start distance=0.05",
         "Output/VTK interval=0.1", "Output/Progress interval=100", "Output/Plots=false"})
     prm.set(s);
