@@ -1,6 +1,9 @@
 // Sphere-wall impacts: planes, rectangles, boxes (faces, edges, corners) and triangle meshes.
 #include <gtest/gtest.h>
 
+#include <memory>
+#include <string>
+
 #include "test_util.h"
 
 using namespace dem;
@@ -146,6 +149,44 @@ TEST(RectangleWall, GateRemovedAtTime) {
   EXPECT_GT(sim.particles().x[0][2], 0.0);
   while (sim.time() < 0.05) sim.step();
   EXPECT_LT(sim.particles().x[0][2], kRadius - 0.004);  // free fall of 1/2 g (0.03 s)^2 = 4.4 mm
+}
+
+// A wall translating until move_until (a lifted gate) stops there exactly, whatever the step phase:
+// displaced by velocity x (move_until - start), then at rest, and a checkpoint taken while it
+// moves or after it stopped restores its position (a loaded scene with the wall at its start).
+TEST(BoxWall, MovingWallStopsAtMoveUntil) {
+  auto prm = basic_params(1e-9, Vec3(0, 0, -9.81), 0.2);
+  auto make = [&] {
+    auto sim = std::make_unique<Simulation>(prm, paper_pairs(false), paper_materials());
+    Box b;
+    b.centre = Vec3(0.03, 0, 0.02);
+    b.half = Vec3(0.005, 0.05, 0.02);
+    sim->walls().add(b, 1, "gate");
+    sim->add_particle(Vec3(0, 0, kRadius + 1e-4), Vec3::Zero(), kRadius, 0);
+    sim->set_dt(0.05 * sim->time_step_limit().dt_critical);
+    sim->setup();
+    return sim;
+  };
+  auto sim = make();
+  for (int k = 0; k < 7; ++k) sim->step();
+  const double t0 = sim->time(), lift = 0.0123, speed = 0.4;
+  Wall& w = sim->walls().walls[0];
+  w.velocity = Vec3(0, 0, speed);
+  w.move_until = t0 + lift / speed;
+  const std::string ckpt = ::testing::TempDir() + "moving_gate.ckpt";
+  bool saved = false;
+  while (sim->time() < t0 + 2 * lift / speed) {
+    sim->step();
+    if (!saved && sim->time() > t0 + 0.5 * lift / speed) sim->save_checkpoint(ckpt), saved = true;
+  }
+  EXPECT_NEAR(sim->walls().boxes[0].centre.z() - 0.02, lift, 1e-15);
+  EXPECT_EQ(w.velocity.norm(), 0.0);
+  // resumed from the mid-lift checkpoint into a scene whose gate stands at its start
+  auto again = make();
+  again->load_checkpoint(ckpt);
+  while (again->step_count() < sim->step_count()) again->step();
+  EXPECT_EQ(again->walls().boxes[0].centre, sim->walls().boxes[0].centre);
+  EXPECT_EQ(again->particles().x[0], sim->particles().x[0]);
 }
 
 // A mesh whose vertices move: the contact uses the velocity interpolated at the contact point, so
