@@ -94,7 +94,7 @@ def plot_load_history(d, s):
     if t0 is not None and t1 is not None:
         ax.axvspan(t0, t1, color="tab:blue", alpha=0.12, label="steady phase")
     # the paper's experiments: a steady load of about 15 N, spread 3.5 % over 8 histories
-    if get(s, "preset") == "paper" and get(s, "h_o_m") == 0.04 and get(s, "obstacle_shape") == "frontal":
+    if s.get("preset") == "paper" and get(s, "h_o_m") == 0.04 and s.get("obstacle_shape") == "frontal":
         ax.axhspan(15 * 0.965, 15 * 1.035, color="tab:green", alpha=0.3,
                    label="paper's experiments: 15 N +- 3.5 %")
     f, sc = get(s, "F_steady_N"), get(s, "force_scatter")
@@ -116,7 +116,7 @@ def plot_thickness(d, s):
     ho = get(s, "h_o_m")
     if ho is not None:
         ax.axhline(100 * ho, color="tab:red", ls=":", label="obstacle height h_o")
-    if get(s, "preset") == "paper":
+    if s.get("preset") == "paper":
         # the paper's flow depth, from its F = 15 N, Fr = 5.5, Cd 1.5-2.5 (docs/drag-study.md)
         ax.axhspan(2.5, 3.5, color="tab:green", alpha=0.2, label="paper: 2.5-3.5 cm")
     ax.set_xlabel("D_s / l_o")
