@@ -1,9 +1,15 @@
 #!/usr/bin/env python3
 """Soak: the drag study's quick preset run end to end with different seeds (the radius and
-jitter generator, Grains/Seed), one after the other. For each run: the exit status, the mass
-balance (summary.json's mass_balance_error_kg against the inserted mass), the peak resident
-memory of the process (getrusage of the child), the wall time and the steady load. Writes
-docs/results/reliability/soak.json (or --json) with the build (git commit) and the processor.
+jitter generator, Grains/Seed), one after the other, with the engine's energy ledger booked
+(Output/Energy ledger). For each run: the exit status, the mass balance (summary.json's
+mass_balance_error_kg against the inserted mass), the impulse audit (impulse_residual_rel: the
+particles' momentum change against the impulses of the walls and gravity, less the momentum the
+removed beads carried out), the energy ledger's balance (energy_ledger_residual_rel), the peak
+resident memory of the process (getrusage of the child), the wall time and the steady load.
+A run passes when it exits 0, its mass balance closes to 1e-12, its impulse audit to 1e-10 and
+its energy ledger to 1e-2 of the terms' size (the ledger closes to the integrator's O(dt^2)
+error, not to rounding). Writes docs/results/reliability/soak.json (or --json) with the build
+(git commit) and the processor.
 
 usage: bench/run_soak.py [--exe build/apps/drag_study/drag_study] [--runs 10] [--threads 2]
 """
@@ -44,6 +50,7 @@ def main():
             out = os.path.join(scratch, f"seed{seed}")
             cmd = [a.exe, "--preset", "quick", "--set", f"Grains/Seed={seed}",
                    "--set", "Output/Plots=false", "--set", "Output/VTK interval=0",
+                   "--set", "Output/Energy ledger=true",
                    "--output", out]
             t0 = time.time()
             log = open(out + ".log", "w")
@@ -59,13 +66,25 @@ def main():
                 s = json.load(open(os.path.join(out, "summary.json")))
                 r["mass_balance_error_kg"] = s["mass_balance_error_kg"]
                 r["mass_balance_error_rel"] = s["mass_balance_error_kg"] / s["mass_inserted_kg"]
+                r["impulse_residual_rel"] = s["impulse_residual_rel"]
+                r["impulse_audit_exact"] = bool(s["impulse_audit_exact"])
+                r["energy_ledger_residual_rel"] = s["energy_ledger_residual_rel"]
+                r["energy_dissipated_J"] = s["energy_dissipated_J"]
                 r["steady_force_N"] = s["steady_force_N"]
                 r["Cd"] = s["Cd"]
+                r["build_commit"] = s.get("build_commit", "")
+            r["closed"] = (rc == 0 and abs(r["mass_balance_error_rel"]) <= 1e-12
+                           and r["impulse_audit_exact"] and r["impulse_residual_rel"] <= 1e-10
+                           and r["energy_ledger_residual_rel"] <= 1e-2) if rc == 0 else False
             runs.append(r)
             print(json.dumps(r), flush=True)
     rss = [r["peak_rss_MiB"] for r in runs]
     result = {"commit": commit, "processor": processor(), "threads": a.threads,
               "runs": runs, "all_exit_0": all(r["exit_code"] == 0 for r in runs),
+              "all_closed": all(r["closed"] for r in runs),
+              "max_impulse_residual_rel": max(r.get("impulse_residual_rel", 1) for r in runs),
+              "max_energy_ledger_residual_rel": max(r.get("energy_ledger_residual_rel", 1)
+                                                    for r in runs),
               "max_mass_balance_error_rel": max(abs(r.get("mass_balance_error_rel", 1))
                                                 for r in runs),
               "peak_rss_MiB_min_max": [min(rss), max(rss)]}
@@ -74,7 +93,7 @@ def main():
         json.dump(result, f, indent=1)
     os.replace(a.json + ".tmp", a.json)
     print("wrote", a.json)
-    return 0 if result["all_exit_0"] else 1
+    return 0 if result["all_exit_0"] and result["all_closed"] else 1
 
 
 if __name__ == "__main__":

@@ -28,7 +28,7 @@ const char* parameter_path(const std::string& field) {
       {"lattice_spacing", "Grains/Lattice spacing"}, {"jitter", "Grains/Jitter"},
       {"dt_fraction", "Time/Time step fraction"}, {"max_wall_overlap", "Time/Maximum wall overlap"},
       {"sleep_speed", "Time/Sleep speed"}, {"sleep_steps", "Time/Sleep steps"},
-      {"skin", "Time/Verlet skin"}};
+      {"skin", "Time/Verlet skin"}, {"track_energy", "Output/Energy ledger"}};
   const auto it = path.find(field);
   return it == path.end() ? "" : it->second;
 }
@@ -101,6 +101,9 @@ void validate(const CanalParams& p) {
   require(p.sleep_speed >= 0 && std::isfinite(p.sleep_speed), "sleep_speed", p.sleep_speed,
           ">= 0 (0: off)");
   require(p.sleep_steps >= 1, "sleep_steps", p.sleep_steps, ">= 1");
+  require(!(p.track_energy && p.sleep_speed > 0), "track_energy", p.track_energy,
+          "false while 'Time/Sleep speed' > 0 (the ledger sums every contact each step, sleeping "
+          "grains skip theirs)");
   require(p.skin >= 0, "skin", p.skin, ">= 0 m");
   require_pair(p.grain_grain, "grain-grain");
   require_pair(p.grain_wall, "grain-wall");
@@ -231,6 +234,7 @@ CanalScene build_canal(const CanalParams& p) {
   sp.max_wall_overlap_fraction = p.max_wall_overlap;
   sp.sleep_speed = p.sleep_speed;
   sp.sleep_steps = p.sleep_steps;
+  sp.track_energy = p.track_energy;
   sc.sim = std::make_unique<dem::Simulation>(sp, make_pairs(p), make_materials(p));
   dem::Simulation& sim = *sc.sim;
 

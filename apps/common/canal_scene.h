@@ -90,6 +90,8 @@ struct CanalParams {
   /// sleeping grains (dem::SimulationParams::sleep_speed, m/s; 0: off) and their steps
   double sleep_speed = 0;
   int sleep_steps = 1000;
+  /// the engine's energy ledger (dem::SimulationParams::track_energy; not with sleeping grains)
+  bool track_energy = false;
 };
 
 /// Derived positions of the scene (m), for the measurements.

@@ -286,6 +286,11 @@ void declare_run(Declarer& d) {
         "Wall-clock seconds between progress lines.");
   d.entry("Plots", "true", Patterns::Bool(),
         "Run scripts/plot_drag_study.py on the results at the end.");
+  d.entry("Energy ledger", "false", Patterns::Bool(),
+        "Book the engine's energy ledger every step (kinetic, gravitational and contact elastic "
+        "energy, the normal and friction losses, the energy of removed beads) and write its "
+        "balance to summary.json. It sums every contact each step through the per-pair loop, so "
+        "the run is several times slower; not with Time/Sleep speed > 0.");
   d.leave();
 }
 
@@ -457,6 +462,7 @@ StudyParams StudyParameters::get() const {
   s.checkpoint_minutes = P.get_double("Checkpoint interval");
   s.progress_seconds = P.get_double("Progress interval");
   s.plots = P.get_bool("Plots");
+  c.track_energy = P.get_bool("Energy ledger");
   P.leave_subsection();
 
   // --- cross-checks: each names the entries involved and their values

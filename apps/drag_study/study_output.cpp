@@ -214,6 +214,23 @@ void DragStudy::write_summary(const Reduction& r) const {
   sum.set("mass_removed_kg", balance_.mass_removed());
   sum.set("mass_balance_error_kg",
           balance_.mass_in_canal() + balance_.mass_removed() - balance_.mass_inserted());
+  {  // the engine's impulse audit (dem/momentum.h) and, when booked, its energy ledger
+    const dem::Vec3 p_now = sim.total_momentum();
+    const dem::MomentumLedger& ml = sim.momentum();
+    sum.set("impulse_residual_N_s", ml.residual(p_now).norm());
+    sum.set("impulse_residual_rel", ml.residual(p_now).norm() / ml.scale(p_now));
+    sum.set("impulse_audit_exact", sim.momentum_audit_exact() ? 1.0 : 0.0);
+    sum.set("impulse_from_walls_N_s", ml.wall_impulse.norm());
+    if (sim.params().track_energy) {
+      const dem::EnergyLedger& e = sim.energy();
+      const double scale = std::abs(e.inserted) + std::abs(e.removed) + e.dissipated() +
+                           std::abs(e.wall_work) + std::abs(e.mechanical());
+      sum.set("energy_ledger_residual_J", e.total());
+      sum.set("energy_ledger_residual_rel", std::abs(e.total()) / scale);
+      sum.set("energy_dissipated_J", e.dissipated());
+      sum.set("energy_removed_J", e.removed);
+    }
+  }
   sum.set("simulated_time_s", sim.time());
   sum.set("gate_time_s", st_.gate_time);
   sum.set("gate_opening_m", c.gate_opening);

@@ -64,8 +64,9 @@ struct CaseState {
   double mass_in_canal = 0;     ///< at the last MassBalance::check (restore() does not take it)
 };
 
-/// The case's checkpoint in `dir` (response_checkpoint.cpp): engine.ckpt, structure.ckpt (when
-/// there is a plate), case.ckpt, each through a temporary file, case.ckpt last.
+/// The case's checkpoint in `dir` (response_checkpoint.cpp): engine-<step>.ckpt,
+/// structure-<step>.ckpt (when there is a plate), case.ckpt, each through a temporary file,
+/// case.ckpt last (it names the step), then the other steps' files removed.
 void save_case(const std::string& dir, const std::string& prm_text, const dem::Simulation& sim,
                const structure::ElasticObstacle* plate, const coupling::CoupledSolver* coupler,
                const LoadBins& bins, const CaseState& st, double wall_total);

@@ -1,9 +1,11 @@
-// A structural-response case's checkpoint, per case in <case out>/checkpoint/: engine.ckpt
-// (dem::Simulation), structure.ckpt (the plate's ElasticObstacle::save_state, elastic case only),
-// case.ckpt (parameter text, step, coupler flag, coupler state, load bins, the case's samples,
-// peaks and schedules). With resume a case continues from them (same parameter text; bitwise
-// identical to an uninterrupted run at the same thread count); a finished case goes straight to
-// its reduction.
+// A structural-response case's checkpoint, per case in <case out>/checkpoint/: engine-<step>.ckpt
+// (dem::Simulation), structure-<step>.ckpt (the plate's ElasticObstacle::save_state, elastic case
+// only), case.ckpt (parameter text, step, coupler flag, coupler state, load bins, the case's
+// samples, peaks and schedules). case.ckpt is written last and names the step of the other two:
+// a run killed at any moment leaves a case.ckpt whose files exist and belong to it (the files of
+// earlier steps are removed only after it). With resume a case continues from them (same
+// parameter text; bitwise identical to an uninterrupted run at the same thread count); a
+// finished case goes straight to its reduction.
 #include <deal.II/base/multithread_info.h>
 #include <omp.h>
 
@@ -56,21 +58,42 @@ void state_io(IO& io, St& st) {
 
 constexpr char kCaseMagic[8] = {'S', 'R', 'C', 'A', 'S', 'E', '0', '1'};
 
+std::string step_file(const std::string& dir, const char* what, long step) {
+  return dir + "/" + what + "-" + std::to_string(step) + ".ckpt";
+}
+
+/// Removes dir's <what>-<step>.ckpt files of other steps than `keep` (and the unnamed ones of
+/// the earlier layout).
+void remove_other_steps(const std::string& dir, const char* what, long keep) {
+  const std::string prefix = std::string(what) + "-", keep_name = fs::path(step_file(dir, what, keep)).filename();
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    const bool stepped = name.rfind(prefix, 0) == 0 && name.size() > prefix.size() + 5 &&
+                         name.compare(name.size() - 5, 5, ".ckpt") == 0;
+    if ((stepped && name != keep_name) || name == std::string(what) + ".ckpt") {
+      std::error_code ec;
+      fs::remove(e.path(), ec);
+    }
+  }
+}
+
 }  // namespace
 
 using apps_ckpt::atomic_write;
 
-// The case's checkpoint in `dir`: engine.ckpt (dem), structure.ckpt (the plate, when there is
-// one), case.ckpt (magic, parameter text, OpenMP and deal.II thread counts, step, plate time,
-// coupler flag, wall seconds, coupler state, load bins, case state), each through a temporary
-// file, case.ckpt last: its step and plate time tell load_case whether the other two belong to it.
+// The case's checkpoint in `dir`: engine-<step>.ckpt (dem), structure-<step>.ckpt (the plate,
+// when there is one), case.ckpt (magic, parameter text, OpenMP and deal.II thread counts, step,
+// plate time, coupler flag, wall seconds, coupler state, load bins, case state), each through a
+// temporary file, case.ckpt last (it names the step of the other two), then the files of earlier
+// steps removed.
 void save_case(const std::string& dir, const std::string& prm_text, const dem::Simulation& sim,
                const structure::ElasticObstacle* plate, const coupling::CoupledSolver* coupler,
                const LoadBins& bins, const CaseState& st, double wall_total) {
   fs::create_directories(dir);
-  sim.save_checkpoint(dir + "/engine.ckpt");
+  const long step = sim.step_count();
+  sim.save_checkpoint(step_file(dir, "engine", step));
   if (plate)
-    atomic_write(dir + "/structure.ckpt", [&](const std::string& tmp) {
+    atomic_write(step_file(dir, "structure", step), [&](const std::string& tmp) {
       std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
       if (!out) throw dem::Error("cannot write structure checkpoint '" + tmp + "'");
       plate->save_state(out);
@@ -95,6 +118,8 @@ void save_case(const std::string& dir, const std::string& prm_text, const dem::S
     out.close();
     if (!out) throw dem::Error("writing case checkpoint '" + tmp + "' failed (disk full?)");
   });
+  remove_other_steps(dir, "engine", step);
+  remove_other_steps(dir, "structure", step);
 }
 
 // Continues a case from its checkpoint in `dir`, in the resume order of coupled_solver.h: the
@@ -127,13 +152,18 @@ void load_case(const std::string& dir, const std::string& prm_text, const std::s
               << fe_threads << " deal.II threads), this run has " << omp_get_max_threads() << " ("
               << fe_now << "): the continuation is valid but not bitwise identical" << std::endl;
   coupling::CoupledSolver* coupler = has_coupler ? &make_coupler() : nullptr;
-  sim.load_checkpoint(dir + "/engine.ckpt");
+  const std::string ep = step_file(dir, "engine", step);
+  if (!fs::exists(ep))
+    throw dem::Error("--resume: case checkpoint '" + path + "' is at step " +
+                     std::to_string(step) + " but its engine checkpoint '" + ep +
+                     "' is missing");
+  sim.load_checkpoint(ep);
   if (sim.step_count() != step)
-    throw dem::Error("--resume: engine checkpoint at step " + std::to_string(sim.step_count()) +
-                     " but case checkpoint '" + path + "' at step " + std::to_string(step) +
-                     " (interrupted while writing?)");
+    throw dem::Error("--resume: engine checkpoint '" + ep + "' at step " +
+                     std::to_string(sim.step_count()) + " but case checkpoint '" + path +
+                     "' at step " + std::to_string(step) + " (the file was replaced?)");
   if (plate) {
-    const std::string sp = dir + "/structure.ckpt";
+    const std::string sp = step_file(dir, "structure", step);
     std::ifstream sin(sp, std::ios::binary);
     if (!sin) throw dem::Error("--resume: no structure checkpoint '" + sp + "'");
     try {

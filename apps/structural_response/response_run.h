@@ -13,7 +13,7 @@
 // reference. Files: see docs/structural-response.md, "The app".
 //
 // Checkpoints (every Output/Checkpoint interval wall minutes and once after the loop), per case in
-// <case out>/checkpoint/: engine.ckpt (dem::Simulation), structure.ckpt (the plate's
+// <case out>/checkpoint/: engine-<step>.ckpt (dem::Simulation), structure-<step>.ckpt (the plate's
 // ElasticObstacle::save_state, elastic case only), case.ckpt (parameter text, step, coupler flag,
 // coupler state, load bins, the case's samples, peaks and schedules). With resume a case continues
 // from them (same parameter text; bitwise identical to an uninterrupted run at the same thread

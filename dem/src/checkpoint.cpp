@@ -15,7 +15,10 @@
 namespace dem {
 
 namespace {
-constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '5'};  // 5: walls' move_until
+// 5: walls' move_until; 6: the impulse audit (a format-5 file is read, its audit starting at the
+// load)
+constexpr char kMagic[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '6'};
+constexpr char kMagic5[8] = {'D', 'E', 'M', 'C', 'K', 'P', 'T', '5'};
 
 template <class IO, class P>
 void particles_io(IO& io, P& p) {
@@ -98,6 +101,7 @@ void Simulation::save_checkpoint(const std::string& path) const {
   io::Writer w(out);
   w.pod(time_); w.pod(step_); w.pod(builds_); w.pod(next_id_); w.pod(prm_.dt);
   w.pod(removed_total_); w.pod(inserted_total_); w.pod(removed_outflow_); w.pod(ledger_);
+  w.pod(momentum_);
   w.pod(last_kinetic_); w.pod(reference_kinetic_); w.pod(elastic_bound_);
   w.pod(last_elastic_bound_);
   w.pod(energy_floor_); w.pod(skin_); w.pod(wall_disp_since_build_); w.pod(need_rebuild_);
@@ -174,13 +178,15 @@ void Simulation::read_checkpoint(const std::string& path,
   if (!in) throw Error("cannot open checkpoint '" + path + "'");
   char magic[8];
   in.read(magic, 8);
-  if (!in || std::memcmp(magic, kMagic, 8) != 0)
+  const bool format5 = in && std::memcmp(magic, kMagic5, 8) == 0;
+  if (!in || (std::memcmp(magic, kMagic, 8) != 0 && !format5))
     throw Error("'" + path + "' is not a DEM checkpoint of this version");
   io::Reader r(in, path);
   const std::string where = "checkpoint '" + path + "'";
   double dt = 0;
   r.pod(time_); r.pod(step_); r.pod(builds_); r.pod(next_id_); r.pod(dt);
   r.pod(removed_total_); r.pod(inserted_total_); r.pod(removed_outflow_); r.pod(ledger_);
+  if (!format5) r.pod(momentum_);
   r.pod(last_kinetic_); r.pod(reference_kinetic_); r.pod(elastic_bound_);
   r.pod(last_elastic_bound_);
   r.pod(energy_floor_); r.pod(skin_); r.pod(wall_disp_since_build_); read_bool(r, need_rebuild_);
@@ -400,6 +406,11 @@ void Simulation::read_checkpoint(const std::string& path,
   for (ParticleId id : p_.id)  // ids index tables of next_id_ entries
     if (id >= next_id_) throw Error(where + " is corrupt: a particle of id " + std::to_string(id));
   any_fixed_ = p_.any_fixed();
+  free_mass_ = integrated_mass();
+  if (format5) {  // no audit in the file: it starts here
+    momentum_ = MomentumLedger{};
+    momentum_.initial = total_momentum();
+  }
   loads_cleared_ = false;  // the loads come from the file (a run stopped mid-step had zeroed them)
   ++list_version_;         // a list of its own
   choose_kernels();

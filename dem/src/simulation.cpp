@@ -139,6 +139,10 @@ ParticleId Simulation::add_particle(const Vec3& x, const Vec3& v, double radius,
   outflow_mark_.push_back(0);
   x_at_build_.push_back(x);
   ++inserted_total_;
+  if (setup_done_) {
+    momentum_.inserted += p_.m[i] * v;
+    free_mass_ += p_.m[i];
+  }
   if (prm_.track_energy && setup_done_)
     ledger_.inserted += 0.5 * p_.m[i] * v.squaredNorm() - p_.m[i] * prm_.gravity.dot(x);
   need_rebuild_ = true;
@@ -152,6 +156,7 @@ ParticleId Simulation::add_fixed_particle(const Vec3& x, double radius, int mate
                 "(the ledger would miss the skipped contacts between them)");
   const ParticleId pid = add_particle(x, Vec3::Zero(), radius, material);
   p_.motion.back() = kFixed;
+  if (setup_done_) free_mass_ -= p_.m.back();
   any_fixed_ = true;
   return pid;
 }
@@ -224,6 +229,9 @@ void Simulation::setup() {
     ledger_.gravity = pg;
     ledger_.inserted = ledger_.mechanical();  // the initial state counts as inserted energy
   }
+  momentum_ = MomentumLedger{};
+  momentum_.initial = total_momentum();
+  free_mass_ = integrated_mass();
   last_kinetic_ = 0;
   for (std::size_t i = 0; i < p_.size(); ++i) last_kinetic_ += 0.5 * p_.m[i] * p_.v[i].squaredNorm();
   last_elastic_bound_ = elastic_bound_;
@@ -294,8 +302,31 @@ void Simulation::after_kicks(const std::vector<detail::KickSums>& part) {
   detail::KickSums k;
   for (const auto& s : part) k.add(s);  // in thread order
   if constexpr (Second && First) loads_cleared_ = true;
+  if constexpr (Second) book_half_kick();
+  if constexpr (First) book_half_kick();
   if constexpr (Second) after_second_kick(k.kt, k.kr, k.pg, k.bad_v);
   if constexpr (First) after_first_kick(k);
+}
+
+void Simulation::book_half_kick() {
+  // the walls hold the loads of the evaluation this half kick integrates
+  Vec3 on_walls = Vec3::Zero();
+  for (const Wall& w : walls_.walls) on_walls += w.force;
+  momentum_.wall_impulse -= 0.5 * prm_.dt * on_walls;
+  momentum_.gravity_impulse += 0.5 * prm_.dt * free_mass_ * prm_.gravity;
+}
+
+double Simulation::integrated_mass() const {
+  double m = 0;
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    if (p_.motion[i] != kFixed) m += p_.m[i];
+  return m;
+}
+
+Vec3 Simulation::total_momentum() const {
+  Vec3 s = Vec3::Zero();
+  for (std::size_t i = 0; i < p_.size(); ++i) s += p_.m[i] * p_.v[i];
+  return s;
 }
 
 void Simulation::rebuild() {
@@ -326,6 +357,7 @@ void Simulation::rebuild() {
       if (remove_mark_[i]) {
         ++removed_total_;
         if (outflow_mark_[i]) ++removed_outflow_;
+        momentum_.removed += p_.m[i] * p_.v[i];
         if (prm_.track_energy)
           ledger_.removed += 0.5 * p_.m[i] * p_.v[i].squaredNorm() +
                              0.5 / p_.inv_I[i] * p_.w[i].squaredNorm() -
@@ -341,6 +373,7 @@ void Simulation::rebuild() {
     }
     p_.compact(keep);
     any_fixed_ = p_.any_fixed();
+    free_mass_ = integrated_mass();
     remove_mark_.assign(p_.size(), 0);
     outflow_mark_.assign(p_.size(), 0);
   }

@@ -34,6 +34,34 @@ bool over_neighbour(const TriangleMesh& m, int t, int k, const Vec3& x, const Ve
   return (x - q).dot(inward / len) > eps;
 }
 
+/// Planes, rectangles and boxes: nearest first, a contact whose point lies on the surface of
+/// one already accepted is the same contact (coplanar tiles meeting at a seam, a box stacked on
+/// another with the same side): one grain, one point, one force.
+void dedup_flat(const WallSet& walls, const WallList& wl, double r,
+                std::vector<WallCandidate>& cand) {
+  thread_local std::vector<std::size_t> flat;
+  flat.clear();
+  for (std::size_t k = 0; k < cand.size(); ++k)
+    if (walls.walls[wl.wall[cand[k].entry]].kind != WallKind::Mesh) flat.push_back(k);
+  if (flat.size() < 2) return;
+  std::sort(flat.begin(), flat.end(), [&](std::size_t a, std::size_t c) {
+    if (cand[a].hit.distance != cand[c].hit.distance)
+      return cand[a].hit.distance < cand[c].hit.distance;
+    return cand[a].entry < cand[c].entry;
+  });
+  const double eps = 1e-9 * std::max(r, 1e-12) + 1e-12;
+  for (std::size_t a = 1; a < flat.size(); ++a) {
+    WallCandidate& cd = cand[flat[a]];
+    for (std::size_t b = 0; b < a && cd.accepted; ++b) {
+      const WallCandidate& other = cand[flat[b]];
+      if (!other.accepted) continue;
+      const int ow = wl.wall[other.entry];
+      const WallHit on = closest_on_wall(walls, ow, wl.prim[other.entry], cd.hit.point);
+      if (std::abs(on.distance) < eps) cd.accepted = false;
+    }
+  }
+}
+
 }  // namespace
 
 void select_wall_contacts(const WallSet& walls, const WallList& wl, const Vec3& x, double r,
@@ -51,6 +79,7 @@ void select_wall_contacts(const WallSet& walls, const WallList& wl, const Vec3& 
       any_mesh = any_mesh || mesh;
     }
   }
+  dedup_flat(walls, wl, r, cand);
   if (!any_mesh) return;
   thread_local std::vector<std::size_t> order;
   thread_local std::vector<Vec3> face_n;  // oriented towards x, per candidate

@@ -19,8 +19,11 @@ struct WallCandidate {
 };
 
 /// Selects the contacts of a particle (centre x, radius r) with its candidate walls, the wall
-/// list entries [b, e), into cand (in entry order; `accepted` marks the contacts). Every contact
-/// of a plane, rectangle or box counts. On a triangle mesh the candidates are taken nearest first
+/// list entries [b, e), into cand (in entry order; `accepted` marks the contacts). Contacts with
+/// planes, rectangles and boxes are taken nearest first, and one counts unless its point lies on
+/// the surface of one already counted (coplanar tiles at their seam, stacked boxes: the same
+/// point, so one contact; its tangential history starts afresh when the grain passes from one
+/// such wall to the next). On a triangle mesh the candidates are taken nearest first
 /// (ties: face before edge before vertex, then list order), and one counts unless
 /// - an accepted one lies on the same smooth patch with a face normal within the patch angle
 ///   (TriangleMesh::patch: a grain touches a smooth surface once, however it is triangulated;

@@ -79,6 +79,23 @@ void wall_row(const LoopInputs& in, std::size_t i, std::vector<WallAccum>& acc,
       break;
     }
   }
+  // history hand-off between flat walls (planes, rectangles, boxes) that continue each other: a
+  // new contact takes over the history of one that selection dropped as its duplicate (a grain
+  // rolling over the seam of two coplanar tiles)
+  for (auto& cd : cand) {
+    if (!cd.accepted || wl.state[cd.entry].active()) continue;
+    const int w = wl.wall[cd.entry];
+    if (in.walls.walls[w].kind == WallKind::Mesh) continue;
+    for (const auto& o : cand) {
+      if (o.accepted || !wl.state[o.entry].active()) continue;
+      if (in.walls.walls[wl.wall[o.entry]].kind == WallKind::Mesh) continue;
+      const WallHit on = closest_on_wall(in.walls, w, wl.prim[cd.entry], o.hit.point);
+      if (!(std::abs(on.distance) < 1e-9 * ri + 1e-12)) continue;
+      wl.state[cd.entry] = wl.state[o.entry];
+      wl.state[o.entry].reset();
+      break;
+    }
+  }
   // contacts that ended
   {
     std::size_t k = 0;

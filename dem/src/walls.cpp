@@ -209,10 +209,14 @@ double WallSet::advance(double time, double dt) {
   for (auto& w : walls) {
     if (w.kind == WallKind::Mesh) {
       auto& m = meshes[w.index];
+      // the torque reference moves with the vertices' mean (rigidly with a rigid motion)
+      Vec3 mean = Vec3::Zero();
       for (std::size_t k = 0; k < m.vertices.size(); ++k) {
         m.vertices[k] += dt * m.vertex_velocity[k];
+        mean += m.vertex_velocity[k];
         dmax = std::max(dmax, dt * m.vertex_velocity[k].norm());
       }
+      if (!m.vertices.empty()) w.torque_ref += dt / double(m.vertices.size()) * mean;
       continue;
     }
     if (w.velocity.squaredNorm() == 0) continue;
@@ -309,10 +313,17 @@ WallHit closest_on_box(const Box& b, const Vec3& x) {
   const Vec3 l = b.rot.transpose() * (x - b.centre);
   const Vec3 lc = l.cwiseMax(-b.half).cwiseMin(b.half);
   int clamped = 0;
-  for (int k = 0; k < 3; ++k) clamped += (lc[k] != l[k]);
+  Vec3 outward = Vec3::Zero();  // local: the faces whose slab the centre is beyond
+  for (int k = 0; k < 3; ++k)
+    if (lc[k] != l[k]) {
+      ++clamped;
+      outward[k] = l[k] > lc[k] ? 1 : -1;
+    }
   if (clamped > 0) {
+    // a centre within rounding of the surface has no direction to the closest point: the normal
+    // is then the outward normal of the face (edge, corner: their faces' mean) it lies beyond
     const Vec3 c = b.centre + b.rot * lc;
-    return from_point(x, c, Vec3::UnitZ(), clamped - 1);
+    return from_point(x, c, b.rot * outward.normalized(), clamped - 1);
   }
   // centre inside: leave through the nearest face
   int axis = 0;

@@ -126,20 +126,25 @@ namespace structure
   void
   ElasticObstacle::write_history_row(double time)
   {
-    if (!history_file.is_open())
-      {
-        std::filesystem::create_directories(prm.output_folder);
-        history_file.open(std::filesystem::path(prm.output_folder) / "history.csv");
-        history_file << "time_s,tip_ux_m,tip_uy_m,tip_uz_m,reaction_x_N,reaction_y_N,"
-                        "reaction_z_N,kinetic_J,strain_J,damping_dissipation_J,"
-                        "external_work_J\n";
-        history_file << std::setprecision(12);
-      }
+    if (history_text.empty())
+      history_text = "time_s,tip_ux_m,tip_uy_m,tip_uz_m,reaction_x_N,reaction_y_N,"
+                     "reaction_z_N,kinetic_J,strain_J,damping_dissipation_J,"
+                     "external_work_J\n";
     const Tensor<1, 3> u = tip_displacement();
-    history_file << time << ',' << u[0] << ',' << u[1] << ',' << u[2] << ',' << reaction[0]
-                 << ',' << reaction[1] << ',' << reaction[2] << ',' << kinetic_energy() << ','
-                 << strain_energy() << ',' << work_damping << ',' << work_external << '\n';
-    history_file.flush();
+    std::ostringstream row;
+    row << std::setprecision(12) << time << ',' << u[0] << ',' << u[1] << ',' << u[2] << ','
+        << reaction[0] << ',' << reaction[1] << ',' << reaction[2] << ',' << kinetic_energy()
+        << ',' << strain_energy() << ',' << work_damping << ',' << work_external << '\n';
+    history_text += row.str();
+    const std::filesystem::path dir(prm.output_folder);
+    std::filesystem::create_directories(dir);
+    {
+      std::ofstream out(dir / "history.csv.tmp", std::ios::trunc);
+      out << history_text;
+      out.close();
+      AssertThrow(out, ExcMessage("cannot write " + (dir / "history.csv").string()));
+    }
+    std::filesystem::rename(dir / "history.csv.tmp", dir / "history.csv");
   }
 
   StressPeak

@@ -238,6 +238,12 @@ TEST(CanalScene, BadParametersNameTheValue) {
   p = tiny();
   p.grain_grain.en = 1.5;
   expect_error(p, "grain-grain");
+  // the energy ledger with sleeping grains: contradictory, both entries named
+  p = tiny();
+  p.track_energy = true;
+  p.sleep_speed = 1e-3;
+  expect_error(p, "'Output/Energy ledger' (track_energy)");
+  expect_error(p, "Time/Sleep speed");
 }
 
 TEST(DragStudyParameters, DefaultsArePaperAndQuickReduces) {

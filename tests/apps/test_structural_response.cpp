@@ -357,8 +357,21 @@ TEST(StructuralResponseRun, InterruptedTinyCaseResumesBitwise) {
 
   p.stop_at_step = stop_deposition;
   EXPECT_TRUE(sr::run_case(p, b, true, text).stopped);
-  for (const char* f : {"engine.ckpt", "structure.ckpt", "case.ckpt"})
-    EXPECT_TRUE(std::filesystem::exists(b + "/checkpoint/" + f)) << f;
+  // one set: case.ckpt and the engine and plate files of its step (earlier steps removed)
+  const auto step_files = [&](const std::string& what) {
+    std::vector<std::string> names;
+    for (const auto& e : std::filesystem::directory_iterator(b + "/checkpoint")) {
+      const std::string n = e.path().filename().string();
+      if (n.rfind(what + "-", 0) == 0) names.push_back(n);
+    }
+    return names;
+  };
+  EXPECT_TRUE(std::filesystem::exists(b + "/checkpoint/case.ckpt"));
+  for (const std::string what : {"engine", "structure"}) {
+    const auto names = step_files(what);
+    ASSERT_EQ(names.size(), 1u) << what;
+    EXPECT_NE(names[0].find(".ckpt"), std::string::npos) << names[0];
+  }
   EXPECT_FALSE(std::filesystem::exists(b + "/response_history.csv"));
   // a physics entry changed: refused, naming it (comments and Output/ entries may change)
   const std::string other = error_of([&] {
@@ -369,6 +382,18 @@ TEST(StructuralResponseRun, InterruptedTinyCaseResumesBitwise) {
 
   p.stop_at_step = stop_coupled;
   EXPECT_TRUE(sr::run_case(p, b, true, text, true).stopped);
+  // a kill while the next checkpoint was being written: its engine and plate files written, its
+  // case.ckpt not yet (a temporary file left half written). The resume must take the last
+  // complete set and still repeat the uninterrupted run.
+  for (const std::string what : {"engine", "structure"}) {
+    const auto names = step_files(what);
+    ASSERT_EQ(names.size(), 1u) << what;
+    const std::string step = names[0].substr(what.size() + 1, names[0].size() - what.size() - 6);
+    std::filesystem::copy_file(b + "/checkpoint/" + names[0],
+                               b + "/checkpoint/" + what + "-" +
+                                   std::to_string(std::stol(step) + 977) + ".ckpt");
+  }
+  std::ofstream(b + "/checkpoint/case.ckpt.tmp") << "SRCASE01 half written";
   p.stop_at_step = 0;
   const sr::CaseResult resumed = sr::run_case(p, b, true, text, true);
   ASSERT_FALSE(resumed.stopped);

@@ -48,9 +48,12 @@ std::string seed_checkpoint(const std::string& path) {
   return read_file(path);
 }
 
-// Offsets in a checkpoint of this build: the 8-byte magic, 16 eight-byte scalars and the 80-byte
-// energy ledger before need_rebuild (one byte), then the particle arrays, each a count and data.
-constexpr std::size_t kNeedRebuild = 8 + 8 * 8 + 80 + 7 * 8;
+// Offsets in a checkpoint of this build: the 8-byte magic, 15 eight-byte scalars, the 80-byte
+// energy ledger and the 120-byte impulse audit before need_rebuild (one byte), then the particle
+// arrays, each a count and data.
+static_assert(sizeof(dem::EnergyLedger) == 80 && sizeof(dem::MomentumLedger) == 120,
+              "the offsets below assume these sizes");
+constexpr std::size_t kNeedRebuild = 8 + 8 * 8 + 80 + 120 + 7 * 8;
 constexpr std::size_t kParticles = kNeedRebuild + 1;
 
 }  // namespace

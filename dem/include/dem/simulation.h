@@ -26,6 +26,7 @@
 #include "dem/contact_laws.h"
 #include "dem/energy.h"
 #include "dem/materials.h"
+#include "dem/momentum.h"
 #include "dem/neighbour.h"
 #include "dem/particles.h"
 #include "dem/walls.h"
@@ -121,6 +122,13 @@ class Simulation {
   const PairTable& pairs() const { return pairs_; }
   const std::vector<Material>& materials() const { return materials_; }
   const EnergyLedger& energy() const { return ledger_; }
+  /// The impulse audit (dem/momentum.h), booked every half kick; always on.
+  const MomentumLedger& momentum() const { return momentum_; }
+  /// sum m v over the particles present (N s).
+  Vec3 total_momentum() const;
+  /// Whether the impulse audit must close: no sleeping grain and no fixed sphere (whose weight and
+  /// loads the kicks skip) in the run.
+  bool momentum_audit_exact() const { return prm_.sleep_speed <= 0 && !any_fixed_; }
   TimeStepLimit time_step_limit() const;
   long list_builds() const { return builds_; }
   /// The neighbour skin in use (m): SimulationParams::skin, or the default chosen at setup.
@@ -212,6 +220,12 @@ class Simulation {
   std::vector<char> outflow_mark_;  ///< removal reason: 1 left the domain
   std::vector<std::string> removal_log_;
   EnergyLedger ledger_;
+  MomentumLedger momentum_;
+  double free_mass_ = 0;  ///< mass of the particles the kicks integrate (not fixed; kg)
+  /// sum m over the particles that are not fixed
+  double integrated_mass() const;
+  /// the impulse audit's share of one half kick: dt/2 of gravity on free_mass_ and of the walls
+  void book_half_kick();
   double last_kinetic_ = 0;
   double reference_kinetic_ = 0;
   double elastic_bound_ = 0, last_elastic_bound_ = 0;

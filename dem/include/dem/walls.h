@@ -102,7 +102,9 @@ struct Wall {
   double move_until = std::numeric_limits<double>::infinity();
   double remove_at = std::numeric_limits<double>::infinity();  ///< the wall vanishes at this time
   bool record_contacts = false;
-  Vec3 torque_ref = Vec3::Zero();  ///< reference point for the torque
+  /// reference point for the torque: moves with a rigid wall, and with the mean of a mesh's
+  /// vertex velocities
+  Vec3 torque_ref = Vec3::Zero();
   // accumulated over the last force evaluation
   Vec3 force = Vec3::Zero();
   Vec3 torque = Vec3::Zero();

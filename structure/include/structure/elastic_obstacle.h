@@ -152,7 +152,9 @@ namespace structure
 
     /// VTU of u, v, sigma, von Mises, principal stresses + the .pvd series (real times).
     void output_results(unsigned int step, double time);
-    /// Appends t, tip u, clamp reaction, energies, work to <output_folder>/history.csv.
+    /// Appends t, tip u, clamp reaction, energies, work to <output_folder>/history.csv; the
+    /// whole file is rewritten through a temporary file, so a kill never leaves half a row
+    /// (meant for a row per output interval: the cost grows with the rows written).
     void write_history_row(double time);
 
     /// Consistent nodal loads of a point force are stencil weights times F; throws
@@ -225,6 +227,6 @@ namespace structure
     dealii::Tensor<1, 3> reaction;
 
     std::vector<std::pair<double, std::string>> pvd_records;
-    std::ofstream                               history_file;
+    std::string                                 history_text;  ///< history.csv so far
   };
 } // namespace structure
