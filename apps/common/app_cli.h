@@ -7,6 +7,8 @@
 
 #include <exception>
 #include <iostream>
+#include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -41,6 +43,39 @@ void apply_parameter_sources(Prm& prm, const po::variables_map& vm) {
   if (vm.count("prm")) prm.parse_file(vm["prm"].as<std::string>());
   if (vm.count("set"))
     for (const auto& s : vm["set"].as<std::vector<std::string>>()) prm.set(s);
+}
+
+/// A comma-separated list of numbers given to `option` ("0.5,1,1.5"); an item that is not a
+/// number is an error naming the option and the item.
+inline std::vector<double> parse_numbers(const std::string& option, const std::string& s) {
+  std::vector<double> v;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    std::size_t used = 0;
+    double x = 0;
+    try {
+      x = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || item.find_first_not_of(" \t", used) != std::string::npos)
+      throw std::invalid_argument(option + ": '" + item + "' is not a number (expected v1,v2,...)");
+    v.push_back(x);
+  }
+  return v;
+}
+
+/// A comma-separated list of words ("frontal,45deg"), blanks around each item dropped.
+inline std::vector<std::string> parse_words(const std::string& s) {
+  std::vector<std::string> v;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const auto a = item.find_first_not_of(" \t"), b = item.find_last_not_of(" \t");
+    v.push_back(a == std::string::npos ? "" : item.substr(a, b - a + 1));
+  }
+  return v;
 }
 
 /// The results folder: --output, else results/<prefix><preset>.

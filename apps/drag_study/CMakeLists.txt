@@ -1,7 +1,7 @@
 # drag_study: the paper's canal study (run loop, measurements, reduction, outputs) over the
 # libraries of apps/common. drag_study_app holds everything but main (the tests use it).
 add_library(drag_study_app STATIC study_scene.cpp study_run.cpp study_sampling.cpp
-            study_checkpoint.cpp study_analysis.cpp study_output.cpp)
+            study_checkpoint.cpp study_analysis.cpp study_output.cpp study_sweep.cpp)
 target_include_directories(drag_study_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(drag_study_app
   PRIVATE DRAG_STUDY_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_drag_study.py")

@@ -1,13 +1,16 @@
 // drag_study: the canal of Favier et al. 2009 (J. Stat. Mech. P06012) hitting an obstacle.
 //   drag_study [--preset quick|paper] [--prm file.prm] [--set "Section/Entry=value"]...
 //              [--output DIR] [--resume] [--print-parameters]
-// Thin main: parse and validate the parameters, run the study, one error handler.
+//              [--sweep [--ratios r1,r2,...] [--flow-depth h] [--shapes frontal,45deg]]
+// Thin main: parse and validate the parameters, run the study or the sweep (study_sweep.h), one
+// error handler.
 #include <iostream>
 #include <sstream>
 
 #include "app_cli.h"
-#include "study_parameters.h"
 #include "study.h"
+#include "study_parameters.h"
+#include "study_sweep.h"
 
 int main(int argc, char** argv) {
   return apps_cli::guarded("drag_study", [&] {
@@ -16,6 +19,16 @@ int main(int argc, char** argv) {
         opts, "quick (reduced scene, a few minutes) or paper (the full 135 000-bead scene)",
         "results folder (default results/<preset>)",
         "continue from the checkpoint in the results folder");
+    opts.add_options()(
+        "sweep", "the obstacle sweep of the paper's fig. 9: one study per shape and height, all "
+                 "from one deposit, into <output>/<shape>_r<ratio>/ and <output>/summary.csv")(
+        "ratios", apps_cli::po::value<std::string>()->default_value("0.5,1,1.5,2,2.5,3,3.5"),
+        "the sweep's target h_o / h_top, comma separated")(
+        "flow-depth", apps_cli::po::value<double>()->default_value(0.031),
+        "the sweep's reference h_top (m): h_o = ratio x this (default: the calibrated paper "
+        "run's h_top at D_c)")(
+        "shapes", apps_cli::po::value<std::string>()->default_value("frontal,45deg"),
+        "the sweep's obstacle shapes, comma separated (frontal | 45deg)");
     const auto vm = apps_cli::parse(argc, argv, opts);
     if (vm.count("help")) {
       std::cout << opts << "\nParameters: see --print-parameters and docs/drag-study.md\n";
@@ -28,9 +41,18 @@ int main(int argc, char** argv) {
       prm.print(std::cout);
       return 0;
     }
+    const std::string out = apps_cli::output_folder(vm, "");
+    if (vm.count("sweep")) {
+      drag_study::SweepSpec spec;
+      spec.ratios = apps_cli::parse_numbers("--ratios", vm["ratios"].as<std::string>());
+      spec.flow_depth = vm["flow-depth"].as<double>();
+      spec.shapes = apps_cli::parse_words(vm["shapes"].as<std::string>());
+      drag_study::run_sweep([&](canal::StudyParameters& q) { apps_cli::apply_parameter_sources(q, vm); },
+                            spec, out, vm.count("resume") > 0);
+      return 0;
+    }
     std::ostringstream text;
     prm.print(text);
-    const std::string out = apps_cli::output_folder(vm, "");
     drag_study::DragStudy study(p, out, text.str());
     const std::string summary = study.run(vm.count("resume") > 0);
     std::cout << "[drag_study] results in " << out << " (summary " << summary << ")" << std::endl;

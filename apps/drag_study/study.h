@@ -101,6 +101,8 @@ class DragStudy {
   /// Runs (or, with resume, continues from the checkpoint in the output folder) and writes the
   /// results. Returns the summary path.
   std::string run(bool resume);
+  /// summary.json's entries, once run() has written them.
+  const drag::Summary& summary() const { return summary_; }
 
  private:
   // scene
@@ -147,6 +149,7 @@ class DragStudy {
   std::chrono::steady_clock::time_point start_, last_progress_, last_checkpoint_;
   long steps_at_start_ = 0;
   double potential_scale_ = 0;
+  mutable drag::Summary summary_;  ///< what write_summary wrote
 };
 
 }  // namespace drag_study

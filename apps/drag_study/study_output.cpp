@@ -257,6 +257,7 @@ void DragStudy::write_summary(const Reduction& r) const {
   sum.set("rho_glass_kg_m3", c.density);
   sum.set("profile_samples_steady", double(r.n_prof));
   atomic_write(out_ + "/summary.json", [&](const std::string& p) { drag::write_summary_json(p, sum); });
+  summary_ = sum;
 }
 
 void DragStudy::report(const Reduction& r) const {

@@ -13,26 +13,6 @@
 namespace po = apps_cli::po;
 namespace sr = structural_response;
 
-namespace {
-std::vector<double> parse_values(const std::string& s) {
-  std::vector<double> v;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    std::size_t used = 0;
-    double x = 0;
-    try {
-      x = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || item.find_first_not_of(" \t", used) != std::string::npos)
-      throw dem::Error("--values: '" + item + "' is not a number (expected v1,v2,...)");
-    v.push_back(x);
-  }
-  return v;
-}
-}  // namespace
 
 int main(int argc, char** argv) {
   return apps_cli::guarded("structural_response", [&] {
@@ -67,7 +47,7 @@ int main(int argc, char** argv) {
     const bool resume = vm.count("resume") > 0;
     if (vm.count("sweep")) {
       sr::run_sweep(p, out, text.str(), vm["sweep"].as<std::string>(),
-                    vm.count("values") ? parse_values(vm["values"].as<std::string>())
+                    vm.count("values") ? apps_cli::parse_numbers("--values", vm["values"].as<std::string>())
                                        : std::vector<double>{},
                     resume);
       return 0;

@@ -36,6 +36,14 @@ if(Python3_Interpreter_FOUND AND TARGET drag_study)
   set_tests_properties(BadInputKeepsEarlierResults PROPERTIES LABELS app TIMEOUT 600)
 endif()
 
+# The obstacle sweep (fig. 9): cases from one deposit, summary.csv, resume, a bad height refused.
+if(Python3_Interpreter_FOUND AND TARGET drag_study)
+  add_test(NAME DragStudySweep
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/sweep_resume.py
+                   $<TARGET_FILE:drag_study> ${CMAKE_CURRENT_BINARY_DIR}/sweep_scratch)
+  set_tests_properties(DragStudySweep PROPERTIES LABELS app TIMEOUT 600)
+endif()
+
 # The parameter reference in docs/parameters/ is the apps' own --print-parameters output
 # (scripts/gen_parameter_docs writes it): a declaration changed without regenerating it fails.
 foreach(app drag_study structural_response)
