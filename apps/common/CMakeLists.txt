@@ -11,6 +11,12 @@ add_library(paper_rules STATIC paper_rules.cpp)
 target_include_directories(paper_rules PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(paper_rules PUBLIC dem)
 
+# inflow: a flow's inflow through a section, recorded and replayed (the sweep's short domain).
+# Depends on dem only.
+add_library(inflow STATIC inflow.cpp)
+target_include_directories(inflow PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(inflow PUBLIC dem)
+
 # results_io: the result files (CSV tables, the flat summary.json). Depends on dem only.
 add_library(results_io STATIC results_io.cpp)
 target_include_directories(results_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

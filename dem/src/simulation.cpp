@@ -142,6 +142,8 @@ ParticleId Simulation::add_particle(const Vec3& x, const Vec3& v, double radius,
   if (setup_done_) {
     momentum_.inserted += p_.m[i] * v;
     free_mass_ += p_.m[i];
+    // the kinetic energy brought in is not a jump (the guard's reference includes it)
+    last_kinetic_ += 0.5 * p_.m[i] * v.squaredNorm();
   }
   if (prm_.track_energy && setup_done_)
     ledger_.inserted += 0.5 * p_.m[i] * v.squaredNorm() - p_.m[i] * prm_.gravity.dot(x);

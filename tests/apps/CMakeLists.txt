@@ -57,5 +57,8 @@ foreach(app drag_study structural_response)
   endif()
 endforeach()
 
+# The inflow record and its replay (apps/common/inflow.h).
+aval_add_test(NAME app_test_inflow SOURCES test_inflow.cpp LIBS inflow LABELS app)
+
 # The tank's gate: a slot that holds a bead larger than it and passes a smaller one.
 aval_add_test(NAME app_test_gate SOURCES test_gate.cpp LIBS canal_scene LABELS app)

@@ -1,0 +1,131 @@
+// The inflow record and its replay (inflow.h).
+#include "inflow.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+
+#include "checkpoint_file.h"
+#include "dem/binary_io.h"
+
+namespace inflow {
+
+namespace {
+constexpr char kMagic[8] = {'I', 'N', 'F', 'L', 'O', 'W', '0', '1'};
+constexpr double kCrossed = std::numeric_limits<double>::infinity();  ///< recorded already
+}
+
+InflowRecorder::InflowRecorder(double section_x) { rec_.section_x = section_x; }
+
+void InflowRecorder::observe(const dem::Simulation& sim) {
+  const auto& p = sim.particles();
+  const double xs = rec_.section_x;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const std::size_t id = p.id[i];
+    if (id >= last_x_.size()) last_x_.resize(id + 1, std::numeric_limits<double>::quiet_NaN());
+    const double x = p.x[i][0], before = last_x_[id];
+    if (before == kCrossed) continue;
+    if (before < xs && x >= xs) {  // NaN (first sight) compares false
+      rec_.grains.push_back({sim.time(), p.r[i], p.material[i], 0, p.x[i], p.v[i], p.w[i]});
+      last_x_[id] = kCrossed;  // once: a grain that comes back and crosses again is the same grain
+    } else {
+      last_x_[id] = x;
+    }
+  }
+}
+
+void save(const std::string& path, const Record& rec) {
+  apps_ckpt::atomic_write(path, [&](const std::string& tmp) {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw dem::Error("cannot write inflow record '" + tmp + "'");
+    out.write(kMagic, 8);
+    dem::io::Writer w(out);
+    w.pod(rec.section_x);
+    w.vec(rec.grains);
+    out.close();
+    if (!out) throw dem::Error("writing inflow record '" + tmp + "' failed (disk full?)");
+  });
+}
+
+Record load(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw dem::Error("cannot open inflow record '" + path + "'");
+  char magic[8];
+  in.read(magic, 8);
+  if (!in || std::memcmp(magic, kMagic, 8) != 0)
+    throw dem::Error("'" + path + "' is not an inflow record (INFLOW01)");
+  dem::io::Reader r(in, path);
+  Record rec;
+  r.pod(rec.section_x);
+  r.vec(rec.grains);
+  double t = -std::numeric_limits<double>::infinity();
+  for (const Grain& g : rec.grains) {
+    if (!(g.t >= t) || !(g.r > 0) || !std::isfinite(g.r) || g.material < 0 ||
+        !g.x.allFinite() || !g.v.allFinite() || !g.w.allFinite())
+      r.corrupt();
+    t = g.t;
+  }
+  return rec;
+}
+
+InflowSource::InflowSource(Record rec, double time_shift, double max_overlap)
+    : rec_(std::move(rec)), shift_(time_shift), max_overlap_(max_overlap) {
+  was_delayed_.assign(rec_.grains.size(), 0);
+}
+
+std::size_t InflowSource::inject(dem::Simulation& sim) {
+  const double now = sim.time() + 0.5 * sim.params().dt;
+  for (; next_ < rec_.grains.size() && rec_.grains[next_].t + shift_ <= now; ++next_)
+    waiting_.push_back(next_);
+  if (waiting_.empty()) return 0;
+  // the grains of the replay near the places asked for (one scan of the particles)
+  const auto& p = sim.particles();
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo, rmax = 0;
+  for (std::size_t k : waiting_) {
+    const Grain& g = rec_.grains[k];
+    lo = std::min(lo, g.x[0] - g.r);
+    hi = std::max(hi, g.x[0] + g.r);
+  }
+  for (std::size_t i = 0; i < p.size(); ++i) rmax = std::max(rmax, p.r[i]);
+  std::vector<dem::Vec3> near_x;
+  std::vector<double> near_r;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.x[i][0] > lo - rmax && p.x[i][0] < hi + rmax) {
+      near_x.push_back(p.x[i]);
+      near_r.push_back(p.r[i]);
+    }
+  std::size_t n = 0;
+  std::vector<std::size_t> still;
+  for (std::size_t k : waiting_) {
+    const Grain& g = rec_.grains[k];
+    bool free = true;
+    for (std::size_t q = 0; q < near_x.size() && free; ++q) {
+      const double gap = (near_x[q] - g.x).norm() - near_r[q] - g.r;
+      free = gap > -max_overlap_ * std::min(near_r[q], g.r);
+    }
+    // a grain waits while its own place is taken; the others enter
+    if (!free) {
+      still.push_back(k);
+      if (!was_delayed_[k]) {
+        was_delayed_[k] = 1;
+        ++delayed_;
+      }
+      continue;
+    }
+    sim.add_particle(g.x, g.v, g.r, g.material);
+    auto& w = sim.particles_mutable().w;  // the new grain is the last stored
+    w[w.size() - 1] = g.w;
+    near_x.push_back(g.x);
+    near_r.push_back(g.r);
+    if (was_delayed_[k]) total_delay_ += now - (g.t + shift_);
+    entries_.emplace_back(k, sim.time());
+    ++n;
+  }
+  waiting_ = std::move(still);
+  entered_ += n;
+  return n;
+}
+
+}  // namespace inflow

@@ -1,0 +1,172 @@
+// The inflow record and its replay (apps/common/inflow.h). A frictional flow of beads down a
+// 30 deg chute (base and side walls, Table 1(b) pairs) crosses the section x = 0; its inflow is
+// recorded there, saved, loaded and replayed into the same chute emptied. The replay must give
+// the recorded inflow: every grain once, the recorded mass flux in time (the mass entered by the
+// end of every 0.05 s within 1 % of the total of the recorded, the grains that wait for their
+// place included), the recorded mean velocity and spin (to rounding). Downstream, where the replay lacks the contacts across the section,
+// the two runs are compared and printed, not asserted (the canal's own comparison is the drag
+// study's). Also: the file round trip, and an unreadable or corrupt file named in the error.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <random>
+
+#include "inflow.h"
+
+namespace {
+
+constexpr double kR = 2.466e-3, kRho = 2500;
+
+dem::Simulation chute() {
+  dem::SimulationParams prm;
+  const double th = 30 * M_PI / 180;
+  prm.gravity = dem::Vec3(9.81 * std::sin(th), -9.81 * std::cos(th), 0);
+  prm.domain_lo = dem::Vec3(-0.4, -0.01, -0.01);
+  prm.domain_hi = dem::Vec3(0.3, 0.2, 0.05);
+  prm.outflow = true;
+  prm.dt = 5e-6;  // 0.09 x the grain-grain pair's critical step
+  dem::PairTable t(2);
+  t.set(0, 0, dem::make_pair_params(25000, 0.5, 5250, 30, "grain-grain"));
+  t.set(0, 1, dem::make_pair_params(964, 0.5, 566, 19, "grain-wall"));
+  t.set(1, 1, dem::make_pair_params(964, 0.5, 566, 19));
+  dem::Simulation sim(prm, t, {{"grain", kRho, 1e7, 0.21}, {"wall", kRho, 1e7 / 26, 0.31}});
+  sim.walls().add(dem::Plane{dem::Vec3::Zero(), dem::Vec3::UnitY()}, 1, "base");
+  sim.walls().add(dem::Plane{dem::Vec3::Zero(), dem::Vec3::UnitZ()}, 1, "left");
+  sim.walls().add(dem::Plane{dem::Vec3(0, 0, 0.04), -dem::Vec3::UnitZ()}, 1, "right");
+  return sim;
+}
+
+/// The full run's beads: a loose lattice upstream of the section, moving downslope.
+void add_beads(dem::Simulation& sim) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const double s = 5 * kR;
+  for (int i = 0; i < 31; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k)
+        sim.add_particle(dem::Vec3(-0.39 + i * s, kR * 1.05 + j * s, 0.008 + k * 0.012),
+                         dem::Vec3(1.0 + 0.02 * u(rng), 0.02 * u(rng), 0.02 * u(rng)),
+                         kR * (1 + 0.02 * u(rng)), 0);
+}
+
+struct Crossing {
+  double mass = 0, mean_vx = 0, mean_vy = 0, mean_wz = 0;
+  std::size_t n = 0;
+};
+
+Crossing summarise(const inflow::Record& r) {
+  Crossing c;
+  for (const auto& g : r.grains) {
+    const double m = kRho * 4.0 / 3.0 * M_PI * g.r * g.r * g.r;
+    c.mass += m;
+    c.mean_vx += g.v[0];
+    c.mean_vy += g.v[1];
+    c.mean_wz += g.w[2];
+  }
+  c.n = r.grains.size();
+  if (c.n) c.mean_vx /= c.n, c.mean_vy /= c.n, c.mean_wz /= c.n;
+  return c;
+}
+
+constexpr int kObserve = 10;    // steps between observations (recording and replay alike)
+constexpr double kEnd = 0.4;    // s
+
+}  // namespace
+
+TEST(InflowReplay, ReplayGivesTheRecordedFluxVelocityAndSpin) {
+  const std::string path = ::testing::TempDir() + "inflow_replay.rec";
+  // the full run: recorded at the section and measured downstream
+  dem::Simulation a = chute();
+  add_beads(a);
+  a.setup();
+  inflow::InflowRecorder at_section(0.0), downstream_a(0.1);
+  while (a.time() < kEnd) {
+    a.run(kObserve);
+    at_section.observe(a);
+    downstream_a.observe(a);
+  }
+  ASSERT_GT(at_section.record().grains.size(), 250u) << "most beads must cross the section";
+  inflow::save(path, at_section.record());
+  const inflow::Record rec = inflow::load(path);
+  ASSERT_EQ(rec.grains.size(), at_section.record().grains.size());
+  EXPECT_EQ(rec.section_x, 0.0);
+  for (std::size_t k = 0; k < rec.grains.size(); ++k) {  // the file keeps every bit
+    const auto &p = rec.grains[k], &q = at_section.record().grains[k];
+    ASSERT_TRUE(p.t == q.t && p.r == q.r && p.x == q.x && p.v == q.v && p.w == q.w) << k;
+  }
+  // the replay: the same chute, empty, fed by the record on the same schedule
+  dem::Simulation b = chute();
+  b.setup();
+  inflow::InflowSource source(rec, 0.0);
+  inflow::InflowRecorder downstream_b(0.1);
+  dem::Vec3 in_v = dem::Vec3::Zero(), in_w = dem::Vec3::Zero();  // of the grains as they entered
+  double in_mass = 0;
+  while (b.time() < kEnd) {
+    b.run(kObserve);
+    const std::size_t n = source.inject(b);
+    const auto& p = b.particles();
+    for (std::size_t i = p.size() - n; i < p.size(); ++i) {
+      in_v += p.v[i];
+      in_w += p.w[i];
+      in_mass += p.m[i];
+    }
+    downstream_b.observe(b);
+  }
+  EXPECT_EQ(source.pending(), 0u);
+  // the stream that entered against the record
+  const auto mass = [](const inflow::Grain& g) { return kRho * 4.0 / 3.0 * M_PI * g.r * g.r * g.r; };
+  const double bin = 0.05;
+  const int nbins = int(std::ceil(kEnd / bin));
+  std::vector<double> rec_m(nbins, 0), in_m(nbins, 0);
+  dem::Vec3 rec_v = dem::Vec3::Zero(), rec_w = dem::Vec3::Zero();
+  double total = 0;
+  std::vector<int> seen(rec.grains.size(), 0);
+  for (const auto& g : rec.grains) {
+    rec_m[std::min(nbins - 1, int(g.t / bin))] += mass(g);
+    rec_v += g.v;
+    rec_w += g.w;
+    total += mass(g);
+  }
+  ASSERT_EQ(source.entries().size(), rec.grains.size());
+  for (const auto& [k, t] : source.entries()) {
+    ++seen[k];
+    const auto& g = rec.grains[k];
+    in_m[std::min(nbins - 1, int(t / bin))] += mass(g);
+  }
+  EXPECT_LE(std::abs(in_mass - total), 1e-12 * total);
+  for (int c : seen) ASSERT_EQ(c, 1) << "every recorded grain enters once";
+  // the mass that entered by the end of each 0.05 s against the recorded: the flux in time
+  double cum_rec = 0, cum_in = 0;
+  for (int k = 0; k < nbins; ++k) {
+    cum_rec += rec_m[k];
+    cum_in += in_m[k];
+    EXPECT_LE(std::abs(cum_in - cum_rec), 0.01 * total) << "by t = " << (k + 1) * bin << " s";
+  }
+  EXPECT_LE((in_v - rec_v).norm(), 1e-12 * rec_v.norm());
+  EXPECT_LE((in_w - rec_w).norm(), 1e-12 * rec_w.norm());
+  // the replay's grains carry the recorded states (positions, velocities, spins)
+  const Crossing full = summarise(downstream_a.record()), rep = summarise(downstream_b.record());
+  std::cout << "[inflow] " << rec.grains.size() << " grains replayed, " << source.delayed()
+            << " waited for their place (" << source.total_delay() << " s in all); at x = 0.1 m: "
+            << "mass " << rep.mass / full.mass << ", <v_x> " << rep.mean_vx / full.mean_vx
+            << ", <w_z> " << rep.mean_wz / full.mean_wz << " of the full run's" << std::endl;
+  std::remove(path.c_str());
+}
+
+TEST(InflowReplay, BadFilesAreNamed) {
+  const std::string path = ::testing::TempDir() + "inflow_bad.rec";
+  EXPECT_THROW(inflow::load(path + ".missing"), dem::Error);
+  std::ofstream(path) << "INFLOW01 truncated";
+  try {
+    inflow::load(path);
+    FAIL() << "loaded";
+  } catch (const dem::Error& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+  std::ofstream(path) << "not a record";
+  EXPECT_THROW(inflow::load(path), dem::Error);
+  std::remove(path.c_str());
+}
