@@ -20,40 +20,7 @@ namespace {
 
 constexpr double kHalf = 0.05;  // the tiles cover at least [-kHalf, kHalf]^2 of the plane z = 0
 
-struct Outcome {
-  Vec3 x, v, w;
-  double t_on = -1, t_off = -1;
-  int max_contacts = 0;  // the most contacts of all walls together in one step
-};
-
-Outcome run_grain(const std::function<void(WallSet&)>& add_walls, const Vec3& x0, const Vec3& v0,
-                  const Vec3& w0, const Vec3& g, double t_end) {
-  auto prm = basic_params(1e-9, g, 0.2);
-  Simulation sim(prm, paper_pairs(true), paper_materials());
-  add_walls(sim.walls());
-  sim.add_particle(x0, v0, kRadius, 0);
-  sim.particles_mutable().w[0] = w0;
-  sim.set_dt(0.02 * sim.time_step_limit().dt_critical);
-  sim.setup();
-  Outcome o;
-  while (sim.time() < t_end) {
-    sim.step();
-    int n = 0;
-    double f = 0;
-    for (const Wall& w : sim.walls().walls) {
-      n += w.n_contacts;
-      f += w.force.norm();
-    }
-    o.max_contacts = std::max(o.max_contacts, n);
-    const bool loaded = f > 0;
-    if (loaded && o.t_on < 0) o.t_on = sim.time();
-    if (!loaded && o.t_on >= 0 && o.t_off < 0) o.t_off = sim.time();
-  }
-  o.x = sim.particles().x[0];
-  o.v = sim.particles().v[0];
-  o.w = sim.particles().w[0];
-  return o;
-}
+using Outcome = GrainOutcome;
 
 Rectangle tile(const Vec3& centre, const Vec3& u, double hu, double hv) {
   Rectangle r;
@@ -118,11 +85,7 @@ std::vector<Tiling> tilings() {
   };
 }
 
-struct Motion {
-  const char* name;
-  Vec3 x0, v0, w0, g;
-  double t_end;
-};
+using Motion = GrainMotion;
 
 std::vector<Motion> motions() {
   const Vec3 g(0, 0, -9.81);

@@ -82,43 +82,9 @@ std::vector<Triangulation> triangulations() {
           {"anisotropic 1:100", grid_mesh(2, 200, false)}};
 }
 
-struct Outcome {
-  Vec3 x, v, w;
-  double t_on = -1, t_off = -1;  // first step with a contact force, first after it without one
-  int max_contacts = 0;          // the most contacts the wall reported in one step
-};
+using Outcome = GrainOutcome;
 
-/// A grain (material 0) against the wall (material 2: the grain-obstacle pair of Table 1(b),
-/// with friction), under gravity g, for time t_end.
-Outcome run_grain(const std::function<void(WallSet&)>& add_wall, const Vec3& x0, const Vec3& v0,
-                  const Vec3& w0, const Vec3& g, double t_end) {
-  auto prm = basic_params(1e-9, g, 0.2);
-  Simulation sim(prm, paper_pairs(true), paper_materials());
-  add_wall(sim.walls());
-  sim.add_particle(x0, v0, kRadius, 0);
-  sim.particles_mutable().w[0] = w0;
-  sim.set_dt(0.02 * sim.time_step_limit().dt_critical);
-  sim.setup();
-  Outcome o;
-  while (sim.time() < t_end) {
-    sim.step();
-    const Wall& w = sim.walls().walls[0];
-    o.max_contacts = std::max(o.max_contacts, w.n_contacts);
-    const bool loaded = w.force.norm() > 0;
-    if (loaded && o.t_on < 0) o.t_on = sim.time();
-    if (!loaded && o.t_on >= 0 && o.t_off < 0) o.t_off = sim.time();
-  }
-  o.x = sim.particles().x[0];
-  o.v = sim.particles().v[0];
-  o.w = sim.particles().w[0];
-  return o;
-}
-
-struct Motion {
-  const char* name;
-  Vec3 x0, v0, w0, g;
-  double t_end;
-};
+using Motion = GrainMotion;
 
 std::vector<Motion> motions() {
   const Vec3 g(0, 0, -9.81);
