@@ -10,10 +10,15 @@ add_library(structure STATIC
   src/parameters.cpp
   src/mesh.cpp
   src/elastic_obstacle.cpp
+  src/spd_factorization.cpp
   src/loads.cpp
   src/output.cpp)
 target_include_directories(structure PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(structure SYSTEM PUBLIC ${DEAL_II_INCLUDE_DIRS})
 target_compile_definitions(structure PUBLIC ${DEAL_II_USER_DEFINITIONS})
 target_link_libraries(structure PUBLIC ${DEAL_II_TARGET_RELEASE})
+# Sparse Cholesky of the step's effective matrix: CHOLMOD (libsuitesparse-dev, a deal.II
+# dependency) through Eigen's wrapper.
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+target_link_libraries(structure PRIVATE Eigen3::Eigen ${CHOLMOD_LIBRARY})
 set_target_properties(structure PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -126,6 +126,9 @@ void ResponseCase::fill_summary(const CaseReduction& r, CaseResult& res) const {
   sum.set("wall_motion", coupling::wall_motion_name(p_.motion));
   sum.set("material", p_.material_name);
   sum.set("damping_ratio", p_.damping_ratio);
+  sum.set("time_integrator", sp_.rho_infinity == 1.0 ? "generalized-alpha (rho_inf = 1: trapezoidal)"
+                                                     : "generalized-alpha");
+  sum.set("rho_inf", sp_.rho_infinity);
   sum.set("rayleigh_stiffness_s", sp_.rayleigh_stiffness);
   sum.set("rayleigh_mass_per_s", sp_.rayleigh_mass);
   sum.set("E_Pa", sp_.material.youngs_modulus);

@@ -81,14 +81,21 @@ Parameters::Parameters() : impl_(std::make_unique<Impl>()) {
         "Rayleigh damping C = a M + b K: a (1/s). 0: undamped (the impulse balance is exact).");
   entry("Rayleigh stiffness", "0", Patterns::Double(0, inf),
         "Rayleigh damping b (s). 0: set from Damping ratio.");
-  entry("Damping ratio", "0.02", Patterns::Double(0, 1),
-        "Damping ratio zeta of the plate's first bending mode, stiffness-proportional: b = 2 zeta "
-        "/ omega_1, omega_1 the clamped plate's Euler-Bernoulli estimate (2 % is the usual design "
-        "value for bolted steel or aluminium members). Modes above it are damped in proportion "
-        "to their frequency, so the FE mesh's unresolved modes (omega H >> 1), which the point "
-        "loads of single beads excite and an undamped plate keeps forever, die out. 0 with "
-        "Rayleigh stiffness 0: undamped (the coupled canal run then drifts: "
-        "docs/structural-response.md). Must be 0 when Rayleigh stiffness is set.");
+  entry("Damping ratio", "0.005", Patterns::Double(0, 1),
+        "Physical damping: the damping ratio zeta of the plate's first bending mode, "
+        "stiffness-proportional: b = 2 zeta / omega_1, omega_1 the clamped plate's "
+        "Euler-Bernoulli estimate; modes above it are damped in proportion to their frequency. "
+        "The default 0.5 % is a structural value for a bolted metal member (EN 1991-1-4 Annex F: "
+        "logarithmic decrement 0.02-0.03 for welded and bolted steel, zeta = delta / (2 pi)); a "
+        "material value, not a stabiliser: the coupled run is stable with 0 (Rho infinity "
+        "removes the modes the step does not resolve). Must be 0 when Rayleigh stiffness is "
+        "set.");
+  entry("Rho infinity", "0.8", Patterns::Double(0, 1),
+        "High-frequency spectral radius rho_inf of the generalized-alpha step "
+        "(structure/generalized_alpha.h): 1 is the trapezoidal rule (no numerical damping, "
+        "exact energy balance; the synchronous wall motion needs it); 0.8 leaves the plate's "
+        "resolved modes practically undamped and takes a fifth of an unresolved mesh mode's "
+        "amplitude every step.");
   P.leave_subsection();
 
   section = "Coupling";
@@ -96,13 +103,15 @@ Parameters::Parameters() : impl_(std::make_unique<Impl>()) {
   entry("Substeps", "0", Patterns::Integer(0, 100000),
         "n: DEM steps per structure step (H = n dt). 0: coupling::choose_substeps (H <= T_c/20, "
         "the grain-obstacle contact duration, and <= 1/(20 f_max)).");
-  entry("Wall motion", "lagged", Patterns::Selection("lagged|synchronous|predicted"),
-        "The coupling scheme (coupling/coupled_solver.h): lagged (grains first, the wall follows "
-        "the FE surface one interval late; the default), synchronous (structure first, the wall "
-        "at the FE surface when the grains' forces are evaluated, velocity-Verlet-type load "
-        "kicks; one more back-substitution per step) or predicted (grains first, wall "
-        "extrapolated to X + 2 u_{j+1} - u_j). Each needs the plate damped (Structure/Damping "
-        "ratio) in the canal: docs/structural-response.md, \"Interface stability\".");
+  entry("Wall motion", "trial-step", Patterns::Selection("lagged|synchronous|predicted|trial-step"),
+        "The coupling scheme (coupling/coupled_solver.h): trial-step (the default: grains "
+        "first, the wall moves toward the structure's own step under the last load, so it "
+        "trails the structure only by the response to the load's change: second order; one "
+        "more back-substitution per step), lagged (grains first, the wall follows the FE "
+        "surface one interval late: first order), synchronous (structure first, the wall at "
+        "the FE surface when the grains' forces are evaluated, velocity-Verlet-type load kicks; "
+        "needs Structure/Rho infinity = 1) or predicted (grains first, wall extrapolated to X + "
+        "2 u_{j+1} - u_j).");
   entry("Highest frequency", "0", Patterns::Double(0, 1e9),
         "f_max (Hz) for choose_substeps: H also resolves this frequency with 20 points. 0: only "
         "the contact duration.");
@@ -223,6 +232,7 @@ ResponseParams Parameters::get() const {
   sp.rayleigh_mass = P.get_double("Rayleigh mass");
   sp.rayleigh_stiffness = P.get_double("Rayleigh stiffness");
   r.damping_ratio = P.get_double("Damping ratio");
+  sp.rho_infinity = P.get_double("Rho infinity");
   if (sp.rayleigh_stiffness > 0 && r.damping_ratio > 0)
     throw dem::Error("inconsistent parameters: Structure/Rayleigh stiffness = " +
                      str(sp.rayleigh_stiffness) + " s and Structure/Damping ratio = " +
@@ -232,8 +242,9 @@ ResponseParams Parameters::get() const {
   P.enter_subsection("Coupling");
   r.substeps = int(P.get_integer("Substeps"));
   const std::string motion = P.get("Wall motion");
-  r.motion = motion == "synchronous" ? coupling::WallMotion::synchronous
+  r.motion = motion == "synchronous"  ? coupling::WallMotion::synchronous
              : motion == "predicted"  ? coupling::WallMotion::predicted
+             : motion == "trial-step" ? coupling::WallMotion::trial_step
                                       : coupling::WallMotion::lagged;
   r.f_max = P.get_double("Highest frequency");
   r.start_distance = P.get_double("Start distance");
@@ -252,6 +263,10 @@ ResponseParams Parameters::get() const {
   // --- cross-checks, each naming the entries involved
   auto fail = [](const std::string& m) { throw dem::Error("inconsistent parameters: " + m); };
   const auto& c = r.scene;
+  if (r.motion == coupling::WallMotion::synchronous && r.structure.rho_infinity != 1.0)
+    fail("Coupling/Wall motion = synchronous needs the trapezoidal rule's split step, but "
+         "Structure/Rho infinity = " + str(r.structure.rho_infinity) + "; set Rho infinity = 1 "
+         "or Wall motion = lagged | predicted");
   if (c.obstacle_shape != "frontal")
     fail("Obstacle/Shape = '" + c.obstacle_shape +
          "': the elastic obstacle is a frontal plate (45deg is not supported by this app)");

@@ -37,10 +37,10 @@ struct ResponseParams {
   structure::Parameters structure;
   /// Structure/Damping ratio: zeta of the first bending mode, stiffness-proportional
   /// (structure.rayleigh_stiffness = 2 zeta / omega_1, set by set_plate_geometry)
-  double damping_ratio = 0.02;
+  double damping_ratio = 0.005;
   // coupling
   int substeps = 0;              ///< 0: choose_substeps
-  coupling::WallMotion motion = coupling::WallMotion::lagged;
+  coupling::WallMotion motion = coupling::WallMotion::trial_step;
   double f_max = 0;              ///< Hz, for choose_substeps; 0: ignored
   double start_distance = 0.1;   ///< m: coupling on when a bead is this close upstream of the face
   // response

@@ -31,13 +31,18 @@ CoupledSolver::CoupledSolver(dem::Simulation& sim, structure::ElasticObstacle& o
                                 std::to_string(sim_.materials().size() - 1) + ")");
   if (obstacle_.n_dofs() == 0)
     throw std::invalid_argument("coupling: the obstacle is not set up (call setup() first)");
+  if (prm_.motion == WallMotion::synchronous && obstacle_.time_integrator().rho_infinity != 1.0)
+    throw std::invalid_argument(
+        "coupling: wall motion 'synchronous' needs the structure's trapezoidal rule (its split "
+        "step), but rho_infinity = " + std::to_string(obstacle_.time_integrator().rho_infinity) +
+        "; set rho_infinity = 1 or use the lagged or predicted scheme");
   surface_ = make_interface_surface(obstacle_, prm_.surface_subdivisions);
   surface_.evaluate(obstacle_.displacement().begin(), x_);
   x_prev_ = x_;
   wall_ = sim_.walls().add(make_wall_mesh(surface_, x_), prm_.wall_material, prm_.wall_name);
   sim_.walls().walls[std::size_t(wall_)].record_contacts = true;
   sim_.invalidate_lists();
-  balance_.momentum_initial = balance_.momentum = structure_momentum(obstacle_);
+  balance_.momentum_initial = balance_.momentum = to_vec3(obstacle_.scheme_momentum());
   balance_.energy_initial = obstacle_.kinetic_energy() + obstacle_.strain_energy();
   // the wall starts where the structure is; in the first interval it moves toward the target
   IntervalResult unused;
@@ -70,7 +75,7 @@ IntervalResult CoupledSolver::advance() {
     if (observer_) observer_(sim_, w);
   }
   // the load J / H: the structure's step (grains first) or its second half kick (synchronous)
-  impulse_.apply_to(obstacle_, H);
+  impulse_.apply_to(obstacle_, surface_, H);
   if (synchronous)
     obstacle_.apply_load_change(H);
   else
@@ -115,6 +120,12 @@ void CoupledSolver::hand_back_surface_motion(IntervalResult& r) {
     std::vector<dem::Vec3> target(x_.size());
     for (std::size_t k = 0; k < x_.size(); ++k) target[k] = 2.0 * x_[k] - x_prev_[k];
     set_wall_motion(mesh, target, H);
+  } else if (prm_.motion == WallMotion::trial_step) {
+    dealii::Vector<double> u_next;
+    obstacle_.trial_displacement(H, u_next);
+    std::vector<dem::Vec3> target;
+    surface_.evaluate(u_next.begin(), target);
+    set_wall_motion(mesh, target, H);
   } else {
     set_wall_motion(mesh, x_, H);
   }
@@ -122,14 +133,14 @@ void CoupledSolver::hand_back_surface_motion(IntervalResult& r) {
 
 CouplingBalance CoupledSolver::balance() const {
   CouplingBalance b = balance_;
-  b.momentum = structure_momentum(obstacle_);
+  b.momentum = to_vec3(obstacle_.scheme_momentum());
+  b.kinetic = obstacle_.kinetic_energy();
+  b.strain = obstacle_.strain_energy();
   return b;
 }
 
 void CoupledSolver::update_balance() {
   balance_.structure_work = obstacle_.external_work();
-  balance_.kinetic = obstacle_.kinetic_energy();
-  balance_.strain = obstacle_.strain_energy();
   balance_.damping = obstacle_.damping_dissipation();
   balance_.engine_wall_work = -sim_.walls().walls[std::size_t(wall_)].work;
 }

@@ -5,6 +5,8 @@
 
 #include <algorithm>
 
+#include <deal.II/lac/vector.h>
+
 
 namespace coupling {
 
@@ -12,6 +14,7 @@ void InterfaceImpulse::clear() {
   points_.clear();
   impulses_.clear();
   triangles_.clear();
+  std::fill(vertex_impulses_.begin(), vertex_impulses_.end(), dem::Vec3::Zero());
   impulse_ = moment_ = dem::Vec3::Zero();
   work_ = 0;
   max_contacts_ = 0;
@@ -21,6 +24,7 @@ void InterfaceImpulse::add_step(const std::vector<dem::WallContactRecord>& conta
                                 const InterfaceSurface& surface,
                                 const dem::TriangleMesh& wall, double dt) {
   max_contacts_ = std::max(max_contacts_, int(contacts.size()));
+  vertex_impulses_.resize(surface.reference.size(), dem::Vec3::Zero());
   for (const auto& c : contacts) {
     const dem::Vec3 X = reference_point(surface, c.primitive, c.bary);
     const dem::Vec3 J = c.force * dt;
@@ -30,6 +34,7 @@ void InterfaceImpulse::add_step(const std::vector<dem::WallContactRecord>& conta
     impulse_ += J;
     moment_ += X.cross(J);
     const auto& t = wall.triangles[std::size_t(c.primitive)];
+    for (int i = 0; i < 3; ++i) vertex_impulses_[std::size_t(t[i])] += c.bary[i] * J;
     const dem::Vec3 vw = c.bary[0] * wall.vertex_velocity[t[0]] +
                          c.bary[1] * wall.vertex_velocity[t[1]] +
                          c.bary[2] * wall.vertex_velocity[t[2]];
@@ -37,15 +42,16 @@ void InterfaceImpulse::add_step(const std::vector<dem::WallContactRecord>& conta
   }
 }
 
-void InterfaceImpulse::apply_to(structure::ElasticObstacle& obstacle, double interval) const {
-  std::vector<structure::PointLoad> loads(points_.size());
-  for (std::size_t p = 0; p < points_.size(); ++p) {
-    for (unsigned d = 0; d < 3; ++d) {
-      loads[p].point[d] = points_[p][d];
-      loads[p].force[d] = impulses_[p][d] / interval;
-    }
+void InterfaceImpulse::apply_to(structure::ElasticObstacle& obstacle,
+                                const InterfaceSurface& surface, double interval) const {
+  dealii::Vector<double> f(obstacle.n_dofs());
+  for (std::size_t k = 0; k < vertex_impulses_.size(); ++k) {
+    const dem::Vec3& J = vertex_impulses_[k];
+    if (J.isZero(0.0)) continue;
+    for (std::size_t e = surface.start[k]; e < surface.start[k + 1]; ++e)
+      f[surface.dof[e]] += surface.weight[e] * J[surface.component[e]] / interval;
   }
-  obstacle.set_point_loads(loads);
+  obstacle.set_nodal_loads(f);
 }
 
 void InterfaceImpulse::add_by_triangle(std::vector<dem::Vec3>& J) const {

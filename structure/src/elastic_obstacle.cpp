@@ -34,6 +34,7 @@ namespace structure
 
   ElasticObstacle::ElasticObstacle(const Parameters &parameters)
     : prm(validated(parameters))
+    , scheme(GeneralizedAlpha::from_rho_infinity(prm.rho_infinity))
     , fe(FE_Q<3>(prm.fe_degree), 3)
     , dof_handler_(triangulation)
   {}
@@ -86,14 +87,16 @@ namespace structure
     mass_matrix.reinit(sparsity_pattern);
     stiffness_matrix.reinit(sparsity_pattern);
     effective_matrix.reinit(sparsity_pattern);
-    static_matrix.reinit(sparsity_pattern);
-    factorized_dt   = 0.0;
-    static_factored = false;
+    factorized_dt    = 0.0;
+    effective_solver = SpdFactorization();
+    static_solver    = SpdFactorization();
+    mass_solver      = SpdFactorization();
 
-    for (auto *v : {&displacement_, &velocity_, &point_load_vector, &surface_load_vector,
-                    &load_vector})
+    for (auto *v : {&displacement_, &velocity_, &acceleration_, &point_load_vector,
+                    &surface_load_vector, &load_vector})
       v->reinit(dof_handler_.n_dofs());
     current_time  = 0.0;
+    last_dt       = 0.0;
     work_external = 0.0;
     work_damping  = 0.0;
     reaction      = Tensor<1, 3>();
@@ -154,6 +157,13 @@ namespace structure
         stiffness_matrix.add(dof_indices, cell_stiffness);
         mass_matrix.add(dof_indices, cell_mass);
       }
+
+    // e_c^T M (M symmetric: row sums over the DoFs of component c), for scheme_momentum()
+    for (unsigned int c = 0; c < 3; ++c)
+      mass_column_sums[c].reinit(dof_handler_.n_dofs());
+    for (unsigned int i = 0; i < mass_matrix.m(); ++i)
+      for (auto it = mass_matrix.begin(i); it != mass_matrix.end(i); ++it)
+        mass_column_sums[dof_component[i]][it->column()] += it->value();
   }
 
   // Homogeneous Dirichlet rows/columns: zeroed, diagonal kept, so the clamped DoFs solve to 0
@@ -176,17 +186,19 @@ namespace structure
   }
 
   void
-  ElasticObstacle::factorize_effective_matrix(double dt)
+  ElasticObstacle::factorize_effective_matrix(double h)
   {
-    // S = M + dt/2 C + dt^2/4 K with C = alpha M + beta K.
-    const double cm = 1.0 + 0.5 * dt * prm.rayleigh_mass;
-    const double ck = 0.25 * dt * dt + 0.5 * dt * prm.rayleigh_stiffness;
+    // S = (1 - alpha_m) M + (1 - alpha_f) gamma h C + (1 - alpha_f) beta h^2 K,
+    // C = a_R M + b_R K
+    const double af = scheme.alpha_f, am = scheme.alpha_m;
+    const double cm = (1.0 - am) + (1.0 - af) * scheme.gamma * h * prm.rayleigh_mass;
+    const double ck = (1.0 - af) * (scheme.gamma * h * prm.rayleigh_stiffness + scheme.beta * h * h);
     effective_matrix.copy_from(mass_matrix);
     effective_matrix *= cm;
     effective_matrix.add(ck, stiffness_matrix);
     apply_clamp_to_matrix(effective_matrix);
-    effective_solver.initialize(effective_matrix);
-    factorized_dt = dt;
+    effective_solver.factorize(effective_matrix, "effective matrix of the time step");
+    factorized_dt = h;
   }
 
   void
@@ -201,18 +213,19 @@ namespace structure
   ElasticObstacle::solve_static()
   {
     assemble_load_vector();
-    if (!static_factored)
+    if (!static_solver.ready())
       {
-        static_matrix.copy_from(stiffness_matrix);
-        apply_clamp_to_matrix(static_matrix);
-        static_solver.initialize(static_matrix);
-        static_factored = true;
+        SparseMatrix<double> K(sparsity_pattern);
+        K.copy_from(stiffness_matrix);
+        apply_clamp_to_matrix(K);
+        static_solver.factorize(K, "clamped stiffness matrix");
       }
     Vector<double> rhs(load_vector);
     zero_clamped(rhs);
     static_solver.solve(rhs);
     displacement_ = rhs;
     velocity_     = 0.0;
+    acceleration_ = 0.0;
 
     // R = K u - f at the clamped DoFs.
     Vector<double> residual(displacement_.size());
@@ -226,6 +239,7 @@ namespace structure
   ElasticObstacle::restart_at_rest()
   {
     velocity_      = 0.0;
+    acceleration_  = 0.0;
     current_time  = 0.0;
     work_external = 0.0;
     work_damping  = 0.0;
@@ -233,6 +247,8 @@ namespace structure
 
   namespace
   {
+    constexpr char state_magic[8] = {'E', 'L', 'O', 'B', 'S', 'T', '0', '2'};
+
     template <class T>
     void
     write_pod(std::ostream &out, const T &v)
@@ -252,11 +268,15 @@ namespace structure
   void
   ElasticObstacle::save_state(std::ostream &out) const
   {
+    out.write(state_magic, sizeof(state_magic));
     const std::uint64_t n = displacement_.size();
     write_pod(out, n);
-    for (const dealii::Vector<double> *v :
-         {&displacement_, &velocity_, &point_load_vector, &surface_load_vector, &load_vector})
+    for (const dealii::Vector<double> *v : {&displacement_, &velocity_, &acceleration_,
+                                            &point_load_vector, &surface_load_vector,
+                                            &load_vector})
       out.write(reinterpret_cast<const char *>(v->begin()), std::streamsize(sizeof(double) * n));
+    write_pod(out, scheme.rho_infinity);
+    write_pod(out, last_dt);
     write_pod(out, current_time);
     write_pod(out, work_external);
     write_pod(out, work_damping);
@@ -278,6 +298,12 @@ namespace structure
   void
   ElasticObstacle::load_state(std::istream &in)
   {
+    char magic[sizeof(state_magic)] = {};
+    in.read(magic, sizeof(magic));
+    if (!in || std::string(magic, sizeof(magic)) != std::string(state_magic, sizeof(state_magic)))
+      throw std::invalid_argument("structure: load_state: not a structure state of this format "
+                                  "(expected the tag ELOBST02: u, v, a of the generalized-alpha "
+                                  "step; states written before it have no acceleration)");
     std::uint64_t n = 0;
     read_pod(in, n);
     if (n != displacement_.size())
@@ -285,13 +311,21 @@ namespace structure
                                   " DoFs, this obstacle " +
                                   std::to_string(displacement_.size()) +
                                   " (set up the same geometry, degree and refinement first)");
-    for (dealii::Vector<double> *v :
-         {&displacement_, &velocity_, &point_load_vector, &surface_load_vector, &load_vector})
+    for (dealii::Vector<double> *v : {&displacement_, &velocity_, &acceleration_,
+                                      &point_load_vector, &surface_load_vector, &load_vector})
       {
         in.read(reinterpret_cast<char *>(v->begin()), std::streamsize(sizeof(double) * n));
         if (!in)
           throw std::runtime_error("structure: load_state: the state is truncated");
       }
+    double rho_inf = 0.0;
+    read_pod(in, rho_inf);
+    if (rho_inf != scheme.rho_infinity)
+      throw std::invalid_argument("structure: load_state: the state was written with rho_infinity "
+                                  "= " + std::to_string(rho_inf) + ", this obstacle has " +
+                                  std::to_string(scheme.rho_infinity) +
+                                  " (set up the same time integrator first)");
+    read_pod(in, last_dt);
     read_pod(in, current_time);
     read_pod(in, work_external);
     read_pod(in, work_damping);
@@ -316,38 +350,80 @@ namespace structure
   }
 
   void
-  ElasticObstacle::do_timestep(double dt)
+  ElasticObstacle::step_increments(double h, Vector<double> &du, Vector<double> &v_new,
+                                   Vector<double> &a_new) const
   {
-    if (!(dt > 0.0))
-      throw std::invalid_argument("structure: do_timestep(dt): dt = " + std::to_string(dt) +
+    const double am = scheme.alpha_m, af = scheme.alpha_f, be = scheme.beta, ga = scheme.gamma;
+    const double aR = prm.rayleigh_mass, bR = prm.rayleigh_stiffness;
+    const unsigned int n = displacement_.size();
+
+    // S a_{n+1} = F - M x - K y (header)
+    Vector<double> v_star(velocity_);
+    v_star.add((1.0 - af) * (1.0 - ga) * h, acceleration_);
+    Vector<double> y(displacement_);
+    y.add((1.0 - af) * h, velocity_, (1.0 - af) * (0.5 - be) * h * h, acceleration_);
+    y.add(bR, v_star);
+    Vector<double> x(acceleration_);
+    x *= am;
+    x.add(aR, v_star);
+    Vector<double> Mx(n);
+    stiffness_matrix.vmult(a_new, y);
+    mass_matrix.vmult(Mx, x);
+    a_new.sadd(-1.0, -1.0, Mx);
+    a_new += load_vector;
+    zero_clamped(a_new);
+    effective_solver.solve(a_new);
+
+    // Newmark updates: du = h v_n + h^2 ((1/2 - beta) a_n + beta a_{n+1}),
+    // v_{n+1} = v_n + h ((1 - gamma) a_n + gamma a_{n+1})
+    du = velocity_;
+    du *= h;
+    du.add((0.5 - be) * h * h, acceleration_, be * h * h, a_new);
+    v_new = velocity_;
+    v_new.add((1.0 - ga) * h, acceleration_, ga * h, a_new);
+  }
+
+  void
+  ElasticObstacle::trial_displacement(double h, Vector<double> &u_next)
+  {
+    if (!(h > 0.0))
+      throw std::invalid_argument("structure: trial_displacement(dt): dt = " + std::to_string(h) +
                                   " is not allowed; it must be > 0");
-    if (std::abs(dt - factorized_dt) > 1e-12 * dt)
-      factorize_effective_matrix(dt);
+    if (std::abs(h - factorized_dt) > 1e-12 * h)
+      factorize_effective_matrix(h);
+    assemble_load_vector();
+    const unsigned int n = displacement_.size();
+    Vector<double>     v_new(n), a_new(n);
+    u_next.reinit(n);
+    step_increments(h, u_next, v_new, a_new);
+    u_next += displacement_;
+  }
+
+  void
+  ElasticObstacle::do_timestep(double h)
+  {
+    if (!(h > 0.0))
+      throw std::invalid_argument("structure: do_timestep(dt): dt = " + std::to_string(h) +
+                                  " is not allowed; it must be > 0");
+    if (std::abs(h - factorized_dt) > 1e-12 * h)
+      factorize_effective_matrix(h);
     assemble_load_vector();
 
-    // (M + dt/2 C + dt^2/4 K) du = dt M v_n + dt^2/2 (F - K u_n)
+    const double am = scheme.alpha_m, af = scheme.alpha_f;
+    const double aR = prm.rayleigh_mass, bR = prm.rayleigh_stiffness;
     const unsigned int n = displacement_.size();
-    Vector<double>     Mv(n), Ku(n), du(n);
-    mass_matrix.vmult(Mv, velocity_);
-    stiffness_matrix.vmult(Ku, displacement_);
-    du = load_vector;
-    du -= Ku;
-    du *= 0.5 * dt * dt;
-    du.add(dt, Mv);
-    zero_clamped(du);
-    effective_solver.solve(du);
+    Vector<double>     du(n), v_new(n), a_new(n);
+    step_increments(h, du, v_new, a_new);
 
-    Vector<double> v_new(velocity_);
-    v_new *= -1.0;
-    v_new.add(2.0 / dt, du); // v_{n+1} = 2 du/dt - v_n
-
-    // Reaction over the step: R = K (u_bar + beta v_bar) + M (a_bar + alpha v_bar) - F,
-    // needed only in the clamped rows.
-    Vector<double> u_part(displacement_), m_part(v_new);
-    u_part.add(0.5 + prm.rayleigh_stiffness / dt, du);
-    m_part -= velocity_;
-    m_part *= 1.0 / dt;
-    m_part.add(prm.rayleigh_mass / dt, du);
+    // the alpha points: u_f = u_n + (1 - alpha_f) du, v_f, a_m
+    Vector<double> v_f(velocity_);
+    v_f.sadd(af, 1.0 - af, v_new);
+    Vector<double> u_part(displacement_); // u_f + b_R v_f
+    u_part.add(1.0 - af, du, bR, v_f);
+    Vector<double> m_part(acceleration_); // a_m + a_R v_f
+    m_part.sadd(am, 1.0 - am, a_new);
+    m_part.add(aR, v_f);
+    // clamp reaction R = K u_f + C v_f + M a_m - F, needed only in the clamped rows
     reaction = Tensor<1, 3>();
     for (const auto i : clamped_dofs)
       {
@@ -359,16 +435,17 @@ namespace structure
         reaction[dof_component[i]] += r;
       }
 
-    // Energy audit: external work F.du and dissipation du.C du / dt.
+    // energy audit: external work F . du, dissipation h v_f . C v_f
     work_external += load_vector * du;
-    if (prm.rayleigh_mass > 0.0 || prm.rayleigh_stiffness > 0.0)
-      work_damping += (prm.rayleigh_mass * mass_matrix.matrix_norm_square(du) +
-                       prm.rayleigh_stiffness * stiffness_matrix.matrix_norm_square(du)) /
-                      dt;
+    if (aR > 0.0 || bR > 0.0)
+      work_damping += h * ((aR > 0.0 ? aR * mass_matrix.matrix_norm_square(v_f) : 0.0) +
+                           (bR > 0.0 ? bR * stiffness_matrix.matrix_norm_square(v_f) : 0.0));
 
     displacement_ += du;
-    velocity_ = v_new;
-    current_time += dt;
+    velocity_     = v_new;
+    acceleration_ = a_new;
+    last_dt       = h;
+    current_time += h;
     update_surface();
   }
 
@@ -378,13 +455,17 @@ namespace structure
     if (!(dt > 0.0))
       throw std::invalid_argument("structure: apply_load_change(dt): dt = " + std::to_string(dt) +
                                   " is not allowed; it must be > 0");
-    if (!mass_factored)
+    if (scheme.rho_infinity != 1.0)
+      throw std::invalid_argument(
+        "structure: apply_load_change (the split step of the synchronous coupling) is the "
+        "trapezoidal rule's; parameter 'rho_infinity' = " + std::to_string(scheme.rho_infinity) +
+        " is not allowed with it; it must be 1");
+    if (!mass_solver.ready())
       {
-        clamped_mass.reinit(sparsity_pattern);
+        SparseMatrix<double> clamped_mass(sparsity_pattern);
         clamped_mass.copy_from(mass_matrix);
         apply_clamp_to_matrix(clamped_mass);
-        mass_solver.initialize(clamped_mass);
-        mass_factored = true;
+        mass_solver.factorize(clamped_mass, "clamped mass matrix");
       }
     const Vector<double> previous(load_vector); // F_j
     assemble_load_vector();                     // F_{j+1}
@@ -405,6 +486,16 @@ namespace structure
     for (const auto i : clamped_dofs)
       reaction[dof_component[i]] += (Mdv[i] - half_kick[i]) / dt;
     update_surface();
+  }
+
+  Tensor<1, 3>
+  ElasticObstacle::scheme_momentum() const
+  {
+    Tensor<1, 3> P;
+    const double lag = (scheme.alpha_f - 0.5) * last_dt;
+    for (unsigned int c = 0; c < 3; ++c)
+      P[c] = mass_column_sums[c] * velocity_ - lag * (mass_column_sums[c] * acceleration_);
+    return P;
   }
 
   double

@@ -15,6 +15,8 @@
 #include <map>
 #include <sstream>
 #include <stdexcept>
+#include <string>
+#include <stdexcept>
 
 namespace structure
 {
@@ -162,6 +164,16 @@ namespace structure
         for (unsigned int k = 0; k < s.dofs.size(); ++k)
           point_load_vector[s.dofs[k]] += s.weights[k] * loads[p].force[s.components[k]];
       }
+  }
+
+  void
+  ElasticObstacle::set_nodal_loads(const Vector<double> &f)
+  {
+    if (f.size() != point_load_vector.size())
+      throw std::invalid_argument("structure: set_nodal_loads: " + std::to_string(f.size()) +
+                                  " entries given, the obstacle has " +
+                                  std::to_string(point_load_vector.size()) + " DoFs");
+    point_load_vector = f;
   }
 
   void

@@ -47,6 +47,8 @@ namespace structure
       reject("rayleigh_mass", prm.rayleigh_mass, "it must be >= 0");
     if (!(prm.rayleigh_stiffness >= 0.0))
       reject("rayleigh_stiffness", prm.rayleigh_stiffness, "it must be >= 0");
+    if (!(prm.rho_infinity >= 0.0 && prm.rho_infinity <= 1.0))
+      reject("rho_infinity", prm.rho_infinity, "it must be between 0 and 1");
     require_positive("load_point_tolerance", prm.load_point_tolerance);
   }
 } // namespace structure

@@ -25,6 +25,9 @@ struct Block {
   double E = 70e9, nu = 0.33, rho = 2700;                 // aluminium
   unsigned refinement = 0;
   double rayleigh_stiffness = 0;  // s
+  /// the structure's time integrator; 1 (trapezoidal) for the tests of exact energy balances
+  /// and of the synchronous scheme, whose split step needs it
+  double rho_infinity = 1.0;
 };
 
 inline structure::Parameters block_params(const Block& b) {
@@ -39,6 +42,7 @@ inline structure::Parameters block_params(const Block& b) {
   p.fe_degree = 2;
   p.refinement = b.refinement;
   p.rayleigh_stiffness = b.rayleigh_stiffness;
+  p.rho_infinity = b.rho_infinity;
   return p;
 }
 

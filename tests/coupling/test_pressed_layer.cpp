@@ -34,9 +34,10 @@ struct PressedRun {
   double energy_residual = 0;  // W_FE - (E_kin + E_strain - E_0 + D): round-off
 };
 
-PressedRun pressed(WallMotion motion, double beta = 0) {
+PressedRun pressed(WallMotion motion, double beta, double rho_infinity) {
   Block b;
   b.rayleigh_stiffness = beta;
+  b.rho_infinity = rho_infinity;
   CouplingParams cp;
   cp.motion = motion;
   CoupledRun r(b, kDt, cp, false, {kG, 0, 0});
@@ -96,7 +97,7 @@ Thirds report(const char* what, const PressedRun& r) {
 }
 
 TEST(PressedLayer, DampedSynchronousSchemeKeepsThePlateEnergyBounded) {
-  const PressedRun r = pressed(WallMotion::synchronous, beta_for(0.02));
+  const PressedRun r = pressed(WallMotion::synchronous, beta_for(0.02), 1.0);
   const Thirds t = report("synchronous, zeta_1 = 2 %", r);
   EXPECT_LT(r.impulse_residual, 1e-9);
   EXPECT_LT(std::abs(r.energy_residual), 1e-9 * std::abs(r.work));
@@ -105,8 +106,7 @@ TEST(PressedLayer, DampedSynchronousSchemeKeepsThePlateEnergyBounded) {
 }
 
 TEST(PressedLayer, DampedLaggedSchemeKeepsThePlateEnergyBounded) {
-  // the default of CouplingParams and of apps/structural_response
-  const PressedRun r = pressed(WallMotion::lagged, beta_for(0.02));
+  const PressedRun r = pressed(WallMotion::lagged, beta_for(0.02), 1.0);
   const Thirds t = report("lagged, zeta_1 = 2 %", r);
   EXPECT_LT(r.impulse_residual, 1e-9);
   EXPECT_LT(std::abs(r.energy_residual), 1e-9 * std::abs(r.work));
@@ -117,10 +117,24 @@ TEST(PressedLayer, DampedLaggedSchemeKeepsThePlateEnergyBounded) {
 TEST(PressedLayer, UndampedSynchronousSchemeStaysBounded) {
   // the same run undamped: no growth (an elastic plate under elastic contacts gains no energy),
   // and bounded as the damped runs are
-  const PressedRun r = pressed(WallMotion::synchronous, 0.0);
+  const PressedRun r = pressed(WallMotion::synchronous, 0.0, 1.0);
   const Thirds t = report("synchronous, undamped", r);
   EXPECT_LT(r.impulse_residual, 1e-9);
   EXPECT_LT(std::abs(r.energy_residual), 1e-9 * std::abs(r.work));
+  EXPECT_LT(t.last, 1.1 * t.first);
+  EXPECT_LT(t.last, 16 * r.static_energy);
+}
+
+TEST(PressedLayer, DefaultSchemeUndampedKeepsThePlateEnergyBounded) {
+  // the defaults of CouplingParams, structure::Parameters and apps/structural_response without
+  // physical damping: trial-step wall, generalized-alpha rho_inf = 0.8, zeta = 0. No growth (the
+  // layer's bounces on the plate keep its energy near 11 x the static value; an interface
+  // instability grows it, as the doubled shared-edge contacts once did from 21 x to 101 x)
+  const PressedRun r = pressed(WallMotion::trial_step, 0.0, 0.8);
+  const Thirds t = report("trial step, rho_inf = 0.8, undamped", r);
+  EXPECT_LT(r.impulse_residual, 1e-9);
+  EXPECT_GT(r.energy_residual, 0.0);  // the integrator removes energy, never adds it
+  EXPECT_LT(std::abs(r.mismatch), 0.02 * r.work);  // measured 0.9 %
   EXPECT_LT(t.last, 1.1 * t.first);
   EXPECT_LT(t.last, 16 * r.static_energy);
 }

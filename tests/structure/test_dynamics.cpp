@@ -108,9 +108,10 @@ TEST(Dynamics, FirstBendingFrequencyMatchesBeamTheory)
   EXPECT_NEAR(f, f_exact, 0.02 * f_exact);
 }
 
-TEST(Dynamics, NewmarkConservesEnergyOfFreeVibration)
+TEST(Dynamics, TrapezoidalRuleConservesEnergyOfFreeVibration)
 {
-  const Parameters prm = aluminium_post(0);
+  Parameters prm   = aluminium_post(0);
+  prm.rho_infinity = 1.0; // generalized-alpha at rho_inf = 1: no numerical damping
   ElasticObstacle  o(prm);
   o.setup();
   release_from_tip_load(o, 100.0);
@@ -131,6 +132,7 @@ TEST(Dynamics, EnergyAuditWithLoadAndDamping)
   Parameters prm         = aluminium_post(0);
   prm.rayleigh_mass      = 5.0;
   prm.rayleigh_stiffness = 5e-5;
+  prm.rho_infinity       = 1.0; // the trapezoidal rule's exact discrete energy balance
   ElasticObstacle o(prm);
   o.setup();
   const auto tip = structure::tip_point(prm.geometry);

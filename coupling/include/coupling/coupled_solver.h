@@ -1,7 +1,7 @@
 #pragma once
 // Partitioned DEM-FEM coupling of the grains (dem::Simulation) and the elastic obstacle
-// (structure::ElasticObstacle), sub-cycled: the structure makes one Newmark step of H = n dt for
-// every n DEM steps of dt. Three schemes (WallMotion), one coupling interval [t_j, t_j + H] each:
+// (structure::ElasticObstacle), sub-cycled: the structure makes one generalized-alpha step of
+// H = n dt for every n DEM steps of dt (its rho_infinity: structure/generalized_alpha.h). Three schemes (WallMotion), one coupling interval [t_j, t_j + H] each:
 //
 // WallMotion::synchronous: structure first, no lag between the wall and the FE
 // surface when the grains' forces are evaluated:
@@ -21,11 +21,18 @@
 //   average. The structure has received sum_j (J_j + J_{j+1}) / 2: half of the last interval's
 //   impulse is pending (CouplingBalance::pending_impulse) and goes in at the next interval.
 //
-// WallMotion::lagged and WallMotion::predicted (conventional serial staggered, CSS): grains first:
+// WallMotion::lagged, predicted and trial_step (serial staggered): grains first:
 //   1. n DEM steps with the wall moving toward the target set at the end of the previous
 //      interval; 2. the structure steps under F = J / H; 3. the target becomes
 //        lagged     x_target = X + u_{j+1}                  (one-interval lag, first order)
 //        predicted  x_target = X + u_{j+1} + (u_{j+1} - u_j)  (linear predictor of u_{j+2})
+//        trial_step x_target = X + u*_{j+2}, u*_{j+2} the structure's own step from its state at
+//                   t_{j+1} under the load F_{j+1} held (ElasticObstacle::trial_displacement: one
+//                   more back-substitution). The wall follows the integrator's dynamics in every
+//                   mode, resolved or not; it misses only the response to the load's change over
+//                   one interval, (1 - alpha_f) beta H^2 S^-1 (F_{j+2} - F_{j+1}), so the wall
+//                   trails the structure by O(H^2 dF) instead of O(H v): second order. The
+//                   default.
 //   The wall lags the structure by H (lagged): a delayed contact spring k_c on a modal mass m
 //   is a negative damping with growth rate about k_c H / (2 m), independent of the mode's
 //   frequency. A single bead stream survives it (tests), but in the canal, where tens of beads
@@ -38,9 +45,14 @@
 // Accuracy asks more than stability: H well below the grain-obstacle contact duration T_c and
 // the period of the highest structural mode the impacts excite (choose_substeps).
 //
+// The synchronous scheme's split step is the trapezoidal rule's: it needs rho_infinity = 1
+// (std::invalid_argument otherwise). The lagged and predicted schemes take any rho_infinity.
+//
 // Balances (CouplingBalance) are kept from the start: impulse (contacts, clamp, structure
-// momentum) and energy (structure: W = E_kin + E_strain + D exactly; DEM side: work of the grains
-// on the moving wall; their difference is the staggering mismatch).
+// momentum) and energy (structure: W = E_kin + E_strain + D exactly for the trapezoidal rule, plus
+// the integrator's dissipation for rho_infinity < 1; DEM side: work of the grains on the moving
+// wall; their difference is the staggering mismatch: the load is the transpose of the wall's
+// motion, interface_load.h, so without a lag it would be zero).
 //
 // Checkpoints: the coupled state lives in three places, each saving its own part: the engine
 // (dem::Simulation::save_checkpoint: grains, contacts, the mesh wall's vertices and velocities),
@@ -65,14 +77,17 @@ class ElasticObstacle;
 
 namespace coupling {
 
-enum class WallMotion { synchronous, lagged, predicted };
+enum class WallMotion { synchronous, lagged, predicted, trial_step };
 inline const char* wall_motion_name(WallMotion m) {
-  return m == WallMotion::synchronous ? "synchronous" : m == WallMotion::lagged ? "lagged" : "predicted";
+  return m == WallMotion::synchronous ? "synchronous"
+         : m == WallMotion::lagged    ? "lagged"
+         : m == WallMotion::predicted ? "predicted"
+                                      : "trial-step";
 }
 
 struct CouplingParams {
   int substeps = 1;                          ///< n: DEM steps per structure step, >= 1
-  WallMotion motion = WallMotion::lagged;
+  WallMotion motion = WallMotion::trial_step;
   int wall_material = 2;                     ///< DEM material of the obstacle wall
   unsigned surface_subdivisions = 0;         ///< per face edge (0: the element degree)
   std::string wall_name = "elastic_obstacle";
@@ -82,14 +97,17 @@ struct CouplingParams {
 struct CouplingBalance {
   dem::Vec3 contact_impulse = dem::Vec3::Zero();  ///< sum of contact impulses on the structure
   dem::Vec3 clamp_impulse = dem::Vec3::Zero();    ///< sum of clamp reaction * H
-  dem::Vec3 momentum_initial = dem::Vec3::Zero(); ///< structure momentum int rho v at the start
+  /// the structure's momentum as its time integrator conserves it
+  /// (ElasticObstacle::scheme_momentum; int rho v for the trapezoidal rule), at the start
+  dem::Vec3 momentum_initial = dem::Vec3::Zero();
   dem::Vec3 momentum = dem::Vec3::Zero();         ///< now
   double structure_work = 0;      ///< external_work: sum F . du (work of the grains, FE side)
-  double kinetic = 0, strain = 0, damping = 0;    ///< structure E_kin, E_strain, D now
+  double kinetic = 0, strain = 0, damping = 0;    ///< structure E_kin, E_strain, D (balance())
   double energy_initial = 0;      ///< E_kin + E_strain at the start
   double dem_work = 0;            ///< sum F_k . v_wall dt (work of the grains, DEM side)
   double engine_wall_work = 0;    ///< -Wall::work (equals dem_work when energy tracking is on)
-  /// W - (E_kin + E_strain - E_0 + D): round-off for the Newmark step
+  /// W - (E_kin + E_strain - E_0 + D): round-off for the trapezoidal rule (rho_infinity = 1);
+  /// for rho_infinity < 1 the energy the time integrator removes (>= 0 over a run)
   double structure_residual() const { return structure_work - (kinetic + strain - energy_initial + damping); }
   /// FE-side minus DEM-side work of the grains: what the staggering creates or loses
   double staggering_mismatch() const { return structure_work - dem_work; }
@@ -131,7 +149,7 @@ class CoupledSolver {
 
   int wall_index() const { return wall_; }
   double interval() const;              ///< H = n dt (s)
-  /// The balances now (the structure's momentum is integrated on this call).
+  /// The balances now (the structure's momentum and energies are evaluated on this call).
   CouplingBalance balance() const;
   const InterfaceImpulse& last_impulse() const { return impulse_; }
   const InterfaceSurface& surface() const { return surface_; }

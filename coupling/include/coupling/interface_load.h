@@ -1,22 +1,27 @@
 #pragma once
 // What the grains give the structure over one coupling interval: the impulse of every
-// grain-obstacle contact at its point mapped back to the undeformed surface.
+// grain-obstacle contact, handed to the surface vertices of the triangle it touches.
 //
 // A DEM force evaluation F_k (force of the grain on the wall, at the contact point of step k) acts
 // on the grain over one step dt (the two half kicks of velocity Verlet around it), so the impulse
-// it carries is J_k = F_k dt. Over the interval [t_j, t_j + H], H = n dt, the structure receives
-// the impulse-averaged load
-//     F_p = J_p / H  at the reference point X_p = sum_i b_i X_i of every recorded contact p
-// (triangle vertices X_i, barycentric weights b_i), held constant over its Newmark step. The
-// structure turns each point force into consistent nodal loads with the shape functions of the
-// face that holds X_p (f_i = phi_i(X_p) F_p), so sum over the interval of (nodal load) H equals
-// sum_k F_k dt exactly: impulse given = impulse received, in force and in moment about any point
-// (partition of unity and linear reproduction of the Lagrange basis).
+// it carries is J_k = F_k dt. The wall moves its contact point with the barycentric interpolation
+// v_wall = sum_i b_i v_i of the triangle's vertex velocities, and each vertex with the FE field at
+// its point, u(X_i) = sum_s w_s U_s (surface_wall.h): the wall's motion is the linear map
+// U -> sum_i b_i u(X_i). The load is its transpose: the contact's impulse goes to the triangle's
+// vertices with the same weights, J_i += b_i J_k (b_i >= 0), and from each vertex to the DoFs of
+// its stencil, f_s = sum_i w_s J_i / H. So the interface power of the two sides is the same
+// bilinear form: for any nodal velocity, sum_s f_s dU_s/dt = sum_k F_k . v_wall(point_k), and
+// without a lag between wall and structure the work given equals the work received exactly;
+// what remains is the coupling scheme's. The resultant force and its moment about any point
+// are the contacts' (sum_i b_i = 1, sum_i b_i X_i = X_k; the stencil weights sum to one and
+// reproduce linear fields). Over the interval [t_j, t_j + H], H = n dt, the structure receives
+// the impulse-averaged nodal load f / H held over its step: impulse given = impulse received.
 //
 // The same pass accumulates the DEM-side work of the grains on the moving wall,
 //     W_dem = sum_k F_k . v_wall(point_k) dt,  v_wall = sum_i b_i v_i (the vertex velocities),
 // which is -Wall::work (the engine's work of the wall on the grains, kept when energy tracking is
-// on). Units: N s, N m s, J.
+// on), and the contacts' reference points X_k = sum_i b_i X_i (for the per-triangle load
+// averages). Units: N s, N m s, J.
 #include <vector>
 
 #include "dem/binary_io.h"
@@ -37,8 +42,13 @@ class InterfaceImpulse {
   void add_step(const std::vector<dem::WallContactRecord>& contacts,
                 const InterfaceSurface& surface, const dem::TriangleMesh& wall, double dt);
 
-  /// Applies F_p = J_p / interval as the structure's point loads (replacing the previous ones).
-  void apply_to(structure::ElasticObstacle& obstacle, double interval) const;
+  /// Applies the vertex impulses over `interval` as the structure's nodal loads, f_s =
+  /// sum_i w_s J_i / interval (replacing the previous point loads).
+  void apply_to(structure::ElasticObstacle& obstacle, const InterfaceSurface& surface,
+                double interval) const;
+  /// Impulse handed to each surface vertex, J_i = sum_k b_i J_k (N s; one per vertex of the
+  /// surface of the last add_step, empty before).
+  const std::vector<dem::Vec3>& vertex_impulses() const { return vertex_impulses_; }
 
   /// Adds every contact's impulse to J[its surface triangle] (J grows to fit; N s).
   void add_by_triangle(std::vector<dem::Vec3>& J) const;
@@ -52,7 +62,7 @@ class InterfaceImpulse {
   int max_contacts() const { return max_contacts_; }            ///< most contacts in one step
 
  private:
-  std::vector<dem::Vec3> points_, impulses_;
+  std::vector<dem::Vec3> points_, impulses_, vertex_impulses_;
   std::vector<int> triangles_;
   dem::Vec3 impulse_ = dem::Vec3::Zero(), moment_ = dem::Vec3::Zero();
   double work_ = 0;

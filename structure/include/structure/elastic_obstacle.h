@@ -9,17 +9,21 @@
 //   f_i  = sum_p phi_i(x_p) . F_p  (point forces, consistent nodal loads)
 //        + int_{Gamma_b} phi_i . t  (uniform traction or pressure t = -p n on a face).
 //
-// Time integration: Newmark average acceleration (beta = 1/4, gamma = 1/2), written in its
-// equivalent trapezoidal form with the load F held constant over the step:
-//   u_{n+1} - u_n = dt/2 (v_n + v_{n+1}),
-//   M (v_{n+1} - v_n)/dt + C (v_n + v_{n+1})/2 + K (u_n + u_{n+1})/2 = F,
-// i.e. with du = u_{n+1} - u_n
-//   (M + dt/2 C + dt^2/4 K) du = dt M v_n + dt^2/2 (F - K u_n),   v_{n+1} = 2 du/dt - v_n.
-// The effective matrix is assembled and factorized (UMFPACK) once per dt; a step is one
-// right-hand side and one back-substitution. The scheme has no numerical damping and gives the
-// exact discrete energy balance
-//   (E_kin + E_strain)_{n+1} - (E_kin + E_strain)_n = F . du - du . C du / dt,
-// which is what external_work() and damping_dissipation() accumulate.
+// Time integration: generalized-alpha (generalized_alpha.h) with the load F held constant over the
+// step (f_{n+1-alpha_f} = F), the unknown a_{n+1}:
+//   S a_{n+1} = F - M x - K y,
+//   S = (1 - alpha_m) M + (1 - alpha_f) gamma h C + (1 - alpha_f) beta h^2 K,
+//   x = alpha_m a_n + a_R v*,   y = u_n + (1 - alpha_f)(h v_n + (1/2 - beta) h^2 a_n) + b_R v*,
+//   v* = v_n + (1 - alpha_f)(1 - gamma) h a_n   (C = a_R M + b_R K),
+// then the Newmark updates of u and v. S is symmetric positive definite; it is factorized once
+// per h (sparse Cholesky, spd_factorization.h) and a step costs two matrix-vector products, one
+// right-hand side and one back-substitution (a third product when the plate is damped, for the
+// dissipation). rho_inf = Parameters::rho_infinity; at rho_inf = 1 (trapezoidal rule) the
+// discrete energy balance is exact,
+//   (E_kin + E_strain)_{n+1} - (E_kin + E_strain)_n = F . du - h v_f . C v_f,
+// (v_f = du / h there); for rho_inf < 1 the scheme also removes energy from the modes h does not
+// resolve: external_work() - (E - E_0) - damping_dissipation() is that numerical dissipation.
+// damping_dissipation() books h v_f . C v_f with v_f = v_{n+1-alpha_f}.
 //
 // Split step for a partitioned coupling (apply_load_change): when the load of a step, F_j, was
 // evaluated with the surface at u_j and the next one, F_{j+1}, is evaluated (by the caller, e.g.
@@ -32,21 +36,25 @@
 // contact stiffness on the surface's modal mass). The kick's kinetic-energy change is booked as
 // external work, so the energy balance stays exact; the clamped rows' share of the kick's
 // momentum is added to the clamp reaction of the step, so the impulse balance stays exact. The
-// mass matrix (clamped) is factorized on first use: one more back-substitution per step.
+// mass matrix (clamped) is factorized on first use: one more back-substitution per step. The
+// split step is the trapezoidal rule's: it needs rho_infinity = 1 (std::invalid_argument
+// otherwise).
 //
 // Static mode: K u = f (own factorization, made on first use).
 //
-// Clamp reaction: from the residual at the clamped DoFs, R = K u_bar + C v_bar + M a_bar - F
-// with the step averages u_bar = (u_n + u_{n+1})/2, v_bar = du/dt, a_bar = (v_{n+1} - v_n)/dt
-// (in a static solve R = K u - f). It is the force the clamp exerts on the obstacle (N); in a
-// static solve R = -(sum of applied loads).
+// Clamp reaction: from the residual at the clamped DoFs at the alpha points,
+// R = K u_f + C v_f + M a_m - F (in a static solve R = K u - f). It is the force the clamp exerts
+// on the obstacle (N); in a static solve R = -(sum of applied loads). With scheme_momentum()
+// the impulse balance of a step is exact: P_{n+1} - P_n = h (sum F + R).
 //
 // Point loads are given in the reference configuration; each is located on the nearest
 // exposed boundary face (within load_point_tolerance, else std::invalid_argument).
 #pragma once
 
+#include <structure/generalized_alpha.h>
 #include <structure/mesh.h>
 #include <structure/parameters.h>
+#include <structure/spd_factorization.h>
 #include <structure/surface.h>
 
 #include <deal.II/base/point.h>
@@ -55,11 +63,11 @@
 #include <deal.II/fe/fe_system.h>
 #include <deal.II/fe/mapping_q1.h>
 #include <deal.II/grid/tria.h>
-#include <deal.II/lac/sparse_direct.h>
 #include <deal.II/lac/sparse_matrix.h>
 #include <deal.II/lac/sparsity_pattern.h>
 #include <deal.II/lac/vector.h>
 
+#include <array>
 #include <fstream>
 #include <iosfwd>
 #include <string>
@@ -110,6 +118,10 @@ namespace structure
     // Loads: held until changed; point loads and surface loads add up.
     void set_point_loads(const std::vector<PointLoad> &loads);
     void add_point_loads(const std::vector<PointLoad> &loads);
+    /// Nodal loads f (N per DoF) in place of the point loads: for a load operator that is the
+    /// transpose of a map from the nodal vector to the surface's motion (the coupling's
+    /// transfer). Throws std::invalid_argument unless f has n_dofs() entries.
+    void set_nodal_loads(const dealii::Vector<double> &f);
     /// Uniform traction t (Pa) on every face with boundary id b.
     void add_surface_traction(dealii::types::boundary_id b, const dealii::Tensor<1, 3> &t);
     /// Pressure p (Pa) on boundary id b: t = -p n (p > 0 pushes into the solid).
@@ -120,12 +132,16 @@ namespace structure
     void solve_static();
     /// One Newmark step of length dt with the current loads held constant over the step.
     void do_timestep(double dt);
+    /// The displacement one do_timestep(dt) would give under the current loads, without
+    /// changing the state (the coupling's trial-step wall motion: one more back-substitution).
+    void trial_displacement(double dt, dealii::Vector<double> &u_next);
     /// Second half of the split step (see above): assembles the current loads F_{j+1}, sets
     /// v += dt/2 M^{-1} (F_{j+1} - F_j) (F_j: the loads of the last do_timestep), books the
     /// kinetic-energy change as external work and the clamp's share of the kick in
     /// clamp_reaction() (as a mean force over dt).
     void apply_load_change(double dt);
-    /// Sets v = 0 and the time to zero, keeps u; resets the work and dissipation counters.
+    /// Sets v = a = 0 and the time to zero, keeps u (at rest: u in equilibrium with the loads,
+    /// e.g. after solve_static); resets the work and dissipation counters.
     void restart_at_rest();
     /// Checkpoint: writes / reads the dynamic state (u, v, loads, time, work and damping
     /// counters, clamp reaction, the .pvd records) so that a resumed run repeats the
@@ -139,7 +155,12 @@ namespace structure
     double kinetic_energy() const;  ///< 1/2 v.M v
     double strain_energy() const;   ///< 1/2 u.K u
     double external_work() const { return work_external; }    ///< sum F.(u_{n+1}-u_n)
-    double damping_dissipation() const { return work_damping; } ///< sum du.C du/dt
+    double damping_dissipation() const { return work_damping; } ///< sum h v_f.C v_f
+    /// The momentum the time integrator conserves, sum over the DoFs of component c of
+    /// M (v - (alpha_f - 1/2) h a) (N s; h the last step's length): its change over a step is
+    /// h (sum of the loads + clamp_reaction()) exactly. For rho_infinity = 1 it is int rho v.
+    dealii::Tensor<1, 3> scheme_momentum() const;
+    const GeneralizedAlpha &time_integrator() const { return scheme; }
     dealii::Tensor<1, 3> clamp_reaction() const { return reaction; }
     dealii::Tensor<1, 3> tip_displacement() const;
     dealii::Tensor<1, 3> displacement_at(const dealii::Point<3> &p) const;
@@ -164,6 +185,7 @@ namespace structure
     const dealii::DoFHandler<3>  &dof_handler() const { return dof_handler_; }
     const dealii::Vector<double> &displacement() const { return displacement_; }
     const dealii::Vector<double> &velocity() const { return velocity_; }
+    const dealii::Vector<double> &acceleration() const { return acceleration_; }
     unsigned int                  n_dofs() const { return dof_handler_.n_dofs(); }
     unsigned int                  n_cells() const { return triangulation.n_active_cells(); }
     const Parameters             &parameters() const { return prm; }
@@ -174,6 +196,9 @@ namespace structure
     void assemble_system();
     void setup_surface();
     void factorize_effective_matrix(double dt);
+    /// du = u_{n+1} - u_n, v_{n+1}, a_{n+1} of a step of length h under load_vector
+    void step_increments(double h, dealii::Vector<double> &du, dealii::Vector<double> &v_new,
+                         dealii::Vector<double> &a_new) const;
     void assemble_load_vector();
     void update_reaction(const dealii::Vector<double> &residual);
     void update_surface();
@@ -181,6 +206,7 @@ namespace structure
     void zero_clamped(dealii::Vector<double> &v) const;
 
     const Parameters &prm;
+    GeneralizedAlpha  scheme;
 
     dealii::Triangulation<3> triangulation;
     dealii::FESystem<3>      fe;
@@ -190,21 +216,19 @@ namespace structure
     dealii::SparsityPattern      sparsity_pattern;
     dealii::SparseMatrix<double> mass_matrix;      // unconstrained
     dealii::SparseMatrix<double> stiffness_matrix; // unconstrained
-    dealii::SparseMatrix<double> effective_matrix; // clamped rows/columns eliminated
-    dealii::SparseMatrix<double> static_matrix;
-    dealii::SparseDirectUMFPACK  effective_solver;
-    dealii::SparseDirectUMFPACK  static_solver;
-    dealii::SparseMatrix<double> clamped_mass;     // M, clamped rows/columns eliminated
-    dealii::SparseDirectUMFPACK  mass_solver;
-    bool                         mass_factored    = false;
+    dealii::SparseMatrix<double> effective_matrix; // S, clamped rows/columns eliminated
+    SpdFactorization             effective_solver;
+    SpdFactorization             static_solver;    // K, clamped
+    SpdFactorization             mass_solver;      // M, clamped
     double                       factorized_dt    = 0.0;
-    bool                         static_factored  = false;
+    std::array<dealii::Vector<double>, 3> mass_column_sums; // e_c^T M, c = 0, 1, 2
     std::vector<bool>            is_clamped;
     std::vector<dealii::types::global_dof_index> clamped_dofs;
     std::vector<unsigned int>    dof_component; // vector component (0, 1, 2) of each DoF
 
     dealii::Vector<double> displacement_;
     dealii::Vector<double> velocity_;
+    dealii::Vector<double> acceleration_;
     dealii::Vector<double> point_load_vector;
     dealii::Vector<double> surface_load_vector;
     dealii::Vector<double> load_vector; // sum of the two
@@ -222,6 +246,7 @@ namespace structure
     PointStencil                                          tip_stencil;
 
     double               current_time  = 0.0;
+    double               last_dt       = 0.0;
     double               work_external = 0.0;
     double               work_damping  = 0.0;
     dealii::Tensor<1, 3> reaction;

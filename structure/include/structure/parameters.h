@@ -1,6 +1,6 @@
 // Parameters of the elastic obstacle: material (E, nu, rho in SI units), box geometry and its
 // placement in the canal frame, discretization (Lagrange degree, global refinement), Rayleigh
-// damping C = alpha M + beta K, and where output goes.
+// damping C = alpha M + beta K, the time integrator's rho_inf, and where output goes.
 //
 // Canal frame: x downstream (flow direction), y normal to the canal base (up), z across.
 // The obstacle is the box
@@ -54,6 +54,12 @@ namespace structure
     /// rayleigh_mass / (2 omega) + rayleigh_stiffness * omega / 2. Units: 1/s and s.
     double rayleigh_mass      = 0.0;
     double rayleigh_stiffness = 0.0;
+
+    /// High-frequency spectral radius of the generalized-alpha step (generalized_alpha.h), in
+    /// [0, 1]: 1 is the trapezoidal rule (no numerical damping, exact energy balance); 0.8
+    /// leaves the resolved modes practically untouched (omega h = 0.17: 2e-5 of amplitude per
+    /// period) and takes a fifth of an unresolved mode's amplitude every step.
+    double rho_infinity = 0.8;
 
     /// A point load farther than this (m) from the exposed surface is rejected.
     double load_point_tolerance = 1.0e-3;
