@@ -112,6 +112,11 @@ Parameters::Parameters() : impl_(std::make_unique<Impl>()) {
         "the FE surface when the grains' forces are evaluated, velocity-Verlet-type load kicks; "
         "needs Structure/Rho infinity = 1) or predicted (grains first, wall extrapolated to X + "
         "2 u_{j+1} - u_j).");
+  entry("Trial load", "extrapolated", Patterns::Selection("held|extrapolated"),
+        "Wall motion = trial-step: the load of the next interval in the trial step, held (the "
+        "last interval's) or extrapolated linearly from the last two (2 F_j - F_{j-1}: the wall "
+        "then trails the structure by O(H^3 d2F/dt2), and the staggering mismatch of the work "
+        "falls by some 40 x in the coupling tests).");
   entry("Highest frequency", "0", Patterns::Double(0, 1e9),
         "f_max (Hz) for choose_substeps: H also resolves this frequency with 20 points. 0: only "
         "the contact duration.");
@@ -246,6 +251,7 @@ ResponseParams Parameters::get() const {
              : motion == "predicted"  ? coupling::WallMotion::predicted
              : motion == "trial-step" ? coupling::WallMotion::trial_step
                                       : coupling::WallMotion::lagged;
+  r.trial_load_order = P.get("Trial load") == "extrapolated" ? 1 : 0;
   r.f_max = P.get_double("Highest frequency");
   r.start_distance = P.get_double("Start distance");
   P.leave_subsection();

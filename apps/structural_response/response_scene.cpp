@@ -108,6 +108,7 @@ coupling::CoupledSolver& ResponseCase::make_coupler() {
   coupling::CouplingParams cp;
   cp.substeps = n_;
   cp.motion = p_.motion;
+  cp.trial_load_order = p_.trial_load_order;
   cp.wall_material = 2;
   coupler_ = std::make_unique<coupling::CoupledSolver>(*scene_.sim, *plate_, cp);
   coupler_->set_step_observer([&](const dem::Simulation&, const dem::Wall& w) { on_step(w); });

@@ -121,8 +121,16 @@ void CoupledSolver::hand_back_surface_motion(IntervalResult& r) {
     for (std::size_t k = 0; k < x_.size(); ++k) target[k] = 2.0 * x_[k] - x_prev_[k];
     set_wall_motion(mesh, target, H);
   } else if (prm_.motion == WallMotion::trial_step) {
+    // the load of the next interval extrapolated, 2 F_{j+1} - F_j (prm_.trial_load_order 1),
+    // or held, F_{j+1} (order 0)
+    const dealii::Vector<double>& F = obstacle_.load();
+    dealii::Vector<double> load(F);
+    if (prm_.trial_load_order == 1 && previous_load_.size() == F.size()) {
+      for (unsigned i = 0; i < F.size(); ++i) load[i] = 2.0 * F[i] - previous_load_[i];
+    }
+    previous_load_.assign(F.begin(), F.end());
     dealii::Vector<double> u_next;
-    obstacle_.trial_displacement(H, u_next);
+    obstacle_.trial_displacement(H, load, u_next);
     std::vector<dem::Vec3> target;
     surface_.evaluate(u_next.begin(), target);
     set_wall_motion(mesh, target, H);
@@ -147,13 +155,15 @@ void CoupledSolver::update_balance() {
 
 void CoupledSolver::save_state(dem::io::Writer& out) const {
   out.vec(x_), out.vec(x_prev_);
+  out.vec(previous_load_);
   out.pod(balance_);
   out.pod(intervals_);
 }
 
 void CoupledSolver::load_state(dem::io::Reader& in) {
   std::vector<dem::Vec3> x, x_prev;
-  in.vec(x), in.vec(x_prev);
+  std::vector<double> previous_load;
+  in.vec(x), in.vec(x_prev), in.vec(previous_load);
   if (x.size() != x_.size() || x_prev.size() != x_.size())
     throw dem::Error("checkpoint '" + in.name() + "': the coupling state has " +
                      std::to_string(x.size()) + " surface vertices, this coupling " +
@@ -162,6 +172,7 @@ void CoupledSolver::load_state(dem::io::Reader& in) {
   long n = 0;
   in.pod(b), in.pod(n);
   x_ = std::move(x), x_prev_ = std::move(x_prev);
+  previous_load_ = std::move(previous_load);
   balance_ = b;
   intervals_ = n;
 }

@@ -350,8 +350,8 @@ namespace structure
   }
 
   void
-  ElasticObstacle::step_increments(double h, Vector<double> &du, Vector<double> &v_new,
-                                   Vector<double> &a_new) const
+  ElasticObstacle::step_increments(double h, const Vector<double> &load, Vector<double> &du,
+                                   Vector<double> &v_new, Vector<double> &a_new) const
   {
     const double am = scheme.alpha_m, af = scheme.alpha_f, be = scheme.beta, ga = scheme.gamma;
     const double aR = prm.rayleigh_mass, bR = prm.rayleigh_stiffness;
@@ -370,7 +370,7 @@ namespace structure
     stiffness_matrix.vmult(a_new, y);
     mass_matrix.vmult(Mx, x);
     a_new.sadd(-1.0, -1.0, Mx);
-    a_new += load_vector;
+    a_new += load;
     zero_clamped(a_new);
     effective_solver.solve(a_new);
 
@@ -384,18 +384,22 @@ namespace structure
   }
 
   void
-  ElasticObstacle::trial_displacement(double h, Vector<double> &u_next)
+  ElasticObstacle::trial_displacement(double h, const Vector<double> &load,
+                                      Vector<double> &u_next)
   {
     if (!(h > 0.0))
       throw std::invalid_argument("structure: trial_displacement(dt): dt = " + std::to_string(h) +
                                   " is not allowed; it must be > 0");
+    if (load.size() != displacement_.size())
+      throw std::invalid_argument("structure: trial_displacement: the load has " +
+                                  std::to_string(load.size()) + " entries, the obstacle " +
+                                  std::to_string(displacement_.size()) + " DoFs");
     if (std::abs(h - factorized_dt) > 1e-12 * h)
       factorize_effective_matrix(h);
-    assemble_load_vector();
     const unsigned int n = displacement_.size();
     Vector<double>     v_new(n), a_new(n);
     u_next.reinit(n);
-    step_increments(h, u_next, v_new, a_new);
+    step_increments(h, load, u_next, v_new, a_new);
     u_next += displacement_;
   }
 
@@ -413,7 +417,7 @@ namespace structure
     const double aR = prm.rayleigh_mass, bR = prm.rayleigh_stiffness;
     const unsigned int n = displacement_.size();
     Vector<double>     du(n), v_new(n), a_new(n);
-    step_increments(h, du, v_new, a_new);
+    step_increments(h, load_vector, du, v_new, a_new);
 
     // the alpha points: u_f = u_n + (1 - alpha_f) du, v_f, a_m
     Vector<double> v_f(velocity_);

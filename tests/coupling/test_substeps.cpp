@@ -3,8 +3,8 @@
 // centre (E = 1.8e8 Pa, rho = 2700 kg/m^3: first bending mode ~ 130 Hz, so the structure's motion
 // matters). Against the n = 1 run, the tip
 // displacement history and the contact force history converge as n decreases: first order in H
-// with the lagged wall (one-interval lag), faster with the predicted wall and the synchronous
-// scheme (for n > 1 its kick comes (n - 1) dt / 2 late on average). The staggering
+// with the lagged wall (one-interval lag), faster with the predicted and the trial-step wall and
+// the synchronous scheme (for n > 1 its kick comes (n - 1) dt / 2 late on average). The staggering
 // mismatch of the work (FE side minus DEM side) shrinks with H too.
 #include <gtest/gtest.h>
 
@@ -26,12 +26,14 @@ struct Result {
   double mismatch = 0, work = 0;
 };
 
-Result run(int n, WallMotion motion) {
+Result run(int n, WallMotion motion, double rho_infinity, int order = 0) {
   Block b;
+  b.rho_infinity = rho_infinity;
   b.E = 70e9 * 25000 / 9.5383e6;  // k_s = k_n at the face centre (the aluminium plate: 381 k_n)
   CouplingParams cp;
   cp.substeps = n;
   cp.motion = motion;
+  cp.trial_load_order = order;
   CoupledRun r(b, kDt, cp);
   add_stream(*r.sim, lanes(5, b.height / 2 - 1.25e-3 + 0.3e-3, 0.0075), lanes(5, 1.25e-3, 0.0075), 2.0, 5e-5, 1e-5);
   Result out;
@@ -56,14 +58,26 @@ double rel_l2(const std::vector<double>& a, const std::vector<double>& b) {
 }
 
 TEST(Substeps, ConvergesInTheSubcyclingRatio) {
-  for (WallMotion motion : {WallMotion::synchronous, WallMotion::lagged, WallMotion::predicted}) {
-    const char* name = wall_motion_name(motion);
-    const Result ref = run(1, motion);
+  // the trapezoidal rule for the three older schemes (the synchronous one needs it), the
+  // default rho_inf = 0.8 for the trial step
+  struct Scheme {
+    WallMotion motion;
+    double rho;
+    int order;
+    const char* name;
+  };
+  const Scheme schemes[] = {{WallMotion::synchronous, 1.0, 0, "synchronous"},
+                            {WallMotion::lagged, 1.0, 0, "lagged"},
+                            {WallMotion::predicted, 1.0, 0, "predicted"},
+                            {WallMotion::trial_step, 0.8, 0, "trial-step (load held)"},
+                            {WallMotion::trial_step, 0.8, 1, "trial-step (load extrapolated)"}};
+  for (const auto& [motion, rho, order, name] : schemes) {
+    const Result ref = run(1, motion, rho, order);
     std::printf("%s wall: n = 1: W_FE = %.5e J, mismatch %.3e J (%.3f %%)\n", name, ref.work,
                 ref.mismatch, 100 * ref.mismatch / ref.work);
     std::vector<double> err_tip, err_force;
     for (int n : {2, 4, 8, 16}) {
-      const Result r = run(n, motion);
+      const Result r = run(n, motion, rho, order);
       err_tip.push_back(rel_l2(r.tip, ref.tip));
       err_force.push_back(history_difference(r.force, ref.force));
       std::printf("%s wall: n = %2d (H = %.1e s): tip history %.3e, force history %.3e vs n = 1;"

@@ -88,6 +88,9 @@ inline const char* wall_motion_name(WallMotion m) {
 struct CouplingParams {
   int substeps = 1;                          ///< n: DEM steps per structure step, >= 1
   WallMotion motion = WallMotion::trial_step;
+  /// trial_step: the next interval's load in the trial step, 0 held (F_{j+1}), 1 extrapolated
+  /// linearly (2 F_{j+1} - F_j)
+  int trial_load_order = 0;
   int wall_material = 2;                     ///< DEM material of the obstacle wall
   unsigned surface_subdivisions = 0;         ///< per face edge (0: the element degree)
   std::string wall_name = "elastic_obstacle";
@@ -175,6 +178,7 @@ class CoupledSolver {
   int wall_ = -1;
   InterfaceSurface surface_;
   std::vector<dem::Vec3> x_, x_prev_;  // FE positions at the surface vertices: now, one H ago
+  std::vector<double> previous_load_;  // trial step: the nodal load of the previous interval
   InterfaceImpulse impulse_;
   CouplingBalance balance_;
   long intervals_ = 0;

@@ -132,9 +132,13 @@ namespace structure
     void solve_static();
     /// One Newmark step of length dt with the current loads held constant over the step.
     void do_timestep(double dt);
-    /// The displacement one do_timestep(dt) would give under the current loads, without
-    /// changing the state (the coupling's trial-step wall motion: one more back-substitution).
-    void trial_displacement(double dt, dealii::Vector<double> &u_next);
+    /// The displacement one do_timestep(dt) would give under the nodal load vector `load`
+    /// (n_dofs() entries, clamped rows ignored), without changing the state (the coupling's
+    /// trial-step wall motion: one more back-substitution).
+    void trial_displacement(double dt, const dealii::Vector<double> &load,
+                            dealii::Vector<double> &u_next);
+    /// The nodal load vector of the last do_timestep (point, nodal and surface loads).
+    const dealii::Vector<double> &load() const { return load_vector; }
     /// Second half of the split step (see above): assembles the current loads F_{j+1}, sets
     /// v += dt/2 M^{-1} (F_{j+1} - F_j) (F_j: the loads of the last do_timestep), books the
     /// kinetic-energy change as external work and the clamp's share of the kick in
@@ -197,7 +201,8 @@ namespace structure
     void setup_surface();
     void factorize_effective_matrix(double dt);
     /// du = u_{n+1} - u_n, v_{n+1}, a_{n+1} of a step of length h under load_vector
-    void step_increments(double h, dealii::Vector<double> &du, dealii::Vector<double> &v_new,
+    void step_increments(double h, const dealii::Vector<double> &load,
+                         dealii::Vector<double> &du, dealii::Vector<double> &v_new,
                          dealii::Vector<double> &a_new) const;
     void assemble_load_vector();
     void update_reaction(const dealii::Vector<double> &residual);
