@@ -62,7 +62,7 @@ def main(out):
     ax.set_xlabel("time after the gate opens (s)")
     ax.set_ylabel("tip deflection (um)")
     ax.set_title("Tip deflection: max %.3g m, dynamic amplification %.3g" %
-                 (s.get("max_deflection_m") or float("nan"), s.get("dynamic_amplification") or float("nan")))
+                 (s.get("max_deflection_m") or float("nan"), s.get("peak_factor") or float("nan")))
     ax.legend(fontsize=8)
     fig.tight_layout()
     save(fig, os.path.join(out, "deflection_history.png"))

@@ -72,7 +72,7 @@ StaticResponse quasi_static_response(const structure::Parameters& prm,
   return r;
 }
 
-double dynamic_amplification(double peak_dynamic, double static_response) {
+double peak_factor(double peak_dynamic, double static_response) {
   const double s = std::abs(static_response);
   return s > 0 ? std::abs(peak_dynamic) / s : std::numeric_limits<double>::quiet_NaN();
 }

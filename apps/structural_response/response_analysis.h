@@ -58,6 +58,6 @@ StaticResponse quasi_static_response(const structure::Parameters& prm,
                                      const std::vector<LoadPoint>& loads);
 
 /// max |dynamic| / |static|; NaN when the static response is zero.
-double dynamic_amplification(double peak_dynamic, double static_response);
+double peak_factor(double peak_dynamic, double static_response);
 
 }  // namespace structural_response

@@ -30,6 +30,8 @@ namespace structural_response {
 /// The histories sampled every Measurements/Sample interval of the flow, and the window's profiles.
 struct Samples {
   std::vector<double> t, fx, fy, fz, fn, contacts, rx, ry, rz, ux, uy, uz, vm, h_top;
+  /// clamp moments about the base centre: bending |(M_x, M_z)| and torque M_y (N m)
+  std::vector<double> bending, torque;
   std::vector<double> profile_t;
   std::vector<dem::BinnedProfile> velocity;
   std::vector<dem::SliceProfile> phi;
@@ -48,6 +50,8 @@ struct CaseState {
   dem::Vec3 impulse = dem::Vec3::Zero();  ///< sum of F dt over the flow's DEM steps (N s)
   double peak_force = 0, peak_force_t = kNaN;
   double max_defl = 0, max_defl_x = 0, max_defl_t = kNaN, max_reaction = 0, max_gap = 0;
+  /// largest base bending moment and torque over the coupled intervals (N m)
+  double max_bending = 0, max_torque = 0;
   structure::StressPeak peak_vm;
   double peak_vm_t = kNaN;
   std::vector<std::pair<double, std::string>> vtk_particles;
@@ -88,7 +92,8 @@ struct CaseReduction {
   std::string flow_note;
   // quasi-static reference and dynamic amplification
   StaticResponse qs;
-  double daf = 0, daf_stress = 0, daf_steady = 0;
+  double pf = 0, pf_stress = 0, pf_steady = 0;
+  double bending_steady = 0;  ///< mean base bending moment over the steady phase (N m)
   std::vector<LoadPoint> loads;      ///< steady-phase mean interface loads
   coupling::CouplingBalance bal;
 };

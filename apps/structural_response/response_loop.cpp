@@ -74,6 +74,9 @@ void ResponseCase::advance() {
     if (u.norm() > st_.max_defl) st_.max_defl = u.norm(), st_.max_defl_t = flow_t();
     st_.max_defl_x = std::max(st_.max_defl_x, std::abs(u.x()));
     st_.max_reaction = std::max(st_.max_reaction, vec(plate_->clamp_reaction()).norm());
+    const Vec3 M = vec(plate_->clamp_moment());
+    st_.max_bending = std::max(st_.max_bending, std::hypot(M.x(), M.z()));
+    st_.max_torque = std::max(st_.max_torque, std::abs(M.y()));
     st_.max_gap = std::max(st_.max_gap, r.interface_gap);
   } else if (st_.phase == 0) {
     // deposition: nothing looks at the grains between the checks below, so one run() to the

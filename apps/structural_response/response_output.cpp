@@ -24,7 +24,7 @@ CaseResult ResponseCase::result(const CaseReduction& r) const {
   res.peak_location = Vec3(st_.peak_vm.location[0], st_.peak_vm.location[1],
                            st_.peak_vm.location[2]);
   res.max_deflection = st_.max_defl;
-  res.dynamic_amplification = r.daf;
+  res.peak_factor = r.pf;
   res.peak_force = st_.peak_force;
   res.impulse = st_.impulse.x();
   write_histories(r);
@@ -42,9 +42,9 @@ void ResponseCase::write_histories(const CaseReduction& r) const {
       o + "response_history.csv",
       {"t_s", "F_x_N", "F_y_N", "F_z_N", "Fn_x_N", "F_avg_N", "contacts", "reaction_x_N",
        "reaction_y_N", "reaction_z_N", "tip_ux_m", "tip_uy_m", "tip_uz_m", "von_mises_peak_Pa",
-       "h_top_window_m"},
+       "h_top_window_m", "base_bending_moment_Nm", "base_torque_Nm"},
       {t, S.fx, S.fy, S.fz, S.fn, r.avg, S.contacts, S.rx, S.ry, S.rz, S.ux, S.uy, S.uz, S.vm,
-       S.h_top});
+       S.h_top, S.bending, S.torque});
   if (plate_) {
     std::vector<std::vector<double>> col(6);
     for (const auto& l : r.loads)
@@ -73,15 +73,24 @@ void ResponseCase::fill_summary(const CaseReduction& r, CaseResult& res) const {
   sum.set("max_deflection_m", el ? st_.max_defl : kNaN);
   sum.set("max_deflection_x_m", el ? st_.max_defl_x : kNaN);
   sum.set("max_deflection_t_s", st_.max_defl_t);
-  sum.set("dynamic_amplification", r.daf);
-  sum.set("dynamic_amplification_steady", r.daf_steady);
-  sum.set("dynamic_amplification_stress", r.daf_stress);
+  sum.set("peak_factor", r.pf);
+  sum.set("peak_factor_steady", r.pf_steady);
+  sum.set("peak_factor_stress", r.pf_stress);
   sum.set("static_tip_deflection_m", el ? qs.tip_displacement.norm() : kNaN);
   sum.set("static_tip_deflection_x_m", el ? qs.tip_displacement.x() : kNaN);
   sum.set("static_peak_von_mises_Pa", el ? qs.peak_von_mises : kNaN);
   sum.set("static_load_x_N", el ? qs.load.x() : kNaN);
   sum.set("static_load_duration_s", el ? bins_.duration(r.steady.t0, r.steady.t1) : kNaN);
   sum.set("max_clamp_reaction_N", el ? st_.max_reaction : kNaN);
+  // the clamp's moments (every interval) and what they make of the load
+  sum.set("root_bending_moment_max_Nm", el ? st_.max_bending : kNaN);
+  sum.set("base_torque_max_Nm", el ? st_.max_torque : kNaN);
+  sum.set("root_bending_moment_steady_Nm", el ? r.bending_steady : kNaN);
+  sum.set("effective_load_height_m",
+          el && r.Fs.mean != 0 ? r.bending_steady / std::abs(r.Fs.mean) : kNaN);
+  // dynamic load factor: the largest clamp reaction over the largest contact force
+  sum.set("dynamic_load_factor",
+          el && st_.peak_force > 0 ? st_.max_reaction / st_.peak_force : kNaN);
   sum.set("steady_force_N", r.Fs.mean);
   sum.set("steady_force_std_N", r.Fs.stddev);
   sum.set("steady_normal_force_N", r.Fns.mean);
@@ -165,8 +174,8 @@ void ResponseCase::report(const CaseReduction& r, CaseResult& res) const {
               << num(res.peak_location.x()) << ", " << num(res.peak_location.y()) << ", "
               << num(res.peak_location.z()) << ") m, max tip deflection " << num(st_.max_defl)
               << " m; static " << num(r.qs.tip_displacement.norm()) << " m, "
-              << num(r.qs.peak_von_mises) << " Pa: dynamic amplification " << num(r.daf)
-              << " (stress " << num(r.daf_stress) << ")\n";
+              << num(r.qs.peak_von_mises) << " Pa: dynamic amplification " << num(r.pf)
+              << " (stress " << num(r.pf_stress) << ")\n";
   if (elastic_) {
     // the structure must receive what the grains exert: interface impulse (the engine's contact
     // records) against sum of Wall::force dt of the same steps

@@ -75,7 +75,7 @@ void ResponseCase::reduce_flow(CaseReduction& r) const {
 // quasi-static reference and dynamic amplification (tip deflection, over the steady phase only,
 // peak von Mises stress); the coupling's balances
 void ResponseCase::reduce_structure(CaseReduction& r) const {
-  r.daf = r.daf_stress = r.daf_steady = CaseState::kNaN;
+  r.pf = r.pf_stress = r.pf_steady = CaseState::kNaN;
   if (!plate_) return;
   const Samples& S = st_.S;
   const auto& t = S.t;
@@ -87,10 +87,15 @@ void ResponseCase::reduce_structure(CaseReduction& r) const {
     for (std::size_t j = 0; j < t.size(); ++j)
       if (t[j] >= t0 && t[j] <= t1)
         max_steady = std::max(max_steady, Vec3(S.ux[j], S.uy[j], S.uz[j]).norm());
-    r.daf = dynamic_amplification(st_.max_defl, r.qs.tip_displacement.norm());
-    r.daf_steady = dynamic_amplification(max_steady, r.qs.tip_displacement.norm());
-    r.daf_stress = dynamic_amplification(st_.peak_vm.von_mises, r.qs.peak_von_mises);
+    r.pf = peak_factor(st_.max_defl, r.qs.tip_displacement.norm());
+    r.pf_steady = peak_factor(max_steady, r.qs.tip_displacement.norm());
+    r.pf_stress = peak_factor(st_.peak_vm.von_mises, r.qs.peak_von_mises);
   }
+  double sum = 0;
+  int n = 0;
+  for (std::size_t j = 0; j < t.size() && j < S.bending.size(); ++j)
+    if (t[j] >= t0 && t[j] <= t1) sum += S.bending[j], ++n;
+  r.bending_steady = n > 0 ? sum / n : CaseState::kNaN;
   if (coupler_) r.bal = coupler_->balance();
 }
 

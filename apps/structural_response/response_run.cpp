@@ -167,14 +167,14 @@ void run_sweep(const ResponseParams& p, const std::string& out, const std::strin
     set_rigid(r.summary, r, rn, rr.full, rr.source);
     drag::write_summary_json(dir + "/summary.json", r.summary);
     const double v[12] = {values[k], r.peak_von_mises, r.peak_location.x(), r.peak_location.y(),
-                          r.peak_location.z(), r.max_deflection, r.dynamic_amplification,
+                          r.peak_location.z(), r.max_deflection, r.peak_factor,
                           r.steady_force, r.steady_normal_force, r.peak_force, r.impulse,
                           std::isfinite(rn) && rn != 0 ? (r.steady_normal_force - rn) / rn : kNaN};
     for (int q = 0; q < 12; ++q) col[q].push_back(v[q]);
     drag::write_columns_csv(out + "/sweep.csv",  // rewritten after every case
                             {what == "E" ? "E_Pa" : "thickness_m", "peak_von_mises_Pa",
                              "peak_x_m", "peak_y_m", "peak_z_m", "max_deflection_m",
-                             "dynamic_amplification", "steady_force_N", "steady_normal_force_N",
+                             "peak_factor", "steady_force_N", "steady_normal_force_N",
                              "peak_force_N", "impulse_x_N_s", "rigid_limit_force_rel_diff"},
                             col);
   }

@@ -30,7 +30,7 @@ struct CaseResult {
   drag::Summary summary;
   double steady_force = 0;         ///< steady mean x force of all contacts (N)
   double steady_normal_force = 0;  ///< same, normal parts only (drag_study's load)
-  double peak_von_mises = 0, max_deflection = 0, dynamic_amplification = 0, peak_force = 0;
+  double peak_von_mises = 0, max_deflection = 0, peak_factor = 0, peak_force = 0;
   double impulse = 0;              ///< x impulse of the contacts over the flow (N s)
   dem::Vec3 peak_location = dem::Vec3::Zero();
   /// ResponseParams::stop_at_step reached: checkpoint written, nothing reduced, the rest is unset

@@ -79,6 +79,20 @@ namespace structure
           dof_component[dof_indices[k]] = fe.system_to_component_index(k).first;
       }
 
+    // lever arms of the clamped DoFs about the centroid of their support points (the base
+    // face's centre), for the clamp moment
+    {
+      std::vector<Point<3>> support(dof_handler_.n_dofs());
+      DoFTools::map_dofs_to_support_points(mapping, dof_handler_, support);
+      Point<3> c;
+      for (const auto i : clamped_dofs)
+        c += support[i];
+      clamp_centre_ = clamped_dofs.empty() ? c : Point<3>(c / double(clamped_dofs.size()));
+      clamped_lever.clear();
+      for (const auto i : clamped_dofs)
+        clamped_lever.push_back(support[i] - clamp_centre_);
+    }
+
     // Unconstrained pattern: the clamped rows are needed for the reaction.
     DynamicSparsityPattern dsp(dof_handler_.n_dofs());
     DoFTools::make_sparsity_pattern(dof_handler_, dsp);
@@ -100,6 +114,7 @@ namespace structure
     work_external = 0.0;
     work_damping  = 0.0;
     reaction      = Tensor<1, 3>();
+    reaction_moment = Tensor<1, 3>();
   }
 
   void
@@ -202,11 +217,21 @@ namespace structure
   }
 
   void
+  ElasticObstacle::add_clamp_force(unsigned int k, double r)
+  {
+    Tensor<1, 3> f;
+    f[dof_component[clamped_dofs[k]]] = r;
+    reaction += f;
+    reaction_moment += cross_product_3d(clamped_lever[k], f);
+  }
+
+  void
   ElasticObstacle::update_reaction(const Vector<double> &residual)
   {
-    reaction = Tensor<1, 3>();
-    for (const auto i : clamped_dofs)
-      reaction[dof_component[i]] += residual[i];
+    reaction        = Tensor<1, 3>();
+    reaction_moment = Tensor<1, 3>();
+    for (unsigned int k = 0; k < clamped_dofs.size(); ++k)
+      add_clamp_force(k, residual[clamped_dofs[k]]);
   }
 
   void
@@ -282,6 +307,8 @@ namespace structure
     write_pod(out, work_damping);
     for (unsigned int d = 0; d < 3; ++d)
       write_pod(out, reaction[d]);
+    for (unsigned int d = 0; d < 3; ++d)
+      write_pod(out, reaction_moment[d]);
     const std::uint64_t np = pvd_records.size();
     write_pod(out, np);
     for (const auto &r : pvd_records)
@@ -331,6 +358,8 @@ namespace structure
     read_pod(in, work_damping);
     for (unsigned int d = 0; d < 3; ++d)
       read_pod(in, reaction[d]);
+    for (unsigned int d = 0; d < 3; ++d)
+      read_pod(in, reaction_moment[d]);
     std::uint64_t np = 0;
     read_pod(in, np);
     if (np > (1u << 24))
@@ -428,15 +457,17 @@ namespace structure
     m_part.sadd(am, 1.0 - am, a_new);
     m_part.add(aR, v_f);
     // clamp reaction R = K u_f + C v_f + M a_m - F, needed only in the clamped rows
-    reaction = Tensor<1, 3>();
-    for (const auto i : clamped_dofs)
+    reaction        = Tensor<1, 3>();
+    reaction_moment = Tensor<1, 3>();
+    for (unsigned int k = 0; k < clamped_dofs.size(); ++k)
       {
-        double r = -load_vector[i];
+        const auto i = clamped_dofs[k];
+        double     r = -load_vector[i];
         for (auto it = stiffness_matrix.begin(i); it != stiffness_matrix.end(i); ++it)
           r += it->value() * u_part[it->column()];
         for (auto it = mass_matrix.begin(i); it != mass_matrix.end(i); ++it)
           r += it->value() * m_part[it->column()];
-        reaction[dof_component[i]] += r;
+        add_clamp_force(k, r);
       }
 
     // energy audit: external work F . du, dissipation h v_f . C v_f
@@ -487,8 +518,8 @@ namespace structure
     mass_matrix.vmult(Mdv, delta);
     work_external += (velocity_ * Mdv) + 0.5 * (delta * Mdv);
     velocity_ += delta;
-    for (const auto i : clamped_dofs)
-      reaction[dof_component[i]] += (Mdv[i] - half_kick[i]) / dt;
+    for (unsigned int k = 0; k < clamped_dofs.size(); ++k)
+      add_clamp_force(k, (Mdv[clamped_dofs[k]] - half_kick[clamped_dofs[k]]) / dt);
     update_surface();
   }
 

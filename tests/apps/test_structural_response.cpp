@@ -147,7 +147,7 @@ double max_tip_under_ramp(const structure::Parameters& prm, const Vec3& X, doubl
   return umax;
 }
 
-TEST(StructuralResponseAnalysis, DynamicAmplificationOfStepAndRampLoads) {
+TEST(StructuralResponseAnalysis, PeakFactorOfStepAndRampLoads) {
   const auto prm = plate();
   structure::ElasticObstacle ob(prm);
   ob.setup();
@@ -192,7 +192,7 @@ TEST(StructuralResponseAnalysis, DynamicAmplificationOfStepAndRampLoads) {
   // suddenly applied load: D = 2 for the first mode; higher modes lower the tip's peak a little
   double t_max = 0;
   const double step_peak = max_tip_under_ramp(prm, c.X, F0, 0, H, 1.2e-3, &t_max);
-  const double D_step = sr::dynamic_amplification(step_peak, qs.tip_displacement.norm());
+  const double D_step = sr::peak_factor(step_peak, qs.tip_displacement.norm());
   EXPECT_GT(D_step, 1.85);
   EXPECT_LT(D_step, 2.02);
   // load ramped over t_r = 5 periods of the first mode (T = 2 t_first_max): the oscillator's
@@ -201,10 +201,10 @@ TEST(StructuralResponseAnalysis, DynamicAmplificationOfStepAndRampLoads) {
   EXPECT_GT(T, 2e-4);  // first bending mode of the plate, about 2.6 kHz
   EXPECT_LT(T, 6e-4);
   const double ramp_peak = max_tip_under_ramp(prm, c.X, F0, 5 * T, H, 6.5 * T);
-  const double D_ramp = sr::dynamic_amplification(ramp_peak, qs.tip_displacement.norm());
+  const double D_ramp = sr::peak_factor(ramp_peak, qs.tip_displacement.norm());
   EXPECT_GT(D_ramp, 0.999);
   EXPECT_LT(D_ramp, 1.0 + 1.0 / (5 * M_PI) + 0.01);
-  EXPECT_TRUE(std::isnan(sr::dynamic_amplification(1.0, 0.0)));
+  EXPECT_TRUE(std::isnan(sr::peak_factor(1.0, 0.0)));
 }
 
 TEST(StructuralResponseAnalysis, LoadBinsPickTheSteadyWindow) {

@@ -125,6 +125,11 @@ TEST(Loads, ClampReactionBalancesStaticLoad)
     point_force += l.force;
   EXPECT_LT((applied - point_force - pressure_force).norm(), 1e-10 * applied.norm());
   EXPECT_LT((o.clamp_reaction() + applied).norm(), 1e-8 * applied.norm());
+  // and the clamp's moment balances the loads' about the clamp centre (independent: the
+  // assembled loads' moment at the DoF support points)
+  const Tensor<1, 3> applied_moment = o.load_resultant(o.clamp_centre()).moment;
+  EXPECT_LT((o.clamp_moment() + applied_moment).norm(), 1e-8 * applied_moment.norm());
+  EXPECT_GT(applied_moment.norm(), 1.0);
 }
 
 TEST(Loads, PointOffTheSurfaceIsRejected)

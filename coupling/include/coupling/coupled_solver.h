@@ -90,7 +90,7 @@ struct CouplingParams {
   WallMotion motion = WallMotion::trial_step;
   /// trial_step: the next interval's load in the trial step, 0 held (F_{j+1}), 1 extrapolated
   /// linearly (2 F_{j+1} - F_j)
-  int trial_load_order = 0;
+  int trial_load_order = 1;
   int wall_material = 2;                     ///< DEM material of the obstacle wall
   unsigned surface_subdivisions = 0;         ///< per face edge (0: the element degree)
   std::string wall_name = "elastic_obstacle";

@@ -166,6 +166,12 @@ namespace structure
     dealii::Tensor<1, 3> scheme_momentum() const;
     const GeneralizedAlpha &time_integrator() const { return scheme; }
     dealii::Tensor<1, 3> clamp_reaction() const { return reaction; }
+    /// Moment of the clamp's reaction forces about clamp_centre() (N m): with the canal's axes
+    /// (x downstream, y up, z across), -z is the base bending moment of a load along +x and y
+    /// the torque.
+    dealii::Tensor<1, 3> clamp_moment() const { return reaction_moment; }
+    /// Centroid of the clamped DoFs' support points (the base face's centre, m).
+    const dealii::Point<3> &clamp_centre() const { return clamp_centre_; }
     dealii::Tensor<1, 3> tip_displacement() const;
     dealii::Tensor<1, 3> displacement_at(const dealii::Point<3> &p) const;
     const SurfaceMesh   &surface() const { return surface_mesh; }
@@ -206,6 +212,7 @@ namespace structure
                          dealii::Vector<double> &a_new) const;
     void assemble_load_vector();
     void update_reaction(const dealii::Vector<double> &residual);
+    void add_clamp_force(unsigned int k, double r); // r on clamped DoF k: reaction and moment
     void update_surface();
     void apply_clamp_to_matrix(dealii::SparseMatrix<double> &matrix) const;
     void zero_clamped(dealii::Vector<double> &v) const;
@@ -255,6 +262,9 @@ namespace structure
     double               work_external = 0.0;
     double               work_damping  = 0.0;
     dealii::Tensor<1, 3> reaction;
+    dealii::Tensor<1, 3> reaction_moment;
+    dealii::Point<3>              clamp_centre_;
+    std::vector<dealii::Tensor<1, 3>> clamped_lever; // support point - clamp_centre_, per clamped DoF
 
     std::vector<std::pair<double, std::string>> pvd_records;
     std::string                                 history_text;  ///< history.csv so far
