@@ -9,3 +9,9 @@ foreach(src ${BENCH_SOURCES})
   add_executable(bench_${name} ${src})
   target_link_libraries(bench_${name} PRIVATE dem Boost::program_options)
 endforeach()
+
+# The structure's step (deal.II): bench/structure/, built with the deal.II part of the project.
+if(AVAL_WITH_DEALII)
+  add_executable(bench_structure_step ${CMAKE_CURRENT_SOURCE_DIR}/structure/structure_step.cpp)
+  target_link_libraries(bench_structure_step PRIVATE structure)
+endif()

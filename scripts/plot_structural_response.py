@@ -61,7 +61,7 @@ def main(out):
         ax.axvspan(t0, t1, color="C2", alpha=0.1, label="steady phase")
     ax.set_xlabel("time after the gate opens (s)")
     ax.set_ylabel("tip deflection (um)")
-    ax.set_title("Tip deflection: max %.3g m, dynamic amplification %.3g" %
+    ax.set_title("Tip deflection: max %.3g m, peak factor %.3g" %
                  (s.get("max_deflection_m") or float("nan"), s.get("peak_factor") or float("nan")))
     ax.legend(fontsize=8)
     fig.tight_layout()

@@ -174,7 +174,7 @@ void ResponseCase::report(const CaseReduction& r, CaseResult& res) const {
               << num(res.peak_location.x()) << ", " << num(res.peak_location.y()) << ", "
               << num(res.peak_location.z()) << ") m, max tip deflection " << num(st_.max_defl)
               << " m; static " << num(r.qs.tip_displacement.norm()) << " m, "
-              << num(r.qs.peak_von_mises) << " Pa: dynamic amplification " << num(r.pf)
+              << num(r.qs.peak_von_mises) << " Pa: peak factor " << num(r.pf)
               << " (stress " << num(r.pf_stress) << ")\n";
   if (elastic_) {
     // the structure must receive what the grains exert: interface impulse (the engine's contact

@@ -2,7 +2,7 @@
 // (drag::detect_steady_phase, else the central 3/5 of the flow), the approaching flow at the
 // window (h_top, <U_x>, <Phi>, alpha by drag::pressure_coefficient, Fr by eq. (2)), the
 // quasi-static reference (static solve under the steady-phase mean interface load) and the
-// dynamic amplification D = max |r(t)| / |r_static|.
+// peak factor D = max |r(t)| / |r_static| (a peak over the steady mean load).
 #include <cmath>
 
 #include "response_case.h"
@@ -72,7 +72,7 @@ void ResponseCase::reduce_flow(CaseReduction& r) const {
   }
 }
 
-// quasi-static reference and dynamic amplification (tip deflection, over the steady phase only,
+// quasi-static reference and peak factors (tip deflection, over the steady phase only,
 // peak von Mises stress); the coupling's balances
 void ResponseCase::reduce_structure(CaseReduction& r) const {
   r.pf = r.pf_stress = r.pf_steady = CaseState::kNaN;

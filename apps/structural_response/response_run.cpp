@@ -87,7 +87,7 @@ RigidRef rigid_reference(const ResponseParams& p, const std::string& out,
   if (p.rigid == RigidReference::run) {
     const std::string dir = out + "/rigid_reference";
     const CaseResult r = run_case(p, dir, false, prm_text, resume);
-    rr.source = "run (" + dir + ")";
+    rr.source = "run (rigid_reference/ in the output folder)";
     rr.stopped = r.stopped;
     if (r.stopped) return rr;
     drag::write_summary_json(dir + "/summary.json", r.summary);
