@@ -44,6 +44,9 @@ TEST(Balances, ImpulseAndEnergy) {
               (bal.momentum - bal.momentum_initial).z(), r.norm() / J);
   ASSERT_GT(J, 1e-5);  // every bead hit: 6 x 1.5 m v ~ 3e-3 N s
   EXPECT_LT(r.norm(), 1e-6 * J);
+  // for the trapezoidal rule the scheme's momentum is int rho v (an independent quadrature)
+  const dem::Vec3 p_quadrature = structure_momentum(*run.obstacle);
+  EXPECT_LT((p_quadrature - bal.momentum).norm(), 1e-9 * bal.momentum.norm() + 1e-15);
   // the DEM side: sum of recorded impulses equals the time integral of Wall::force
   dem::Vec3 wall_impulse = dem::Vec3::Zero();
   for (const auto& f : run.force) wall_impulse += f * dt;
