@@ -115,8 +115,8 @@ Parameters::Parameters() : impl_(std::make_unique<Impl>()) {
   entry("Trial load", "extrapolated", Patterns::Selection("held|extrapolated"),
         "Wall motion = trial-step: the load of the next interval in the trial step, held (the "
         "last interval's) or extrapolated linearly from the last two (2 F_j - F_{j-1}: the wall "
-        "then trails the structure by O(H^3 d2F/dt2), and the staggering mismatch of the work "
-        "falls by some 40 x in the coupling tests).");
+        "then trails the structure by O(H^3 d2F/dt2); the staggering mismatch of the work fell by "
+        "17-38 x in the sub-cycling test at n = 1-2 and by 3.6 x in the quick canal).");
   entry("Highest frequency", "0", Patterns::Double(0, 1e9),
         "f_max (Hz) for choose_substeps: H also resolves this frequency with 20 points. 0: only "
         "the contact duration.");
