@@ -35,7 +35,7 @@ CoupledSolver::CoupledSolver(dem::Simulation& sim, structure::ElasticObstacle& o
     throw std::invalid_argument(
         "coupling: wall motion 'synchronous' needs the structure's trapezoidal rule (its split "
         "step), but rho_infinity = " + std::to_string(obstacle_.time_integrator().rho_infinity) +
-        "; set rho_infinity = 1 or use the lagged or predicted scheme");
+        "; set rho_infinity = 1 or use the trial-step, lagged or predicted scheme");
   surface_ = make_interface_surface(obstacle_, prm_.surface_subdivisions);
   surface_.evaluate(obstacle_.displacement().begin(), x_);
   x_prev_ = x_;
