@@ -12,6 +12,8 @@ add_library(structure STATIC
   src/elastic_obstacle.cpp
   src/spd_factorization.cpp
   src/loads.cpp
+  src/modal_analysis.cpp
+  src/stress_recovery.cpp
   src/output.cpp)
 target_include_directories(structure PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(structure SYSTEM PUBLIC ${DEAL_II_INCLUDE_DIRS})

@@ -32,6 +32,9 @@ struct Samples {
   std::vector<double> t, fx, fy, fz, fn, contacts, rx, ry, rz, ux, uy, uz, vm, h_top;
   /// clamp moments about the base centre: bending |(M_x, M_z)| and torque M_y (N m)
   std::vector<double> bending, torque;
+  /// the upstream face's nominal root stress 6 M_b / (w t^2) and the hot-spot stress of largest
+  /// magnitude at the clamp (structure/stress_recovery.h; Pa, tension > 0)
+  std::vector<double> nominal_root, hot_spot;
   std::vector<double> profile_t;
   std::vector<dem::BinnedProfile> velocity;
   std::vector<dem::SliceProfile> phi;
@@ -52,6 +55,9 @@ struct CaseState {
   double max_defl = 0, max_defl_x = 0, max_defl_t = kNaN, max_reaction = 0, max_gap = 0;
   /// largest base bending moment and torque over the coupled intervals (N m)
   double max_bending = 0, max_torque = 0;
+  /// largest |nominal root stress| over the coupled intervals (Pa); the recovered stress's
+  /// envelope (peak, hot-spot stress and range) is the plate's own state
+  double max_nominal_root = 0;
   structure::StressPeak peak_vm;
   double peak_vm_t = kNaN;
   std::vector<std::pair<double, std::string>> vtk_particles;
@@ -147,6 +153,7 @@ class ResponseCase {
   // the structure and the sub-cycling
   structure::Parameters sp_;
   std::unique_ptr<structure::ElasticObstacle> plate_;
+  std::vector<double> modes_hz_;  ///< the plate's six lowest natural frequencies (Hz)
   double T_c_ = 0;  ///< grain-obstacle contact duration (s)
   int n_ = 1;       ///< DEM steps per structure step
   double H_ = 0;    ///< structure step n dt (s)

@@ -35,7 +35,8 @@ void state_io(IO& io, St& st) {
   io.pod(st.potential_scale);
   auto& S = st.S;
   for (auto* v : {&S.t, &S.fx, &S.fy, &S.fz, &S.fn, &S.contacts, &S.rx, &S.ry, &S.rz, &S.ux,
-                  &S.uy, &S.uz, &S.vm, &S.h_top, &S.bending, &S.torque, &S.profile_t})
+                  &S.uy, &S.uz, &S.vm, &S.h_top, &S.bending, &S.torque, &S.nominal_root, &S.hot_spot,
+                  &S.profile_t})
     io.vec(*v);
   io.list(S.velocity, [&](auto& p) {
     io.pod(p.origin), io.pod(p.width), io.vec(p.mean), io.vec(p.count);
@@ -44,7 +45,7 @@ void state_io(IO& io, St& st) {
   io.pod(st.impulse), io.pod(st.peak_force), io.pod(st.peak_force_t);
   io.pod(st.max_defl), io.pod(st.max_defl_x), io.pod(st.max_defl_t), io.pod(st.max_reaction);
   io.pod(st.max_gap);
-  io.pod(st.max_bending), io.pod(st.max_torque);
+  io.pod(st.max_bending), io.pod(st.max_torque), io.pod(st.max_nominal_root);
   io.pod(st.peak_vm.von_mises);
   for (unsigned d = 0; d < 3; ++d) io.pod(st.peak_vm.location[d]);
   io.pod(st.peak_vm_t);
@@ -57,7 +58,7 @@ void state_io(IO& io, St& st) {
   io.pod(st.mb_mass_removed), io.pod(st.mass_in_canal);
 }
 
-constexpr char kCaseMagic[8] = {'S', 'R', 'C', 'A', 'S', 'E', '0', '2'};
+constexpr char kCaseMagic[8] = {'S', 'R', 'C', 'A', 'S', 'E', '0', '3'};
 
 std::string step_file(const std::string& dir, const char* what, long step) {
   return dir + "/" + what + "-" + std::to_string(step) + ".ckpt";

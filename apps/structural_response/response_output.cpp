@@ -42,9 +42,10 @@ void ResponseCase::write_histories(const CaseReduction& r) const {
       o + "response_history.csv",
       {"t_s", "F_x_N", "F_y_N", "F_z_N", "Fn_x_N", "F_avg_N", "contacts", "reaction_x_N",
        "reaction_y_N", "reaction_z_N", "tip_ux_m", "tip_uy_m", "tip_uz_m", "von_mises_peak_Pa",
-       "h_top_window_m", "base_bending_moment_Nm", "base_torque_Nm"},
+       "h_top_window_m", "base_bending_moment_Nm", "base_torque_Nm", "nominal_root_stress_Pa",
+       "hot_spot_stress_Pa"},
       {t, S.fx, S.fy, S.fz, S.fn, r.avg, S.contacts, S.rx, S.ry, S.rz, S.ux, S.uy, S.uz, S.vm,
-       S.h_top, S.bending, S.torque});
+       S.h_top, S.bending, S.torque, S.nominal_root, S.hot_spot});
   if (plate_) {
     std::vector<std::vector<double>> col(6);
     for (const auto& l : r.loads)
@@ -70,6 +71,22 @@ void ResponseCase::fill_summary(const CaseReduction& r, CaseResult& res) const {
   sum.set("peak_von_mises_y_m", el ? res.peak_location.y() : kNaN);
   sum.set("peak_von_mises_z_m", el ? res.peak_location.z() : kNaN);
   sum.set("peak_von_mises_t_s", st_.peak_vm_t);
+  // the recovered (continuous) stress, every coupled interval (structure/stress_recovery.h)
+  const structure::StressEnvelope* env = el ? &plate_->stress_envelope() : nullptr;
+  sum.set("peak_von_mises_recovered_Pa", env ? env->peak_von_mises : kNaN);
+  sum.set("peak_von_mises_recovered_t_s", env && env->updates ? st_.coupling_time + env->peak_time : kNaN);
+  sum.set("peak_von_mises_recovered_y_m", env ? env->peak_location[1] : kNaN);
+  sum.set("hot_spot_stress_Pa", env ? env->hot_spot_peak() : kNaN);
+  sum.set("hot_spot_stress_range_Pa", env ? env->hot_spot_range() : kNaN);
+  sum.set("nominal_root_stress_max_Pa", el ? st_.max_nominal_root : kNaN);
+  sum.set("stress_envelope_updates", env ? double(env->updates) : 0.0);
+  // the plate's own natural frequencies (structure/modal_analysis.h) and the damping ratio the
+  // stiffness-proportional damping gives its first mode: b omega_1 / 2
+  for (std::size_t i = 0; i < modes_hz_.size(); ++i)
+    sum.set("natural_frequency_" + std::to_string(i + 1) + "_hz", modes_hz_[i]);
+  sum.set("damping_ratio_mode_1",
+          modes_hz_.empty() ? kNaN : sp_.rayleigh_stiffness * M_PI * modes_hz_[0] +
+                                         sp_.rayleigh_mass / (4 * M_PI * modes_hz_[0]));
   sum.set("max_deflection_m", el ? st_.max_defl : kNaN);
   sum.set("max_deflection_x_m", el ? st_.max_defl_x : kNaN);
   sum.set("max_deflection_t_s", st_.max_defl_t);

@@ -49,18 +49,21 @@ void ResponseCase::sample() {
   S.fn.push_back(obstacle_wall_ ? normal_force_x(sim, *obstacle_wall_) : 0.0);
   S.contacts.push_back(obstacle_wall_ ? obstacle_wall_->n_contacts : 0);
   Vec3 R = Vec3::Zero(), u = Vec3::Zero(), M = Vec3::Zero();
-  double vm = 0;
+  double vm = 0, nominal = 0, hot_spot = 0;
   if (plate_) {
     R = vec(plate_->clamp_reaction()), u = vec(plate_->tip_displacement());
     M = vec(plate_->clamp_moment());
     const auto pk = plate_->peak_von_mises();
     vm = pk.von_mises;
     if (vm > st_.peak_vm.von_mises) st_.peak_vm = pk, st_.peak_vm_t = flow_t();
+    nominal = plate_->nominal_root_stress();
+    hot_spot = plate_->clamp_stress().hot_spot;
   }
   S.rx.push_back(R.x()), S.ry.push_back(R.y()), S.rz.push_back(R.z());
   S.ux.push_back(u.x()), S.uy.push_back(u.y()), S.uz.push_back(u.z());
   S.vm.push_back(vm);
   S.bending.push_back(std::hypot(M.x(), M.z())), S.torque.push_back(M.y());
+  S.nominal_root.push_back(nominal), S.hot_spot.push_back(hot_spot);
   const auto h = dem::highest_grain_in_contact(sim.particles(), window_);
   S.h_top.push_back(h ? *h : CaseState::kNaN);
 }

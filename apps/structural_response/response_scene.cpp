@@ -45,6 +45,7 @@ ResponseCase::ResponseCase(const ResponseParams& p0, const std::string& out, boo
   if (elastic_) {
     plate_ = std::make_unique<structure::ElasticObstacle>(sp_);
     plate_->setup();
+    for (const auto& m : plate_->natural_modes(6)) modes_hz_.push_back(m.frequency_hz);
     n_ = p_.substeps > 0 ? p_.substeps : coupling::choose_substeps(dt_, T_c_, p_.f_max);
   }
   H_ = n_ * dt_;
@@ -74,7 +75,8 @@ void ResponseCase::print_setup() const {
               << " Pa, nu = " << sp_.material.poisson_ratio << ", rho = " << sp_.material.density
               << " (" << p_.material_name << "), damping b = " << sp_.rayleigh_stiffness
               << " s (zeta_1 = " << p_.damping_ratio << "), Q" << sp_.fe_degree << ", "
-              << plate_->n_cells() << " cells, " << plate_->n_dofs() << " DoFs; n = " << n_
+              << plate_->n_cells() << " cells, " << plate_->n_dofs() << " DoFs, f_1 = "
+              << num(modes_hz_[0]) << " Hz, f_2 = " << num(modes_hz_[1]) << " Hz; n = " << n_
               << " (H = " << H_ << " s, T_c = " << num(T_c_) << " s), wall motion "
               << coupling::wall_motion_name(p_.motion) << "\n";
   std::cout << std::flush;

@@ -46,6 +46,10 @@ namespace structure
     setup_system();
     assemble_system();
     setup_surface();
+    const double E = prm.material.youngs_modulus, nu = prm.material.poisson_ratio;
+    recovery_.setup(dof_handler_, mapping, stress_strain_tensor(lame_lambda(E, nu), shear_modulus(E, nu)),
+                    prm.geometry);
+    envelope_.reset(recovery_.n_nodes(), recovery_.n_read_outs());
   }
 
   void
@@ -268,11 +272,12 @@ namespace structure
     current_time  = 0.0;
     work_external = 0.0;
     work_damping  = 0.0;
+    envelope_.reset(recovery_.n_nodes(), recovery_.n_read_outs());
   }
 
   namespace
   {
-    constexpr char state_magic[8] = {'E', 'L', 'O', 'B', 'S', 'T', '0', '2'};
+    constexpr char state_magic[8] = {'E', 'L', 'O', 'B', 'S', 'T', '0', '3'};
 
     template <class T>
     void
@@ -318,6 +323,7 @@ namespace structure
         write_pod(out, len);
         out.write(r.second.data(), std::streamsize(len));
       }
+    envelope_.save(out);
     if (!out)
       throw std::runtime_error("structure: save_state: writing the state failed");
   }
@@ -329,8 +335,8 @@ namespace structure
     in.read(magic, sizeof(magic));
     if (!in || std::string(magic, sizeof(magic)) != std::string(state_magic, sizeof(state_magic)))
       throw std::invalid_argument("structure: load_state: not a structure state of this format "
-                                  "(expected the tag ELOBST02: u, v, a of the generalized-alpha "
-                                  "step; states written before it have no acceleration)");
+                                  "(expected the tag ELOBST03: u, v, a of the generalized-alpha "
+                                  "step and the stress envelope)");
     std::uint64_t n = 0;
     read_pod(in, n);
     if (n != displacement_.size())
@@ -375,6 +381,7 @@ namespace structure
         r.second.resize(len);
         in.read(r.second.data(), std::streamsize(len));
       }
+    envelope_.load(in, recovery_.n_nodes(), recovery_.n_read_outs());
     update_surface();
   }
 

@@ -3,6 +3,7 @@
 // history, and the peak von Mises stress over all quadrature points.
 #include <structure/elastic_obstacle.h>
 #include <structure/material.h>
+#include <structure/mesh.h>
 
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/fe/fe_values.h>
@@ -99,6 +100,19 @@ namespace structure
     data_out.add_data_vector(velocity_, std::vector<std::string>(3, "velocity"),
                              DataOut<3>::type_dof_data, vector3);
     data_out.add_data_vector(displacement_, stress);
+    // the recovered (continuous) von Mises stress and the envelope, on the nodes of the
+    // recovered field
+    const NodalStress nodal = recovered_stress();
+    Vector<double>    recovered_vm(recovery_.n_nodes());
+    for (unsigned int i = 0; i < recovered_vm.size(); ++i)
+      recovered_vm[i] = von_mises_stress(nodal.at(i));
+    const Vector<double> range = envelope_.principal_range();
+    const auto          &nodes = recovery_.dof_handler();
+    data_out.add_data_vector(nodes, recovered_vm, "recovered_von_mises");
+    data_out.add_data_vector(nodes, nodal.s[1], "recovered_stress_yy");
+    data_out.add_data_vector(nodes, envelope_.max_von_mises, "envelope_max_von_mises");
+    data_out.add_data_vector(nodes, envelope_.max_principal, "envelope_max_principal");
+    data_out.add_data_vector(nodes, range, "envelope_principal_range");
     data_out.build_patches(mapping, fe.degree);
     data_out.set_flags(DataOutBase::VtkFlags(time, step));
 
@@ -145,6 +159,43 @@ namespace structure
       AssertThrow(out, ExcMessage("cannot write " + (dir / "history.csv").string()));
     }
     std::filesystem::rename(dir / "history.csv.tmp", dir / "history.csv");
+  }
+
+  NodalStress
+  ElasticObstacle::recovered_stress() const
+  {
+    NodalStress s;
+    recovery_.recover(displacement_, s);
+    return s;
+  }
+
+  SymmetricTensor<2, 3>
+  ElasticObstacle::stress_at(const Point<3> &p) const
+  {
+    return recovery_.probe(p).evaluate(recovered_stress());
+  }
+
+  ClampStress
+  ElasticObstacle::clamp_stress() const
+  {
+    return recovery_.clamp_stress(recovered_stress());
+  }
+
+  double
+  ElasticObstacle::nominal_root_stress() const
+  {
+    const Geometry    &g = prm.geometry;
+    const Tensor<1, 3> across = rotate_direction(g, Tensor<1, 3>({0.0, 0.0, 1.0}));
+    return 6.0 * (reaction_moment * across) / (g.width * g.thickness * g.thickness);
+  }
+
+  ClampStress
+  ElasticObstacle::update_stress_envelope()
+  {
+    const NodalStress s     = recovered_stress();
+    const ClampStress clamp = recovery_.clamp_stress(s);
+    envelope_.update(s, clamp, current_time, recovery_.support_points());
+    return clamp;
   }
 
   StressPeak

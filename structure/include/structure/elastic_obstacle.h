@@ -53,8 +53,10 @@
 
 #include <structure/generalized_alpha.h>
 #include <structure/mesh.h>
+#include <structure/modal_analysis.h>
 #include <structure/parameters.h>
 #include <structure/spd_factorization.h>
+#include <structure/stress_recovery.h>
 #include <structure/surface.h>
 
 #include <deal.II/base/point.h>
@@ -145,7 +147,8 @@ namespace structure
     /// clamp_reaction() (as a mean force over dt).
     void apply_load_change(double dt);
     /// Sets v = a = 0 and the time to zero, keeps u (at rest: u in equilibrium with the loads,
-    /// e.g. after solve_static); resets the work and dissipation counters.
+    /// e.g. after solve_static); resets the work and dissipation counters and the stress
+    /// envelope.
     void restart_at_rest();
     /// Checkpoint: writes / reads the dynamic state (u, v, loads, time, work and damping
     /// counters, clamp reaction, the .pvd records) so that a resumed run repeats the
@@ -179,9 +182,34 @@ namespace structure
     /// Resultant of the assembled nodal load vector: sum_i f_i e_{c(i)} and
     /// sum_i x_i x f_i e_{c(i)} about `about` (x_i the DoF support points).
     LoadResultant load_resultant(const dealii::Point<3> &about) const;
+    /// Largest von Mises stress over the Gauss points (inside the cells; see
+    /// stress_recovery.h for the recovered, continuous field).
     StressPeak    peak_von_mises() const;
 
-    /// VTU of u, v, sigma, von Mises, principal stresses + the .pvd series (real times).
+    /// The n lowest natural modes of the clamped obstacle (modal_analysis.h); throws
+    /// std::invalid_argument for n = 0 or n above the free DoFs less two.
+    std::vector<NaturalMode> natural_modes(unsigned int n, const ModalOptions &options = {}) const;
+    /// a^T M b (M the consistent mass matrix; kg m^2 for displacement vectors).
+    double mass_product(const dealii::Vector<double> &a, const dealii::Vector<double> &b) const;
+
+    // Recovered stress (stress_recovery.h), from the current displacement.
+    NodalStress recovered_stress() const;
+    /// Recovered stress at p (reference configuration, Pa); std::invalid_argument outside.
+    dealii::SymmetricTensor<2, 3> stress_at(const dealii::Point<3> &p) const;
+    /// Hot-spot stress at the clamp (sigma_hs, stress_recovery.h).
+    ClampStress clamp_stress() const;
+    /// Nominal root bending stress of the upstream face, 6 M_b / (w t^2), M_b = clamp_moment()
+    /// along the plate's width direction (tension > 0 for a load downstream; Pa).
+    double nominal_root_stress() const;
+    /// Folds the current recovered stress into the envelope (every coupling interval; a
+    /// recovery costs six products and six back-substitutions) and returns the clamp stress.
+    ClampStress update_stress_envelope();
+    const StressEnvelope &stress_envelope() const { return envelope_; }
+    const StressRecovery &stress_recovery() const { return recovery_; }
+
+    /// VTU of u, v, sigma, von Mises, principal stresses (patch points), the recovered von
+    /// Mises stress and the envelope fields (nodes of the recovered field) + the .pvd series
+    /// (real times).
     void output_results(unsigned int step, double time);
     /// Appends t, tip u, clamp reaction, energies, work to <output_folder>/history.csv; the
     /// whole file is rewritten through a temporary file, so a kill never leaves half a row
@@ -265,6 +293,9 @@ namespace structure
     dealii::Tensor<1, 3> reaction_moment;
     dealii::Point<3>              clamp_centre_;
     std::vector<dealii::Tensor<1, 3>> clamped_lever; // support point - clamp_centre_, per clamped DoF
+
+    StressRecovery recovery_;
+    StressEnvelope envelope_;
 
     std::vector<std::pair<double, std::string>> pvd_records;
     std::string                                 history_text;  ///< history.csv so far

@@ -1,0 +1,348 @@
+// Stress recovery by L2 projection, the hot-spot read-outs and the stress envelope
+// (stress_recovery.h).
+#include <structure/material.h>
+#include <structure/mesh.h>
+#include <structure/stress_recovery.h>
+
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/grid/grid_tools.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/full_matrix.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <istream>
+#include <ostream>
+#include <stdexcept>
+#include <string>
+
+namespace structure
+{
+  using namespace dealii;
+
+  namespace
+  {
+    // (row, column) of the six components of a symmetric tensor, in NodalStress order
+    constexpr unsigned int component_index[6][2] = {{0, 0}, {1, 1}, {2, 2},
+                                                    {0, 1}, {0, 2}, {1, 2}};
+  } // namespace
+
+  SymmetricTensor<2, 3>
+  NodalStress::at(unsigned int i) const
+  {
+    SymmetricTensor<2, 3> t;
+    for (unsigned int c = 0; c < 6; ++c)
+      t[component_index[c][0]][component_index[c][1]] = s[c][i];
+    return t;
+  }
+
+  SymmetricTensor<2, 3>
+  StressProbe::evaluate(const NodalStress &stress) const
+  {
+    SymmetricTensor<2, 3> t;
+    for (unsigned int c = 0; c < 6; ++c)
+      {
+        double v = 0.0;
+        for (unsigned int k = 0; k < nodes.size(); ++k)
+          v += weights[k] * stress.s[c][nodes[k]];
+        t[component_index[c][0]][component_index[c][1]] = v;
+      }
+    return t;
+  }
+
+  void
+  StressRecovery::setup(const DoFHandler<3> &vector_dofs, const MappingQ1<3> &mapping,
+                        const SymmetricTensor<4, 3> &C, const Geometry &g)
+  {
+    mapping_ = &mapping;
+    const FiniteElement<3> &vector_fe = vector_dofs.get_fe();
+    fe = std::make_unique<FE_Q<3>>(vector_fe.degree);
+    scalar_dofs.reinit(vector_dofs.get_triangulation());
+    scalar_dofs.distribute_dofs(*fe);
+    const unsigned int n_s = scalar_dofs.n_dofs(), n_v = vector_dofs.n_dofs();
+    support.resize(n_s);
+    DoFTools::map_dofs_to_support_points(mapping, scalar_dofs, support);
+
+    {
+      DynamicSparsityPattern dsp(n_s);
+      DoFTools::make_sparsity_pattern(scalar_dofs, dsp);
+      mass_pattern.copy_from(dsp);
+    }
+    {
+      DynamicSparsityPattern dsp(n_s, n_v);
+      std::vector<types::global_dof_index> is(fe->n_dofs_per_cell()), iv(vector_fe.n_dofs_per_cell());
+      auto cs = scalar_dofs.begin_active();
+      for (const auto &cv : vector_dofs.active_cell_iterators())
+        {
+          cs->get_dof_indices(is);
+          cv->get_dof_indices(iv);
+          for (const auto i : is)
+            dsp.add_entries(i, iv.begin(), iv.end());
+          ++cs;
+        }
+      coupling_pattern.copy_from(dsp);
+    }
+    mass.reinit(mass_pattern);
+    for (auto &B : stress_operator)
+      B.reinit(coupling_pattern);
+
+    const QGauss<3> quadrature(vector_fe.degree + 1);
+    FEValues<3>     fv(mapping, vector_fe, quadrature, update_gradients | update_JxW_values);
+    FEValues<3>     fs(mapping, *fe, quadrature, update_values);
+    const FEValuesExtractors::Vector u(0);
+    const unsigned int ns = fe->n_dofs_per_cell(), nv = vector_fe.n_dofs_per_cell();
+    FullMatrix<double> cell_mass(ns, ns);
+    std::array<FullMatrix<double>, 6> cell_B;
+    for (auto &m : cell_B)
+      m.reinit(ns, nv);
+    std::vector<types::global_dof_index> is(ns), iv(nv);
+    std::vector<SymmetricTensor<2, 3>>   sigma(nv);
+    auto cs = scalar_dofs.begin_active();
+    for (const auto &cv : vector_dofs.active_cell_iterators())
+      {
+        fv.reinit(cv);
+        fs.reinit(cs);
+        cell_mass = 0.0;
+        for (auto &m : cell_B)
+          m = 0.0;
+        for (const unsigned int q : fv.quadrature_point_indices())
+          {
+            const double JxW = fv.JxW(q);
+            for (unsigned int j = 0; j < nv; ++j)
+              sigma[j] = C * fv[u].symmetric_gradient(j, q);
+            for (unsigned int i = 0; i < ns; ++i)
+              {
+                const double phi_i = fs.shape_value(i, q) * JxW;
+                for (unsigned int k = 0; k < ns; ++k)
+                  cell_mass(i, k) += phi_i * fs.shape_value(k, q);
+                for (unsigned int j = 0; j < nv; ++j)
+                  for (unsigned int c = 0; c < 6; ++c)
+                    cell_B[c](i, j) += phi_i * sigma[j][component_index[c][0]][component_index[c][1]];
+              }
+          }
+        cs->get_dof_indices(is);
+        cv->get_dof_indices(iv);
+        mass.add(is, cell_mass);
+        for (unsigned int c = 0; c < 6; ++c)
+          stress_operator[c].add(is, iv, cell_B[c]);
+        ++cs;
+      }
+    mass_solver.factorize(mass, "mass matrix of the stress recovery");
+
+    // hot-spot read-outs: upstream face (x = x_front), then downstream (x_front + t), n_across
+    // points from one side to the other, at 0.4 t and 1.0 t above the clamp (unrotated box)
+    probe_04t.clear();
+    probe_10t.clear();
+    clamp_line_points.clear();
+    for (const double x : {g.x_front, g.x_front + g.thickness})
+      for (unsigned int k = 0; k < n_across; ++k)
+        {
+          const double z = g.z_centre + (double(k) / (n_across - 1) - 0.5) * g.width;
+          probe_04t.push_back(probe(to_canal_frame(g, Point<3>(x, g.base_y + 0.4 * g.thickness, z))));
+          probe_10t.push_back(probe(to_canal_frame(g, Point<3>(x, g.base_y + 1.0 * g.thickness, z))));
+          clamp_line_points.push_back(to_canal_frame(g, Point<3>(x, g.base_y, z)));
+        }
+  }
+
+  void
+  StressRecovery::recover(const Vector<double> &u, NodalStress &out) const
+  {
+    for (unsigned int c = 0; c < 6; ++c)
+      {
+        out.s[c].reinit(scalar_dofs.n_dofs());
+        stress_operator[c].vmult(out.s[c], u);
+        mass_solver.solve(out.s[c]);
+      }
+  }
+
+  StressProbe
+  StressRecovery::probe(const Point<3> &p) const
+  {
+    std::pair<DoFHandler<3>::active_cell_iterator, Point<3>> found;
+    bool                                                    inside = true;
+    try
+      {
+        found  = GridTools::find_active_cell_around_point(*mapping_, scalar_dofs, p);
+        inside = found.first.state() == IteratorState::valid &&
+                 GeometryInfo<3>::is_inside_unit_cell(found.second, 1e-9);
+      }
+    catch (...)
+      {
+        inside = false;
+      }
+    if (!inside)
+      throw std::invalid_argument("structure: stress probe: the point (" + std::to_string(p[0]) +
+                                  ", " + std::to_string(p[1]) + ", " + std::to_string(p[2]) +
+                                  ") m lies outside the obstacle");
+    StressProbe pr;
+    pr.nodes.resize(fe->n_dofs_per_cell());
+    found.first->get_dof_indices(pr.nodes);
+    const Point<3> ref = GeometryInfo<3>::project_to_unit_cell(found.second);
+    for (unsigned int k = 0; k < pr.nodes.size(); ++k)
+      pr.weights.push_back(fe->shape_value(k, ref));
+    return pr;
+  }
+
+  ClampStress
+  StressRecovery::clamp_stress(const NodalStress &stress) const
+  {
+    ClampStress cs;
+    cs.hot_spot_line.resize(probe_04t.size());
+    cs.sigma_04t.resize(probe_04t.size());
+    cs.sigma_10t.resize(probe_04t.size());
+    for (unsigned int k = 0; k < probe_04t.size(); ++k)
+      {
+        const double s04 = probe_04t[k].evaluate(stress)[1][1];
+        const double s10 = probe_10t[k].evaluate(stress)[1][1];
+        const double hs  = 1.67 * s04 - 0.67 * s10;
+        cs.hot_spot_line[k] = hs;
+        cs.sigma_04t[k]     = s04;
+        cs.sigma_10t[k]     = s10;
+        if (std::abs(hs) >= std::abs(cs.hot_spot))
+          {
+            cs.hot_spot       = hs;
+            cs.hot_spot_point = clamp_line_points[k];
+          }
+      }
+    return cs;
+  }
+
+  void
+  StressEnvelope::reset(unsigned int n_nodes, unsigned int n_read_outs)
+  {
+    max_von_mises.reinit(n_nodes);
+    max_principal.reinit(n_nodes);
+    min_principal.reinit(n_nodes);
+    hot_spot_max.assign(n_read_outs, 0.0);
+    hot_spot_min.assign(n_read_outs, 0.0);
+    peak_von_mises = peak_time = 0.0;
+    peak_location  = Point<3>();
+    updates        = 0;
+  }
+
+  void
+  StressEnvelope::update(const NodalStress &stress, const ClampStress &clamp, double t,
+                         const std::vector<Point<3>> &support)
+  {
+    const bool first = updates == 0;
+    for (unsigned int i = 0; i < max_von_mises.size(); ++i)
+      {
+        const SymmetricTensor<2, 3> sigma = stress.at(i);
+        const double vm = von_mises_stress(sigma);
+        const double s1 = principal_stresses(sigma)[0];
+        max_von_mises[i] = first ? vm : std::max(max_von_mises[i], vm);
+        max_principal[i] = first ? s1 : std::max(max_principal[i], s1);
+        min_principal[i] = first ? s1 : std::min(min_principal[i], s1);
+        if (vm > peak_von_mises)
+          {
+            peak_von_mises = vm;
+            peak_time      = t;
+            peak_location  = support[i];
+          }
+      }
+    for (unsigned int k = 0; k < hot_spot_max.size() && k < clamp.hot_spot_line.size(); ++k)
+      {
+        const double hs = clamp.hot_spot_line[k];
+        hot_spot_max[k] = first ? hs : std::max(hot_spot_max[k], hs);
+        hot_spot_min[k] = first ? hs : std::min(hot_spot_min[k], hs);
+      }
+    ++updates;
+  }
+
+  Vector<double>
+  StressEnvelope::principal_range() const
+  {
+    Vector<double> r(max_principal);
+    r -= min_principal;
+    return r;
+  }
+
+  double
+  StressEnvelope::hot_spot_peak() const
+  {
+    double p = 0.0;
+    for (unsigned int k = 0; k < hot_spot_max.size(); ++k)
+      p = std::max({p, std::abs(hot_spot_max[k]), std::abs(hot_spot_min[k])});
+    return p;
+  }
+
+  double
+  StressEnvelope::hot_spot_range() const
+  {
+    double r = 0.0;
+    for (unsigned int k = 0; k < hot_spot_max.size(); ++k)
+      r = std::max(r, hot_spot_max[k] - hot_spot_min[k]);
+    return r;
+  }
+
+  namespace
+  {
+    template <class T>
+    void
+    put(std::ostream &out, const T &v)
+    {
+      out.write(reinterpret_cast<const char *>(&v), sizeof(T));
+    }
+    template <class T>
+    void
+    get(std::istream &in, T &v)
+    {
+      in.read(reinterpret_cast<char *>(&v), sizeof(T));
+      if (!in)
+        throw std::runtime_error("structure: load_state: the stress envelope is truncated");
+    }
+  } // namespace
+
+  void
+  StressEnvelope::save(std::ostream &out) const
+  {
+    put(out, std::uint64_t(max_von_mises.size()));
+    put(out, std::uint64_t(hot_spot_max.size()));
+    for (const Vector<double> *v : {&max_von_mises, &max_principal, &min_principal})
+      out.write(reinterpret_cast<const char *>(v->begin()),
+                std::streamsize(sizeof(double) * v->size()));
+    out.write(reinterpret_cast<const char *>(hot_spot_max.data()),
+              std::streamsize(sizeof(double) * hot_spot_max.size()));
+    out.write(reinterpret_cast<const char *>(hot_spot_min.data()),
+              std::streamsize(sizeof(double) * hot_spot_min.size()));
+    put(out, peak_von_mises);
+    put(out, peak_time);
+    for (unsigned int d = 0; d < 3; ++d)
+      put(out, peak_location[d]);
+    put(out, updates);
+  }
+
+  void
+  StressEnvelope::load(std::istream &in, unsigned int n_nodes, unsigned int n_read_outs)
+  {
+    std::uint64_t n = 0, m = 0;
+    get(in, n);
+    get(in, m);
+    if (n != n_nodes || m != n_read_outs)
+      throw std::invalid_argument("structure: load_state: the stress envelope has " +
+                                  std::to_string(n) + " nodes and " + std::to_string(m) +
+                                  " hot-spot read-outs, this obstacle " + std::to_string(n_nodes) +
+                                  " and " + std::to_string(n_read_outs));
+    reset(n_nodes, n_read_outs);
+    for (Vector<double> *v : {&max_von_mises, &max_principal, &min_principal})
+      {
+        in.read(reinterpret_cast<char *>(v->begin()), std::streamsize(sizeof(double) * n));
+        if (!in)
+          throw std::runtime_error("structure: load_state: the stress envelope is truncated");
+      }
+    for (std::vector<double> *v : {&hot_spot_max, &hot_spot_min})
+      {
+        in.read(reinterpret_cast<char *>(v->data()), std::streamsize(sizeof(double) * m));
+        if (!in)
+          throw std::runtime_error("structure: load_state: the stress envelope is truncated");
+      }
+    get(in, peak_von_mises);
+    get(in, peak_time);
+    for (unsigned int d = 0; d < 3; ++d)
+      get(in, peak_location[d]);
+    get(in, updates);
+  }
+} // namespace structure

@@ -1,0 +1,295 @@
+// The structure's design API against independent values:
+// - natural_modes: the clamped 4 x 4 cm x 5 mm aluminium plate (the structural-response app's
+//   obstacle) against CalculiX (C3D20, 4 x 32 x 32 elements; scripts/calculix_plate,
+//   calculix_plate_reference.h): the first six frequencies and the effective modal masses of
+//   the x- and z-modes. The tolerance per mesh is the one of the plate's own discretization
+//   error (Q2 refinement 0 and 1, stated below), and the error must fall with refinement.
+//   Also: residuals |K phi - w^2 M phi| / |K phi| < 1e-8, M-orthonormal shapes, and Kirchhoff
+//   plate theory (Leissa, NASA SP-160, square C-F-F-F plate, omega a^2 sqrt(rho t / D) = 3.492)
+//   as a bound: the 3D solid with t/a = 1/8 is softer by its shear deformation (1-4 %).
+// - Static plate under a uniform pressure p on its upstream face: the tip deflection against
+//   CalculiX; the clamp moment gives the nominal root stress 3 p h^2 / t^2 exactly; the
+//   hot-spot stress (1.67 sigma_yy(0.4 t) - 0.67 sigma_yy(1.0 t), stress_recovery.h) at the
+//   plate's centre line within 10 % of the nominal one; the read-out at 1.0 t converges with
+//   refinement, the one at 0.4 t is within reach of the clamp edge's singularity (below).
+// - Stress recovery patch tests: the L2 projection reproduces a constant and a linear stress
+//   field exactly (1e-9), at the nodes and at any point; a probe outside is refused.
+// - The envelope: maxima, minima, range, peak time, and its save / load round trip.
+#include <structure/elastic_obstacle.h>
+#include <structure/material.h>
+#include <structure/mesh.h>
+#include <structure/stress_recovery.h>
+
+#include <gtest/gtest.h>
+
+#include "calculix_plate_reference.h"
+
+#include <deal.II/base/function.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/numerics/vector_tools.h>
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace
+{
+  using namespace structure;
+  using dealii::Point;
+  using dealii::Tensor;
+
+  Parameters
+  plate(unsigned int refinement)
+  {
+    Parameters p;
+    p.material           = Material::aluminium();
+    p.geometry.thickness = calculix_plate::thickness;
+    p.geometry.height    = calculix_plate::height;
+    p.geometry.width     = calculix_plate::width;
+    p.fe_degree          = 2;
+    p.refinement         = refinement;
+    p.output_folder      = "modes_and_stress_output";
+    return p;
+  }
+
+  double
+  plate_mass(const Parameters &p)
+  {
+    return p.material.density * p.geometry.thickness * p.geometry.height * p.geometry.width;
+  }
+
+  TEST(NaturalModes, PlateAgainstCalculix)
+  {
+    // largest relative frequency error over the six modes allowed per refinement (measured:
+    // refinement 0 1.64 % (mode 6; mode 1 0.64 %), refinement 1 0.16 %)
+    const double tolerance[2] = {0.02, 0.003};
+    double       previous     = 1.0;
+    for (unsigned int r = 0; r < 2; ++r)
+      {
+        const Parameters prm = plate(r);
+        ElasticObstacle  o(prm);
+        o.setup();
+        const auto modes = o.natural_modes(6);
+        double     worst = 0.0;
+        for (unsigned int i = 0; i < 6; ++i)
+          {
+            const double ref = calculix_plate::frequency_hz[i];
+            const double err = std::abs(modes[i].frequency_hz / ref - 1.0);
+            std::printf("refinement %u mode %u: %.2f Hz (CalculiX %.2f, %+.3f %%), m_eff x %.5f "
+                        "z %.5f kg, residual %.1e\n",
+                        r, i + 1, modes[i].frequency_hz, ref, 100 * (modes[i].frequency_hz / ref - 1),
+                        modes[i].effective_mass[0], modes[i].effective_mass[2], modes[i].residual);
+            worst = std::max(worst, err);
+            // the Ritz values converge to 1e-12; a shape's residual r leaves an error of
+            // order r^2 in its frequency
+            EXPECT_LT(modes[i].residual, 1e-6);
+            // effective masses: the x-modes 1 and 4, the z-mode 3 (2 % of the plate's mass)
+            EXPECT_NEAR(modes[i].effective_mass[0], calculix_plate::effective_mass_x_kg[i],
+                        0.02 * plate_mass(prm));
+            EXPECT_NEAR(modes[i].effective_mass[2], calculix_plate::effective_mass_z_kg[i],
+                        0.02 * plate_mass(prm));
+          }
+        EXPECT_LT(worst, tolerance[r]) << "refinement " << r;
+        EXPECT_LT(worst, previous) << "the error must fall with refinement";
+        previous = worst;
+
+        // M-orthonormal
+        for (unsigned int i = 0; i < 6; ++i)
+          for (unsigned int j = 0; j <= i; ++j)
+            EXPECT_NEAR(o.mass_product(modes[i].shape, modes[j].shape), i == j ? 1.0 : 0.0, 1e-10)
+              << "modes " << i + 1 << ", " << j + 1;
+
+        // Kirchhoff bound (Leissa): the solid is softer, by shear, by 1-4 % (measured: 1.6 %
+        // at refinement 0, 2.15 % at refinement 1)
+        const auto  &g   = prm.geometry;
+        const double E = prm.material.youngs_modulus, nu = prm.material.poisson_ratio;
+        const double D = E * std::pow(g.thickness, 3) / (12 * (1 - nu * nu));
+        const double f_kirchhoff = 3.492 / (g.height * g.height) *
+                                   std::sqrt(D / (prm.material.density * g.thickness)) / (2 * M_PI);
+        EXPECT_LT(modes[0].frequency_hz, 0.99 * f_kirchhoff);
+        EXPECT_GT(modes[0].frequency_hz, 0.96 * f_kirchhoff);
+      }
+  }
+} // namespace
+
+namespace
+{
+  TEST(StaticPlate, DeflectionAndClampStresses)
+  {
+    const double p = calculix_plate::pressure;
+    // tip deflection against CalculiX (4 x 32 x 32 C3D20, itself about 0.15 % below its
+    // Richardson limit): measured -1.23 % at refinement 0, -0.21 % at 1, +0.10 % at 2
+    const double tip_tolerance[3] = {0.02, 0.005, 0.003};
+    double       s10_previous = 0.0, s10_change = 1.0;
+    for (unsigned int r = 0; r < 3; ++r)
+      {
+        const Parameters prm = plate(r);
+        ElasticObstacle  o(prm);
+        o.setup();
+        o.add_surface_pressure(boundary::upstream, p);
+        o.solve_static();
+        const double ux = o.tip_displacement()[0];
+        const auto  &g  = prm.geometry;
+        const double nominal = 3.0 * p * g.height * g.height / (g.thickness * g.thickness);
+        const auto   clamp   = o.clamp_stress();
+        const double centre_upstream   = clamp.hot_spot_line[StressRecovery::n_across / 2];
+        const double centre_downstream =
+          clamp.hot_spot_line[StressRecovery::n_across + StressRecovery::n_across / 2];
+        std::printf("refinement %u (%u DoFs): tip u_x %.5e m (CalculiX %.5e, %+.2f %%), nominal "
+                    "root stress %.4e Pa (beam %.4e), hot spot at the centre line %.4e / %.4e Pa "
+                    "(upstream / downstream), largest %.4e Pa\n",
+                    r, o.n_dofs(), ux, calculix_plate::tip_ux_m,
+                    100 * (ux / calculix_plate::tip_ux_m - 1), o.nominal_root_stress(), nominal,
+                    centre_upstream, centre_downstream, clamp.hot_spot);
+        EXPECT_NEAR(ux / calculix_plate::tip_ux_m, 1.0, tip_tolerance[r]) << "refinement " << r;
+        // the clamp moment is exact in a static solve: 3 p h^2 / t^2
+        EXPECT_NEAR(o.nominal_root_stress(), nominal, 1e-9 * nominal);
+        // upstream face in tension, downstream in compression, near the nominal stress
+        EXPECT_NEAR(centre_upstream / nominal, 1.0, 0.10) << "refinement " << r;
+        EXPECT_NEAR(centre_downstream / nominal, -1.0, 0.10) << "refinement " << r;
+        // the read-out at 1.0 t converges (measured change -6.9 %, then -1.0 %); the one at
+        // 0.4 t lies in the reach of the clamp edge's singularity (the clamped and the free face
+        // meet at 90 degrees: sigma ~ r^-0.29) and moves by +0 %, +2.6 %, which the
+        // extrapolation amplifies: the hot-spot stress changes by +3.9 %, +4.6 % over
+        // refinements 0-1-2 (within 5 % of the nominal stress at refinement 2, not converged)
+        const double s10 = clamp.sigma_10t[StressRecovery::n_across / 2];
+        std::printf("  sigma_yy at 0.4 t %.4e Pa, at 1.0 t %.4e Pa\n",
+                    clamp.sigma_04t[StressRecovery::n_across / 2], s10);
+        if (r > 0)
+          {
+            const double change = std::abs(s10 / s10_previous - 1.0);
+            if (r == 2)
+              {
+                EXPECT_LT(change, 0.25 * s10_change) << "sigma_yy(1.0 t) must converge";
+              }
+            s10_change = change;
+          }
+        s10_previous = s10;
+      }
+  }
+
+  // u = A x (constant stress) + 1/2 x^T B_i x (linear stress), on a yawed, refined box
+  class PatchDisplacement : public dealii::Function<3>
+  {
+  public:
+    explicit PatchDisplacement(bool quadratic)
+      : dealii::Function<3>(3)
+      , quadratic(quadratic)
+    {}
+    double
+    value(const Point<3> &x, unsigned int c) const override
+    {
+      const double A[3][3] = {{1.0e-4, 2.0e-5, -3.0e-5}, {-1.0e-5, 4.0e-5, 5.0e-5},
+                              {3.0e-5, -2.0e-5, -6.0e-5}};
+      double       v       = A[c][0] * x[0] + A[c][1] * x[1] + A[c][2] * x[2];
+      if (quadratic)
+        v += 1e-3 * (0.5 * (c + 1) * x[0] * x[1] + 0.3 * x[2] * x[2] - 0.2 * c * x[0] * x[0]);
+      return v;
+    }
+    dealii::SymmetricTensor<2, 3>
+    strain(const Point<3> &x) const
+    {
+      // central differences are exact for a quadratic
+      Tensor<2, 3> grad;
+      const double h = 1e-3;
+      for (unsigned int c = 0; c < 3; ++c)
+        for (unsigned int d = 0; d < 3; ++d)
+          {
+            Point<3> a(x), b(x);
+            a[d] += h;
+            b[d] -= h;
+            grad[c][d] = (value(a, c) - value(b, c)) / (2 * h);
+          }
+      return dealii::symmetrize(grad);
+    }
+
+  private:
+    bool quadratic;
+  };
+
+  TEST(StressRecovery, PatchTestsConstantAndLinearStress)
+  {
+    Parameters prm           = plate(0);
+    prm.geometry.yaw_degrees = 30.0;
+    prm.geometry.x_front     = 0.1;
+    prm.geometry.z_centre    = -0.02;
+    dealii::Triangulation<3> tria;
+    make_obstacle_mesh(prm.geometry, 1, tria);
+    dealii::FESystem<3>   fe(dealii::FE_Q<3>(2), 3);
+    dealii::DoFHandler<3> dofs(tria);
+    dofs.distribute_dofs(fe);
+    dealii::MappingQ1<3> mapping;
+    const double         E = prm.material.youngs_modulus, nu = prm.material.poisson_ratio;
+    const auto           C = stress_strain_tensor(lame_lambda(E, nu), shear_modulus(E, nu));
+    StressRecovery       recovery;
+    recovery.setup(dofs, mapping, C, prm.geometry);
+
+    for (const bool quadratic : {false, true})
+      {
+        const PatchDisplacement f(quadratic);
+        dealii::Vector<double>  u(dofs.n_dofs());
+        dealii::VectorTools::interpolate(mapping, dofs, f, u);
+        NodalStress s;
+        recovery.recover(u, s);
+        const double scale = (C * f.strain(recovery.support_points()[0])).norm();
+        double       worst = 0.0;
+        for (unsigned int i = 0; i < recovery.n_nodes(); ++i)
+          worst = std::max(worst, (s.at(i) - C * f.strain(recovery.support_points()[i])).norm());
+        // a point inside a cell, and one on the upstream face
+        for (const Point<3> &p : {to_canal_frame(prm.geometry, Point<3>(0.1013, 0.0123, -0.0311)),
+                                  to_canal_frame(prm.geometry, Point<3>(0.1, 0.021, -0.005))})
+          worst = std::max(worst, (recovery.probe(p).evaluate(s) - C * f.strain(p)).norm());
+        std::printf("%s stress: largest error of the recovered field %.2e of %.2e Pa\n",
+                    quadratic ? "linear" : "constant", worst, scale);
+        EXPECT_LT(worst, 1e-9 * scale);
+      }
+    EXPECT_THROW(recovery.probe(Point<3>(0.0, 0.02, 0.5)), std::invalid_argument);
+  }
+
+  TEST(StressEnvelope, ExtremesRangeAndRoundTrip)
+  {
+    const Parameters prm = plate(0);
+    ElasticObstacle  o(prm);
+    o.setup();
+    const double p = calculix_plate::pressure;
+    // +p, then -p/2: the range of sigma_1 at a node is max - min, the hot-spot range 1.5 x the
+    // static hot-spot stress
+    o.add_surface_pressure(boundary::upstream, p);
+    o.solve_static();
+    const ClampStress first = o.update_stress_envelope();
+    const NodalStress s1    = o.recovered_stress();
+    o.clear_loads();
+    o.add_surface_pressure(boundary::upstream, -0.5 * p);
+    o.solve_static();
+    o.update_stress_envelope();
+    const NodalStress s2 = o.recovered_stress();
+    const auto       &env = o.stress_envelope();
+    EXPECT_EQ(env.updates, 2u);
+    double vm_peak = 0.0;
+    for (unsigned int i = 0; i < env.max_von_mises.size(); ++i)
+      {
+        const double a = principal_stresses(s1.at(i))[0], b = principal_stresses(s2.at(i))[0];
+        ASSERT_DOUBLE_EQ(env.max_principal[i], std::max(a, b));
+        ASSERT_DOUBLE_EQ(env.min_principal[i], std::min(a, b));
+        ASSERT_DOUBLE_EQ(env.max_von_mises[i],
+                         std::max(von_mises_stress(s1.at(i)), von_mises_stress(s2.at(i))));
+        vm_peak = std::max(vm_peak, env.max_von_mises[i]);
+      }
+    EXPECT_DOUBLE_EQ(env.peak_von_mises, vm_peak);
+    EXPECT_NEAR(env.hot_spot_range(), 1.5 * std::abs(first.hot_spot), 1e-9 * std::abs(first.hot_spot));
+    EXPECT_NEAR(env.hot_spot_peak(), std::abs(first.hot_spot), 1e-9 * std::abs(first.hot_spot));
+
+    std::stringstream state;
+    o.save_state(state);
+    ElasticObstacle q(prm);
+    q.setup();
+    q.load_state(state);
+    const auto &e2 = q.stress_envelope();
+    EXPECT_EQ(e2.updates, 2u);
+    EXPECT_EQ(e2.peak_von_mises, env.peak_von_mises);
+    for (unsigned int i = 0; i < env.max_von_mises.size(); ++i)
+      ASSERT_EQ(e2.max_principal[i], env.max_principal[i]);
+    EXPECT_EQ(e2.hot_spot_range(), env.hot_spot_range());
+  }
+} // namespace
