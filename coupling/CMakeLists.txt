@@ -6,6 +6,7 @@ add_library(coupling STATIC
   src/surface_wall.cpp
   src/interface_load.cpp
   src/coupled_solver.cpp
-  src/balances.cpp)
+  src/balances.cpp
+  src/load_recording.cpp)
 target_include_directories(coupling PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(coupling PUBLIC dem structure)
