@@ -4,7 +4,7 @@
 # with drag_study through apps/common, and the coupling (coupling -> dem, structure).
 add_library(structural_response_app STATIC response_parameters.cpp response_analysis.cpp
             response_scene.cpp response_loop.cpp response_sampling.cpp response_checkpoint.cpp
-            response_reduction.cpp response_output.cpp response_run.cpp)
+            response_reduction.cpp response_output.cpp response_run.cpp response_replay.cpp)
 target_include_directories(structural_response_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(structural_response_app
   PRIVATE STRUCTURAL_RESPONSE_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_structural_response.py")

@@ -2,6 +2,7 @@
 //   structural_response [--preset quick|paper] [--prm f] [--set "Section/Entry=value"]...
 //                       [--output DIR] [--resume] [--rigid-reference] [--print-parameters]
 //                       [--sweep thickness|E --values v1,v2,...]
+//                       [--replay interface_loads.bin [--stride k]]
 // Thin main: parse and validate the parameters, run the study or the sweep, one error handler.
 #include <iostream>
 #include <sstream>
@@ -25,7 +26,12 @@ int main(int argc, char** argv) {
     opts.add_options()(
         "rigid-reference", "also run the rigid-box reference (= --set \"Response/Rigid reference=run\")")(
         "sweep", po::value<std::string>(), "design sweep over thickness (m) or E (Pa)")(
-        "values", po::value<std::string>(), "the sweep's values, comma separated");
+        "values", po::value<std::string>(), "the sweep's values, comma separated")(
+        "replay", po::value<std::string>(),
+        "one-way: apply the interface loads recorded by a coupled case (its interface_loads.bin, "
+        "Coupling/Record loads) to this parameter file's plate")(
+        "stride", po::value<unsigned>()->default_value(1),
+        "--replay: recorded intervals per structure step (>= 1)");
     const auto vm = apps_cli::parse(argc, argv, opts);
     if (vm.count("help")) {
       std::cout << opts << "\nParameters: see --print-parameters and docs/structural-response.md\n";
@@ -45,6 +51,14 @@ int main(int argc, char** argv) {
     prm.print(text);
     const std::string out = apps_cli::output_folder(vm, "structural_");
     const bool resume = vm.count("resume") > 0;
+    if (vm.count("replay")) {
+      const unsigned stride = vm["stride"].as<unsigned>();
+      if (stride == 0) throw dem::Error("--stride 0 is not allowed; it must be >= 1");
+      if (resume || vm.count("sweep"))
+        throw dem::Error("--replay runs alone: without --resume and --sweep");
+      sr::run_replay(p, vm["replay"].as<std::string>(), stride, out, text.str());
+      return 0;
+    }
     if (vm.count("sweep")) {
       sr::run_sweep(p, out, text.str(), vm["sweep"].as<std::string>(),
                     vm.count("values") ? apps_cli::parse_numbers("--values", vm["values"].as<std::string>())

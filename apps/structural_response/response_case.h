@@ -20,6 +20,7 @@
 
 #include "canal_scene.h"
 #include "coupling/coupled_solver.h"
+#include "coupling/load_recording.h"
 #include "dem/measure.h"
 #include "paper_rules.h"
 #include "response_analysis.h"
@@ -58,6 +59,7 @@ struct CaseState {
   /// largest |nominal root stress| over the coupled intervals (Pa); the recovered stress's
   /// envelope (peak, hot-spot stress and range) is the plate's own state
   double max_nominal_root = 0;
+  std::uint64_t recording_bytes = 0;  ///< size of interface_loads.bin at the checkpoint
   structure::StressPeak peak_vm;
   double peak_vm_t = kNaN;
   std::vector<std::pair<double, std::string>> vtk_particles;
@@ -158,6 +160,9 @@ class ResponseCase {
   int n_ = 1;       ///< DEM steps per structure step
   double H_ = 0;    ///< structure step n dt (s)
   std::unique_ptr<coupling::CoupledSolver> coupler_;
+  coupling::LoadRecorder recorder_;  ///< Coupling/Record loads
+  bool loading_ = false;             ///< in load_case (the recorder resumes, not opens)
+  std::string recording_path() const;
   LoadBins bins_;
   // schedules (multiples of n, so coupled intervals hit them) and the flow window
   long k_sample_ = 1, k_profile_ = 1, k_vtk_ = 0;

@@ -46,6 +46,7 @@ void state_io(IO& io, St& st) {
   io.pod(st.max_defl), io.pod(st.max_defl_x), io.pod(st.max_defl_t), io.pod(st.max_reaction);
   io.pod(st.max_gap);
   io.pod(st.max_bending), io.pod(st.max_torque), io.pod(st.max_nominal_root);
+  io.pod(st.recording_bytes);
   io.pod(st.peak_vm.von_mises);
   for (unsigned d = 0; d < 3; ++d) io.pod(st.peak_vm.location[d]);
   io.pod(st.peak_vm_t);
@@ -188,6 +189,7 @@ void ResponseCase::save_checkpoint() {
   st_.present = mass_.present;
   st_.mb_inserted = mass_.inserted(), st_.mb_removed = mass_.removed();
   st_.mb_mass_inserted = mass_.mass_inserted(), st_.mb_mass_removed = mass_.mass_removed();
+  if (recorder_.is_open()) st_.recording_bytes = recorder_.bytes();
   save_case(ckpt_dir_, prm_text_, *scene_.sim, plate_.get(), coupler_.get(), bins_, st_,
             wall_total());
   last_checkpoint_ = std::chrono::steady_clock::now();

@@ -65,7 +65,9 @@ CaseResult ResponseCase::run() {
 void ResponseCase::advance() {
   dem::Simulation& sim = *scene_.sim;
   if (coupler_) {
+    const double t0 = plate_->time();
     const coupling::IntervalResult r = coupler_->advance();
+    if (recorder_.is_open()) recorder_.append(t0, coupler_->last_impulse());
     bins_.add(coupler_->last_impulse(), H_, flow_t());
     // for the surface traction series (mean since the last snapshot)
     coupler_->last_impulse().add_by_triangle(st_.surface_J);

@@ -150,6 +150,7 @@ void ResponseCase::fill_summary(const CaseReduction& r, CaseResult& res) const {
   sum.set("structure_dt_s", H_);
   sum.set("contact_duration_s", T_c_);
   sum.set("wall_motion", coupling::wall_motion_name(p_.motion));
+  sum.set("recorded_loads", el && p_.record_loads ? "interface_loads.bin" : "none");
   sum.set("material", p_.material_name);
   sum.set("damping_ratio", p_.damping_ratio);
   sum.set("time_integrator", sp_.rho_infinity == 1.0 ? "generalized-alpha (rho_inf = 1: trapezoidal)"

@@ -124,6 +124,10 @@ Parameters::Parameters() : impl_(std::make_unique<Impl>()) {
         "The coupling (mesh wall + structure steps) is switched on when the first bead comes "
         "within this distance (m) upstream of the obstacle's face; before, the plate is at rest "
         "and unloaded and no wall is there (no grain reaches it).");
+  entry("Record loads", "false", Patterns::Bool(),
+        "Record the interface loads of the coupled case (the vertex impulses of every coupling "
+        "interval, coupling/load_recording.h) in <case>/interface_loads.bin, for one-way "
+        "replays on other plates (--replay). About 30 B per loaded vertex and interval.");
   P.leave_subsection();
 
   section = "Response";
@@ -254,6 +258,7 @@ ResponseParams Parameters::get() const {
   r.trial_load_order = P.get("Trial load") == "extrapolated" ? 1 : 0;
   r.f_max = P.get_double("Highest frequency");
   r.start_distance = P.get_double("Start distance");
+  r.record_loads = P.get_bool("Record loads");
   P.leave_subsection();
   P.enter_subsection("Response");
   r.window_ds_over_lo = P.get_double("Flow window distance");

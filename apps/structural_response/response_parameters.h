@@ -44,6 +44,7 @@ struct ResponseParams {
   int trial_load_order = 1;      ///< Coupling/Trial load: 0 held, 1 extrapolated
   double f_max = 0;              ///< Hz, for choose_substeps; 0: ignored
   double start_distance = 0.1;   ///< m: coupling on when a bead is this close upstream of the face
+  bool record_loads = false;     ///< Coupling/Record loads: <case>/interface_loads.bin
   // response
   double window_ds_over_lo = 3.75;  ///< flow window for alpha and Fr, D_s / l_o
   double load_bin = 0.01;           ///< s, bins of the interface load (quasi-static reference)

@@ -56,6 +56,13 @@ std::string run_study(const ResponseParams& p, const std::string& out, const std
 void run_sweep(const ResponseParams& p, const std::string& out, const std::string& prm_text,
                const std::string& what, const std::vector<double>& values, bool resume = false);
 
+/// One-way replay of a recorded interface load history (Coupling/Record loads) on the plate of
+/// `p` (response_replay.cpp): `stride` recorded intervals per structure step; parameters.prm,
+/// replay_history.csv, structure/ (VTU series) and summary.json in `out`. Returns the summary's
+/// path; dem::Error naming the file when the recording cannot be read.
+std::string run_replay(const ResponseParams& p, const std::string& recording, unsigned stride,
+                       const std::string& out, const std::string& prm_text);
+
 /// A number from a flat summary.json (drag_study's or ours); throws dem::Error naming the file.
 double read_summary_number(const std::string& path, const std::string& key);
 

@@ -86,9 +86,12 @@ void ResponseCase::print_setup() const {
 void ResponseCase::start() {
   dem::Simulation& sim = *scene_.sim;
   if (resume_) {
+    loading_ = true;
     load_case(ckpt_dir_, prm_text_, tag_, sim, plate_.get(), [&]() -> coupling::CoupledSolver& {
       return make_coupler();
     }, bins_, st_);
+    loading_ = false;
+    if (p_.record_loads && coupler_) recorder_.resume(recording_path(), st_.recording_bytes);
     mass_.mass_of_id = st_.mass_of_id;
     mass_.present = st_.present;
     mass_.restore(st_.mb_inserted, st_.mb_removed, st_.mb_mass_inserted, st_.mb_mass_removed);
@@ -115,6 +118,7 @@ coupling::CoupledSolver& ResponseCase::make_coupler() {
   coupler_ = std::make_unique<coupling::CoupledSolver>(*scene_.sim, *plate_, cp);
   coupler_->set_step_observer([&](const dem::Simulation&, const dem::Wall& w) { on_step(w); });
   refresh_wall();
+  if (p_.record_loads && !loading_) recorder_.open(recording_path(), coupler_->surface(), H_);
   return *coupler_;
 }
 
@@ -122,6 +126,8 @@ void ResponseCase::refresh_wall() {
   const int w = elastic_ ? (coupler_ ? coupler_->wall_index() : -1) : scene_.geom.wall_obstacle;
   obstacle_wall_ = w >= 0 ? &scene_.sim->walls().walls[std::size_t(w)] : nullptr;
 }
+
+std::string ResponseCase::recording_path() const { return out_ + "/interface_loads.bin"; }
 
 double ResponseCase::flow_t() const {
   return st_.phase >= 1 ? double(scene_.sim->step_count() - st_.gate_step) * dt_ : 0.0;
