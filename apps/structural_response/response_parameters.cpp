@@ -65,8 +65,9 @@ Parameters::Parameters() : impl_(std::make_unique<Impl>()) {
         "polycarbonate (2.4 GPa, 0.37, 1200) or custom (the three entries below). The plate's "
         "geometry is Obstacle/Width (across the flow), Height, Thickness (along the flow), its "
         "upstream face at Obstacle/Distance from canal end; it is clamped at its base (y = 0).");
-  entry("Young's modulus", str(al.youngs_modulus), Patterns::Double(1e3, 1e13),
-        "E (Pa), used when Material = custom (the real solid's modulus, not the DEM contact E).");
+  entry("Young's modulus", str(al.youngs_modulus), Patterns::Double(1e3, 1e15),
+        "E (Pa), used when Material = custom (the real solid's modulus, not the DEM contact E). "
+        "Up to 1e15: a plate 1000 x stiffer than steel, for rigid-limit runs.");
   entry("Poisson ratio", str(al.poisson_ratio), Patterns::Double(-0.99, 0.499),
         "nu, used when Material = custom.");
   entry("Density", str(al.density), Patterns::Double(1, 1e5),
