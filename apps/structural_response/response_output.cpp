@@ -17,6 +17,31 @@ using apps_text::hms;
 using apps_text::num;
 using dem::Vec3;
 
+void set_plate_summary(drag::Summary& sum, const ResponseParams& p, const structure::Parameters& sp,
+                       const std::vector<double>& modes_hz) {
+  constexpr double kNaN = CaseState::kNaN;
+  sum.set("material", p.material_name);
+  sum.set("damping_ratio", p.damping_ratio);
+  sum.set("time_integrator", sp.rho_infinity == 1.0 ? "generalized-alpha (rho_inf = 1: trapezoidal)"
+                                                    : "generalized-alpha");
+  sum.set("rho_inf", sp.rho_infinity);
+  sum.set("rayleigh_stiffness_s", sp.rayleigh_stiffness);
+  sum.set("rayleigh_mass_per_s", sp.rayleigh_mass);
+  sum.set("E_Pa", sp.material.youngs_modulus);
+  sum.set("nu", sp.material.poisson_ratio);
+  sum.set("rho_structure_kg_m3", sp.material.density);
+  sum.set("thickness_m", sp.geometry.thickness);
+  sum.set("fe_degree", sp.fe_degree);
+  sum.set("refinement", sp.refinement);
+  // the plate's own natural frequencies (structure/modal_analysis.h) and the damping ratio the
+  // Rayleigh damping gives its first mode: b omega_1 / 2 + a / (2 omega_1)
+  for (std::size_t i = 0; i < modes_hz.size(); ++i)
+    sum.set("natural_frequency_" + std::to_string(i + 1) + "_hz", modes_hz[i]);
+  sum.set("damping_ratio_mode_1",
+          modes_hz.empty() ? kNaN : sp.rayleigh_stiffness * M_PI * modes_hz[0] +
+                                        sp.rayleigh_mass / (4 * M_PI * modes_hz[0]));
+}
+
 CaseResult ResponseCase::result(const CaseReduction& r) const {
   CaseResult res;
   res.steady_force = r.Fs.mean, res.steady_normal_force = r.Fns.mean;
@@ -80,13 +105,6 @@ void ResponseCase::fill_summary(const CaseReduction& r, CaseResult& res) const {
   sum.set("hot_spot_stress_range_Pa", env ? env->hot_spot_range() : kNaN);
   sum.set("nominal_root_stress_max_Pa", el ? st_.max_nominal_root : kNaN);
   sum.set("stress_envelope_updates", env ? double(env->updates) : 0.0);
-  // the plate's own natural frequencies (structure/modal_analysis.h) and the damping ratio the
-  // stiffness-proportional damping gives its first mode: b omega_1 / 2
-  for (std::size_t i = 0; i < modes_hz_.size(); ++i)
-    sum.set("natural_frequency_" + std::to_string(i + 1) + "_hz", modes_hz_[i]);
-  sum.set("damping_ratio_mode_1",
-          modes_hz_.empty() ? kNaN : sp_.rayleigh_stiffness * M_PI * modes_hz_[0] +
-                                         sp_.rayleigh_mass / (4 * M_PI * modes_hz_[0]));
   sum.set("max_deflection_m", el ? st_.max_defl : kNaN);
   sum.set("max_deflection_x_m", el ? st_.max_defl_x : kNaN);
   sum.set("max_deflection_t_s", st_.max_defl_t);
@@ -151,21 +169,9 @@ void ResponseCase::fill_summary(const CaseReduction& r, CaseResult& res) const {
   sum.set("contact_duration_s", T_c_);
   sum.set("wall_motion", coupling::wall_motion_name(p_.motion));
   sum.set("recorded_loads", el && p_.record_loads ? "interface_loads.bin" : "none");
-  sum.set("material", p_.material_name);
-  sum.set("damping_ratio", p_.damping_ratio);
-  sum.set("time_integrator", sp_.rho_infinity == 1.0 ? "generalized-alpha (rho_inf = 1: trapezoidal)"
-                                                     : "generalized-alpha");
-  sum.set("rho_inf", sp_.rho_infinity);
-  sum.set("rayleigh_stiffness_s", sp_.rayleigh_stiffness);
-  sum.set("rayleigh_mass_per_s", sp_.rayleigh_mass);
-  sum.set("E_Pa", sp_.material.youngs_modulus);
-  sum.set("nu", sp_.material.poisson_ratio);
-  sum.set("rho_structure_kg_m3", sp_.material.density);
-  sum.set("thickness_m", c.thickness);
+  set_plate_summary(sum, p_, sp_, modes_hz_);
   sum.set("l_o_m", c.l_o);
   sum.set("h_o_m", c.h_o);
-  sum.set("fe_degree", sp_.fe_degree);
-  sum.set("refinement", sp_.refinement);
   sum.set("dofs", plate_ ? double(plate_->n_dofs()) : 0.0);
   sum.set("cells", plate_ ? double(plate_->n_cells()) : 0.0);
   sum.set("n_particles", double(mass_.inserted()));

@@ -116,19 +116,8 @@ std::string run_replay(const ResponseParams& p, const std::string& recording_pat
   sum.set("stride", double(stride));
   sum.set("structure_dt_s", h);
   sum.set("steps", double(n));
-  sum.set("material", p.material_name);
-  sum.set("E_Pa", sp.material.youngs_modulus);
-  sum.set("nu", sp.material.poisson_ratio);
-  sum.set("rho_structure_kg_m3", sp.material.density);
-  sum.set("thickness_m", sp.geometry.thickness);
-  sum.set("damping_ratio", p.damping_ratio);
-  sum.set("rayleigh_stiffness_s", sp.rayleigh_stiffness);
-  sum.set("rho_inf", sp.rho_infinity);
-  sum.set("fe_degree", sp.fe_degree);
-  sum.set("refinement", sp.refinement);
+  set_plate_summary(sum, p, sp, modes_hz);
   sum.set("dofs", double(plate.n_dofs()));
-  for (std::size_t i = 0; i < modes_hz.size(); ++i)
-    sum.set("natural_frequency_" + std::to_string(i + 1) + "_hz", modes_hz[i]);
   sum.set("dropped_vertices", double(replay.dropped_vertices()));
   sum.set("dropped_impulse_x_N_s", replay.dropped_impulse().x());
   sum.set("impulse_x_N_s", impulse.x());

@@ -63,6 +63,11 @@ void run_sweep(const ResponseParams& p, const std::string& out, const std::strin
 std::string run_replay(const ResponseParams& p, const std::string& recording, unsigned stride,
                        const std::string& out, const std::string& prm_text);
 
+/// The plate's entries of a summary: material, damping, integrator, E, nu, rho, thickness, degree,
+/// refinement, natural frequencies (Hz) and the first mode's damping ratio.
+void set_plate_summary(drag::Summary& sum, const ResponseParams& p, const structure::Parameters& sp,
+                       const std::vector<double>& modes_hz);
+
 /// A number from a flat summary.json (drag_study's or ours); throws dem::Error naming the file.
 double read_summary_number(const std::string& path, const std::string& key);
 

@@ -1,6 +1,8 @@
 // Setup, assembly and the two solves (static, Newmark step) of ElasticObstacle.
 #include <structure/elastic_obstacle.h>
 
+#include "binary_pod.h"
+
 #include <cstdint>
 #include <istream>
 #include <ostream>
@@ -278,21 +280,8 @@ namespace structure
   namespace
   {
     constexpr char state_magic[8] = {'E', 'L', 'O', 'B', 'S', 'T', '0', '3'};
-
-    template <class T>
-    void
-    write_pod(std::ostream &out, const T &v)
-    {
-      out.write(reinterpret_cast<const char *>(&v), sizeof(T));
-    }
-    template <class T>
-    void
-    read_pod(std::istream &in, T &v)
-    {
-      in.read(reinterpret_cast<char *>(&v), sizeof(T));
-      if (!in)
-        throw std::runtime_error("structure: load_state: the state is truncated");
-    }
+    using binary::read_pod;
+    using binary::write_pod;
   } // namespace
 
   void

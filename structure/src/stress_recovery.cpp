@@ -4,6 +4,8 @@
 #include <structure/mesh.h>
 #include <structure/stress_recovery.h>
 
+#include "binary_pod.h"
+
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/fe_values.h>
@@ -280,27 +282,14 @@ namespace structure
 
   namespace
   {
-    template <class T>
-    void
-    put(std::ostream &out, const T &v)
-    {
-      out.write(reinterpret_cast<const char *>(&v), sizeof(T));
-    }
-    template <class T>
-    void
-    get(std::istream &in, T &v)
-    {
-      in.read(reinterpret_cast<char *>(&v), sizeof(T));
-      if (!in)
-        throw std::runtime_error("structure: load_state: the stress envelope is truncated");
-    }
+    constexpr const char *envelope_what = "the stress envelope";
   } // namespace
 
   void
   StressEnvelope::save(std::ostream &out) const
   {
-    put(out, std::uint64_t(max_von_mises.size()));
-    put(out, std::uint64_t(hot_spot_max.size()));
+    binary::write_pod(out, std::uint64_t(max_von_mises.size()));
+    binary::write_pod(out, std::uint64_t(hot_spot_max.size()));
     for (const Vector<double> *v : {&max_von_mises, &max_principal, &min_principal})
       out.write(reinterpret_cast<const char *>(v->begin()),
                 std::streamsize(sizeof(double) * v->size()));
@@ -308,19 +297,19 @@ namespace structure
               std::streamsize(sizeof(double) * hot_spot_max.size()));
     out.write(reinterpret_cast<const char *>(hot_spot_min.data()),
               std::streamsize(sizeof(double) * hot_spot_min.size()));
-    put(out, peak_von_mises);
-    put(out, peak_time);
+    binary::write_pod(out, peak_von_mises);
+    binary::write_pod(out, peak_time);
     for (unsigned int d = 0; d < 3; ++d)
-      put(out, peak_location[d]);
-    put(out, updates);
+      binary::write_pod(out, peak_location[d]);
+    binary::write_pod(out, updates);
   }
 
   void
   StressEnvelope::load(std::istream &in, unsigned int n_nodes, unsigned int n_read_outs)
   {
     std::uint64_t n = 0, m = 0;
-    get(in, n);
-    get(in, m);
+    binary::read_pod(in, n, envelope_what);
+    binary::read_pod(in, m, envelope_what);
     if (n != n_nodes || m != n_read_outs)
       throw std::invalid_argument("structure: load_state: the stress envelope has " +
                                   std::to_string(n) + " nodes and " + std::to_string(m) +
@@ -339,10 +328,10 @@ namespace structure
         if (!in)
           throw std::runtime_error("structure: load_state: the stress envelope is truncated");
       }
-    get(in, peak_von_mises);
-    get(in, peak_time);
+    binary::read_pod(in, peak_von_mises, envelope_what);
+    binary::read_pod(in, peak_time, envelope_what);
     for (unsigned int d = 0; d < 3; ++d)
-      get(in, peak_location[d]);
-    get(in, updates);
+      binary::read_pod(in, peak_location[d], envelope_what);
+    binary::read_pod(in, updates, envelope_what);
   }
 } // namespace structure
