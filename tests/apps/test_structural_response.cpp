@@ -333,6 +333,7 @@ TEST(StructuralResponseRun, InterruptedTinyCaseResumesBitwise) {
   } one_thread;
   sr::Parameters prm;
   set_tiny_case(prm);
+  prm.set("Coupling/Record loads=true");
   auto p = prm.get();
   std::ostringstream os;
   prm.print(os);
@@ -424,7 +425,7 @@ TEST(StructuralResponseRun, InterruptedTinyCaseResumesBitwise) {
   EXPECT_GT(summary_number(straight, "structure_work_J"), 0);
   EXPECT_GT(summary_number(straight, "max_deflection_m"), 0);
   for (const char* f : {"response_history.csv", "force_history.csv", "steady_load.csv",
-                        "particles.pvd", "surface_tractions.pvd"}) {
+                        "particles.pvd", "surface_tractions.pvd", "interface_loads.bin"}) {
     const std::string fa = file_text(a + "/" + f);
     EXPECT_FALSE(fa.empty()) << f;
     EXPECT_EQ(fa, file_text(b + "/" + f)) << f;
@@ -433,6 +434,22 @@ TEST(StructuralResponseRun, InterruptedTinyCaseResumesBitwise) {
   const auto ts = pvd_times(a + "/structure/obstacle.pvd");
   EXPECT_GE(ts.size(), 3u);
   EXPECT_EQ(ts, pvd_times(b + "/structure/obstacle.pvd"));
+
+  // the one-way replay of the recorded loads on the same plate repeats the two-way run's plate
+  // response (the same nodal loads every interval, coupling/load_recording.h)
+  const std::string c = (tmp / "test_structural_response_replay").string();
+  std::filesystem::remove_all(c);
+  const std::string replay = sr::run_replay(p, b + "/interface_loads.bin", 1, c, text);
+  for (const char* key : {"max_deflection_x_m", "root_bending_moment_max_Nm", "base_torque_max_Nm",
+                          "max_clamp_reaction_N", "nominal_root_stress_max_Pa",
+                          "hot_spot_stress_Pa", "hot_spot_stress_range_Pa",
+                          "peak_von_mises_recovered_Pa", "impulse_x_N_s"}) {
+    const double two_way = summary_number(straight, key);
+    const double one_way = sr::read_summary_number(replay, key);
+    EXPECT_GT(std::abs(two_way), 0) << key;
+    EXPECT_NEAR(one_way, two_way, 1e-9 * std::abs(two_way)) << key;
+  }
+  EXPECT_EQ(sr::read_summary_number(replay, "dropped_vertices"), 0);
 }
 
 }  // namespace
