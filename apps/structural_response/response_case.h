@@ -162,6 +162,8 @@ class ResponseCase {
   std::unique_ptr<coupling::CoupledSolver> coupler_;
   coupling::LoadRecorder recorder_;  ///< Coupling/Record loads
   bool loading_ = false;             ///< in load_case (the recorder resumes, not opens)
+  int rigid_mesh_wall_ = -1;         ///< Response/Rigid obstacle = mesh: the static mesh wall
+  int rigid_wall() const;            ///< the rigid case's obstacle wall
   std::string recording_path() const;
   LoadBins bins_;
   // schedules (multiples of n, so coupled intervals hit them) and the flow window

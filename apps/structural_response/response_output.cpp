@@ -91,6 +91,8 @@ void ResponseCase::fill_summary(const CaseReduction& r, CaseResult& res) const {
   sum.set("preset", p_.preset);
   sum.set("build_commit", apps_build::commit());
   sum.set("case", el ? "elastic" : "rigid");
+  sum.set("rigid_obstacle", el ? "none" : p_.rigid_mesh ? "mesh" : "box");
+  sum.set("rigid_offset_m", !el && p_.rigid_mesh ? p_.rigid_offset : 0.0);
   sum.set("peak_von_mises_Pa", el ? st_.peak_vm.von_mises : kNaN);
   sum.set("peak_von_mises_x_m", el ? res.peak_location.x() : kNaN);
   sum.set("peak_von_mises_y_m", el ? res.peak_location.y() : kNaN);

@@ -147,6 +147,14 @@ Parameters::Parameters() : impl_(std::make_unique<Impl>()) {
         "summary.json given below. Gives rigid_limit_force_rel_diff.");
   entry("Rigid reference summary", "", Patterns::Anything(),
         "Path of a drag_study summary.json (used when Rigid reference = file).");
+  entry("Rigid obstacle", "box", Patterns::Selection("box|mesh"),
+        "The rigid case's obstacle: box (a dem::Box of the plate's geometry) or mesh (the plate's "
+        "own interface surface as a static triangle-mesh wall: the elastic case's wall without "
+        "its motion, for rigid-limit studies).");
+  entry("Rigid offset", "0", Patterns::Double(-1e-3, 1e-3),
+        "Rigid obstacle = mesh: the static mesh displaced by this distance (m) along x (the "
+        "flow): a twin of the rigid run, to measure how fast the flow's chaos decorrelates two "
+        "histories from a perturbation of a given size (e.g. a stiff plate's nm deflection).");
   P.leave_subsection();
 
   // the elastic plate's default thickness (drag_study's rigid plate is 2 cm)
@@ -268,6 +276,8 @@ ResponseParams Parameters::get() const {
   r.rigid = rr == "run" ? RigidReference::run
                         : (rr == "file" ? RigidReference::file : RigidReference::none);
   r.rigid_summary = P.get("Rigid reference summary");
+  r.rigid_mesh = P.get("Rigid obstacle") == "mesh";
+  r.rigid_offset = P.get_double("Rigid offset");
   P.leave_subsection();
 
   set_plate_geometry(r);

@@ -50,6 +50,8 @@ struct ResponseParams {
   double load_bin = 0.01;           ///< s, bins of the interface load (quasi-static reference)
   RigidReference rigid = RigidReference::none;
   std::string rigid_summary;        ///< drag_study summary.json (rigid = file)
+  bool rigid_mesh = false;          ///< Response/Rigid obstacle = mesh (else box)
+  double rigid_offset = 0;          ///< Response/Rigid offset (m along x), mesh only
   // output (drag_study's entries)
   double vtk_interval = 0.05, progress_seconds = 5;
   bool plots = true;

@@ -28,7 +28,8 @@ ResponseCase::ResponseCase(const ResponseParams& p0, const std::string& out, boo
       tag_(elastic ? "[structural_response] " : "[structural_response rigid] "),
       ckpt_dir_(out + "/checkpoint"),
       bins_(p0.load_bin) {
-  p_.scene.obstacle = !elastic;  // the elastic plate's wall is the coupling's mesh
+  // the elastic plate's wall is the coupling's mesh; the rigid case's a dem::Box or the same mesh
+  p_.scene.obstacle = !elastic && !p_.rigid_mesh;
   std::filesystem::create_directories(out_ + "/vtk");
   if (!resume_) apps_ckpt::write_text(out_ + "/parameters.prm", prm_text_);
   scene_ = canal::build_canal(p_.scene);
@@ -49,6 +50,15 @@ ResponseCase::ResponseCase(const ResponseParams& p0, const std::string& out, boo
     n_ = p_.substeps > 0 ? p_.substeps : coupling::choose_substeps(dt_, T_c_, p_.f_max);
   }
   H_ = n_ * dt_;
+  if (!elastic_ && p_.rigid_mesh) {
+    // the plate's interface surface as a static wall (displaced by the twin's offset)
+    structure::ElasticObstacle surface_of(sp_);
+    surface_of.setup();
+    const coupling::InterfaceSurface s = coupling::make_interface_surface(surface_of);
+    std::vector<dem::Vec3> x = s.reference;
+    for (auto& v : x) v.x() += p_.rigid_offset;
+    rigid_mesh_wall_ = scene_.sim->walls().add(coupling::make_wall_mesh(s, x), 2, "rigid_mesh");
+  }
 
   // schedules (multiples of n, so coupled intervals hit them)
   k_sample_ = std::max(1L, std::lround(p_.sample_interval / H_)) * n_;
@@ -105,7 +115,7 @@ void ResponseCase::start() {
     st_.next_vtk = k_vtk_;
   }
   refresh_wall();
-  if (!elastic_) sim.walls().walls[std::size_t(scene_.geom.wall_obstacle)].record_contacts = true;
+  if (!elastic_) sim.walls().walls[std::size_t(rigid_wall())].record_contacts = true;
 }
 
 // the coupler: its mesh wall, the step observer, the obstacle wall's pointer
@@ -123,8 +133,12 @@ coupling::CoupledSolver& ResponseCase::make_coupler() {
 }
 
 void ResponseCase::refresh_wall() {
-  const int w = elastic_ ? (coupler_ ? coupler_->wall_index() : -1) : scene_.geom.wall_obstacle;
+  const int w = elastic_ ? (coupler_ ? coupler_->wall_index() : -1) : rigid_wall();
   obstacle_wall_ = w >= 0 ? &scene_.sim->walls().walls[std::size_t(w)] : nullptr;
+}
+
+int ResponseCase::rigid_wall() const {
+  return p_.rigid_mesh ? rigid_mesh_wall_ : scene_.geom.wall_obstacle;
 }
 
 std::string ResponseCase::recording_path() const { return out_ + "/interface_loads.bin"; }

@@ -304,6 +304,41 @@ TEST(StructuralResponseRun, TinyCoupledCanal) {
     EXPECT_NEAR(tt[k], tp[tp.size() - tt.size() + k], 1e-9);
 }
 
+// The rigid case with the plate's own surface as a static mesh wall (Response/Rigid obstacle =
+// mesh) against the dem::Box of the same geometry, in the tiny canal: the same deposit, the same
+// flow until the front reaches the obstacle, then the chaotic flow makes two realizations; the
+// impulse the grains give the obstacle over the run (their momentum flux: robust) agrees within
+// 5 % (measured below), and a displaced twin (Rigid offset) runs.
+TEST(StructuralResponseRun, RigidMeshObstacleAgainstTheBox) {
+  double impulse[3] = {0, 0, 0};
+  const char* obstacle[3] = {"box", "mesh", "mesh"};
+  const char* offset[3] = {"0", "0", "1e-9"};
+  for (int k = 0; k < 3; ++k) {
+    sr::Parameters prm;
+    set_tiny_case(prm);
+    prm.set(std::string("Response/Rigid obstacle=") + obstacle[k]);
+    prm.set(std::string("Response/Rigid offset=") + offset[k]);
+    const auto p = prm.get();
+    std::ostringstream text;
+    prm.print(text);
+    const std::string out = (std::filesystem::temp_directory_path() /
+                             ("test_structural_response_rigid_" + std::to_string(k))).string();
+    std::filesystem::remove_all(out);
+    const sr::CaseResult r = sr::run_case(p, out, false, text.str());
+    impulse[k] = r.impulse;
+    bool named = false;
+    for (const auto& [key, v] : r.summary.entries())
+      if (key == "rigid_obstacle") named = std::get<std::string>(v) == obstacle[k];
+    EXPECT_TRUE(named) << obstacle[k];
+    EXPECT_GT(r.peak_force, 0.1) << obstacle[k];
+  }
+  std::printf("tiny canal, impulse of the grains on the rigid obstacle: box %.6e, mesh %.6e, "
+              "mesh displaced 1 nm %.6e N s\n", impulse[0], impulse[1], impulse[2]);
+  EXPECT_GT(impulse[0], 1e-3);
+  EXPECT_NEAR(impulse[1] / impulse[0], 1.0, 0.05);
+  EXPECT_NEAR(impulse[2] / impulse[1], 1.0, 0.05);
+}
+
 std::string file_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::stringstream ss;
