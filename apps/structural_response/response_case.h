@@ -175,6 +175,9 @@ class ResponseCase {
   CaseState st_;
   canal::MassBalance mass_;
   const dem::Wall* obstacle_wall_ = nullptr;
+  // the hot-spot stress of the last coupled interval (0 before the coupling starts: the plate is
+  // at rest; a resumed run advances one interval before it samples)
+  double last_hot_spot_ = 0;
   std::chrono::steady_clock::time_point last_checkpoint_, last_progress_;
   long steps_at_start_ = 0;
 };

@@ -80,7 +80,8 @@ void ResponseCase::advance() {
     st_.max_bending = std::max(st_.max_bending, std::hypot(M.x(), M.z()));
     st_.max_torque = std::max(st_.max_torque, std::abs(M.y()));
     st_.max_nominal_root = std::max(st_.max_nominal_root, std::abs(plate_->nominal_root_stress()));
-    plate_->update_stress_envelope();  // the recovered stress's peak and envelope, every interval
+    // the recovered stress's peak and envelope, every interval
+    last_hot_spot_ = plate_->update_stress_envelope().hot_spot;
     st_.max_gap = std::max(st_.max_gap, r.interface_gap);
   } else if (st_.phase == 0) {
     // deposition: nothing looks at the grains between the checks below, so one run() to the

@@ -52,6 +52,8 @@ CaseResult ResponseCase::result(const CaseReduction& r) const {
   res.peak_factor = r.pf;
   res.peak_force = st_.peak_force;
   res.impulse = st_.impulse.x();
+  res.steady_t0 = r.steady.t0, res.steady_t1 = r.steady.t1;
+  res.t = st_.S.t, res.fx = st_.S.fx, res.fn = st_.S.fn;
   write_histories(r);
   fill_summary(r, res);
   report(r, res);

@@ -141,10 +141,12 @@ Parameters::Parameters() : impl_(std::make_unique<Impl>()) {
         "Width (s) of the time bins in which the interface load is averaged per surface "
         "triangle; the quasi-static reference is the static solve under the mean of the bins in "
         "the steady phase.");
-  entry("Rigid reference", "none", Patterns::Selection("none|run|file"),
-        "none; run: also run the same scene with a rigid dem::Box of the plate's geometry "
-        "(results in <output>/rigid_reference); file: read steady_force_N from the drag_study "
-        "summary.json given below. Gives rigid_limit_force_rel_diff.");
+  entry("Rigid reference", "none", Patterns::Selection("none|run|file|only"),
+        "none; run: also run the same scene with the rigid obstacle (Rigid obstacle, Rigid "
+        "offset; results in <output>/rigid_reference), compared over the rigid case's steady "
+        "window; file: read steady_force_N from the drag_study summary.json given below; only: "
+        "run the rigid case alone, into <output> (a twin or a member of a rigid ensemble). Gives "
+        "rigid_limit_force_rel_diff.");
   entry("Rigid reference summary", "", Patterns::Anything(),
         "Path of a drag_study summary.json (used when Rigid reference = file).");
   entry("Rigid obstacle", "box", Patterns::Selection("box|mesh"),
@@ -273,8 +275,10 @@ ResponseParams Parameters::get() const {
   r.window_ds_over_lo = P.get_double("Flow window distance");
   r.load_bin = P.get_double("Load bin");
   const std::string rr = P.get("Rigid reference");
-  r.rigid = rr == "run" ? RigidReference::run
-                        : (rr == "file" ? RigidReference::file : RigidReference::none);
+  r.rigid = rr == "run"    ? RigidReference::run
+            : rr == "file" ? RigidReference::file
+            : rr == "only" ? RigidReference::only
+                           : RigidReference::none;
   r.rigid_summary = P.get("Rigid reference summary");
   r.rigid_mesh = P.get("Rigid obstacle") == "mesh";
   r.rigid_offset = P.get_double("Rigid offset");

@@ -20,7 +20,7 @@
 
 namespace structural_response {
 
-enum class RigidReference { none, run, file };
+enum class RigidReference { none, run, file, only };
 
 struct ResponseParams {
   std::string preset = "paper";

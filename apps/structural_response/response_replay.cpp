@@ -67,10 +67,9 @@ std::string run_replay(const ResponseParams& p, const std::string& recording_pat
   unsigned vtk = 0;
   if (k_vtk) plate.output_results(vtk++, 0.0);
   for (std::size_t k = 0; k < n; ++k) {
-    replay.apply(k, plate);
+    const dem::Vec3 J = replay.apply(k, plate);
     plate.do_timestep(h);
     const structure::ClampStress clamp = plate.update_stress_envelope();
-    const dem::Vec3 J = replay.step_impulse(k);
     impulse += J;
     const double Fx = J.x() / h, t = replay.end_time(k);
     if (Fx > peak_load) peak_load = Fx, peak_load_t = t;

@@ -10,6 +10,7 @@
 #include <regex>
 #include <sstream>
 
+#include "dem/measure.h"
 #include "response_case.h"
 #include "results_io.h"
 #include "text_format.h"
@@ -50,16 +51,35 @@ double read_summary_number(const std::string& path, const std::string& key) {
 
 namespace {
 
-void set_rigid(drag::Summary& sum, const CaseResult& r, double rigid_normal, double rigid_full,
-               const std::string& source) {
-  sum.set("rigid_reference", source);
-  sum.set("rigid_steady_normal_force_N", rigid_normal);
-  sum.set("rigid_steady_force_N", rigid_full);
-  sum.set("rigid_limit_force_rel_diff",
-          rigid_normal != 0 ? (r.steady_normal_force - rigid_normal) / rigid_normal : kNaN);
+struct RigidRef {
+  double normal = kNaN, full = kNaN;  ///< steady normal and full forces (N), NaN when none
+  double t0 = kNaN, t1 = kNaN;        ///< its steady window (flow time, s), NaN for a file
+  std::string source = "none";
+  bool stopped = false;               ///< the rigid case stopped (ResponseParams::stop_at_step)
+};
+
+// The elastic case against the rigid one. A run reference is compared over ITS steady window
+// for both cases (a paired comparison: two windows picked from each run's own noise would add
+// their difference to the answer, and the quick preset's surge is never steady); a file
+// reference has only its number, compared with the elastic case's own window. Returns
+// rigid_limit_force_rel_diff.
+double set_rigid(drag::Summary& sum, const CaseResult& r, const RigidRef& rr) {
+  double normal = r.steady_normal_force, full = r.steady_force;
+  if (std::isfinite(rr.t0) && !r.t.empty()) {
+    normal = dem::stats_over(r.t, r.fn, rr.t0, rr.t1).mean;
+    full = dem::stats_over(r.t, r.fx, rr.t0, rr.t1).mean;
+    sum.set("rigid_limit_window_t0_s", rr.t0);
+    sum.set("rigid_limit_window_t1_s", rr.t1);
+    sum.set("rigid_limit_elastic_normal_force_N", normal);
+  }
+  sum.set("rigid_reference", rr.source);
+  sum.set("rigid_steady_normal_force_N", rr.normal);
+  sum.set("rigid_steady_force_N", rr.full);
+  const double rel = rr.normal != 0 ? (normal - rr.normal) / rr.normal : kNaN;
+  sum.set("rigid_limit_force_rel_diff", rel);
   sum.set("rigid_limit_full_force_rel_diff",
-          std::isfinite(rigid_full) && rigid_full != 0 ? (r.steady_force - rigid_full) / rigid_full
-                                                       : kNaN);
+          std::isfinite(rr.full) && rr.full != 0 ? (full - rr.full) / rr.full : kNaN);
+  return rel;
 }
 
 // Under --resume every case continues from its checkpoint. The first case of a study or sweep
@@ -74,12 +94,6 @@ bool resume_case(bool resume, bool first, const std::string& dir) {
   return false;
 }
 
-struct RigidRef {
-  double normal = kNaN, full = kNaN;  ///< steady normal and full forces (N), NaN when none
-  std::string source = "none";
-  bool stopped = false;               ///< the rigid case stopped (ResponseParams::stop_at_step)
-};
-
 // The rigid reference; its run (Rigid reference = run) is the first case of a study or sweep.
 RigidRef rigid_reference(const ResponseParams& p, const std::string& out,
                          const std::string& prm_text, bool resume) {
@@ -92,6 +106,7 @@ RigidRef rigid_reference(const ResponseParams& p, const std::string& out,
     if (r.stopped) return rr;
     drag::write_summary_json(dir + "/summary.json", r.summary);
     rr.normal = r.steady_normal_force, rr.full = r.steady_force;
+    rr.t0 = r.steady_t0, rr.t1 = r.steady_t1;
   } else if (p.rigid == RigidReference::file) {
     rr.source = "file " + p.rigid_summary;
     rr.normal = read_summary_number(p.rigid_summary, "steady_force_N");
@@ -116,12 +131,18 @@ void plots(const ResponseParams& p, const std::string& out) {
 
 std::string run_study(const ResponseParams& p, const std::string& out, const std::string& prm_text,
                       bool resume) {
+  if (p.rigid == RigidReference::only) {
+    const CaseResult r = run_case(p, out, false, prm_text, resume);
+    if (r.stopped) return "";
+    drag::write_summary_json(out + "/summary.json", r.summary);
+    return out + "/summary.json";
+  }
   const RigidRef rr = rigid_reference(p, out, prm_text, resume);
   if (rr.stopped) return "";
   CaseResult r =
       run_case(p, out, true, prm_text, resume_case(resume, p.rigid != RigidReference::run, out));
   if (r.stopped) return "";
-  set_rigid(r.summary, r, rr.normal, rr.full, rr.source);
+  set_rigid(r.summary, r, rr);
   drag::write_summary_json(out + "/summary.json", r.summary);
   plots(p, out);
   return out + "/summary.json";
@@ -132,6 +153,9 @@ void run_sweep(const ResponseParams& p, const std::string& out, const std::strin
   if (what != "thickness" && what != "E")
     throw dem::Error("--sweep '" + what + "' is unknown; allowed: thickness | E");
   if (values.empty()) throw dem::Error("--sweep needs --values v1,v2,...");
+  if (p.rigid == RigidReference::only)
+    throw dem::Error("--sweep with Response/Rigid reference = only: the rigid case has no plate "
+                     "to sweep; allowed: none | run | file");
   std::vector<ResponseParams> cases;
   for (double v : values) {
     ResponseParams q = p;
@@ -156,7 +180,6 @@ void run_sweep(const ResponseParams& p, const std::string& out, const std::strin
   fs::create_directories(out);
   const RigidRef rr = rigid_reference(p, out, prm_text, resume);
   if (rr.stopped) return;
-  const double rn = rr.normal;
   std::vector<std::vector<double>> col(12);
   for (std::size_t k = 0; k < cases.size(); ++k) {
     const std::string dir = out + "/sweep/" + what + "_" + num(values[k], 6);
@@ -164,12 +187,12 @@ void run_sweep(const ResponseParams& p, const std::string& out, const std::strin
     const bool first = k == 0 && p.rigid != RigidReference::run;
     CaseResult r = run_case(cases[k], dir, true, text, resume_case(resume, first, dir));
     if (r.stopped) return;
-    set_rigid(r.summary, r, rn, rr.full, rr.source);
+    const double rel = set_rigid(r.summary, r, rr);
     drag::write_summary_json(dir + "/summary.json", r.summary);
     const double v[12] = {values[k], r.peak_von_mises, r.peak_location.x(), r.peak_location.y(),
                           r.peak_location.z(), r.max_deflection, r.peak_factor,
                           r.steady_force, r.steady_normal_force, r.peak_force, r.impulse,
-                          std::isfinite(rn) && rn != 0 ? (r.steady_normal_force - rn) / rn : kNaN};
+                          rel};
     for (int q = 0; q < 12; ++q) col[q].push_back(v[q]);
     drag::write_columns_csv(out + "/sweep.csv",  // rewritten after every case
                             {what == "E" ? "E_Pa" : "thickness_m", "peak_von_mises_Pa",

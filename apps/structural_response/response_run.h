@@ -32,6 +32,10 @@ struct CaseResult {
   double steady_normal_force = 0;  ///< same, normal parts only (drag_study's load)
   double peak_von_mises = 0, max_deflection = 0, peak_factor = 0, peak_force = 0;
   double impulse = 0;              ///< x impulse of the contacts over the flow (N s)
+  double steady_t0 = 0, steady_t1 = 0;  ///< the steady window (flow time, s)
+  /// the sampled contact force (full and normal x parts) at flow times t, for a comparison over
+  /// another case's window
+  std::vector<double> t, fx, fn;
   dem::Vec3 peak_location = dem::Vec3::Zero();
   /// ResponseParams::stop_at_step reached: checkpoint written, nothing reduced, the rest is unset
   bool stopped = false;

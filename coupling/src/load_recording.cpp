@@ -148,32 +148,26 @@ LoadReplay::LoadReplay(const LoadRecording& recording, const structure::ElasticO
   }
 }
 
-void LoadReplay::apply(std::size_t k, structure::ElasticObstacle& target) const {
+dem::Vec3 LoadReplay::apply(std::size_t k, structure::ElasticObstacle& target) const {
   dealii::Vector<double> f(n_dofs_);
+  dem::Vec3 applied = dem::Vec3::Zero();
   const std::size_t j0 = k * stride_, j1 = std::min(recording_.size(), j0 + stride_);
   const double duration = step_length();
   for (std::size_t j = j0; j < j1; ++j)
     for (std::size_t e = recording_.start[j]; e < recording_.start[j + 1]; ++e) {
       const std::size_t i = recording_.vertex[e];
       const dem::Vec3& J = recording_.impulse[e];
+      if (on_surface[i]) applied += J;
       for (std::size_t s = s_start[i]; s < s_start[i + 1]; ++s)
         f[s_dof[s]] += s_weight[s] * J[s_component[s]] / duration;
     }
   target.set_nodal_loads(f);
+  return applied;
 }
 
 double LoadReplay::end_time(std::size_t k) const {
   const std::size_t j = std::min(recording_.size(), (k + 1) * stride_) - 1;
   return recording_.t[j] + recording_.interval;
-}
-
-dem::Vec3 LoadReplay::step_impulse(std::size_t k) const {
-  dem::Vec3 s = dem::Vec3::Zero();
-  const std::size_t j0 = k * stride_, j1 = std::min(recording_.size(), j0 + stride_);
-  for (std::size_t j = j0; j < j1; ++j)
-    for (std::size_t e = recording_.start[j]; e < recording_.start[j + 1]; ++e)
-      if (on_surface[recording_.vertex[e]]) s += recording_.impulse[e];
-  return s;
 }
 
 dem::Vec3 LoadReplay::dropped_impulse() const {

@@ -46,13 +46,17 @@ namespace structure
   {
     SymmetricTensor<2, 3> t;
     for (unsigned int c = 0; c < 6; ++c)
-      {
-        double v = 0.0;
-        for (unsigned int k = 0; k < nodes.size(); ++k)
-          v += weights[k] * stress.s[c][nodes[k]];
-        t[component_index[c][0]][component_index[c][1]] = v;
-      }
+      t[component_index[c][0]][component_index[c][1]] = component(stress, c);
     return t;
+  }
+
+  double
+  StressProbe::component(const NodalStress &stress, const unsigned int c) const
+  {
+    double v = 0.0;
+    for (unsigned int k = 0; k < nodes.size(); ++k)
+      v += weights[k] * stress.s[c][nodes[k]];
+    return v;
   }
 
   void
@@ -197,8 +201,8 @@ namespace structure
     cs.sigma_10t.resize(probe_04t.size());
     for (unsigned int k = 0; k < probe_04t.size(); ++k)
       {
-        const double s04 = probe_04t[k].evaluate(stress)[1][1];
-        const double s10 = probe_10t[k].evaluate(stress)[1][1];
+        const double s04 = probe_04t[k].component(stress, 1); // sigma_yy
+        const double s10 = probe_10t[k].component(stress, 1);
         const double hs  = 1.67 * s04 - 0.67 * s10;
         cs.hot_spot_line[k] = hs;
         cs.sigma_04t[k]     = s04;

@@ -339,6 +339,76 @@ TEST(StructuralResponseRun, RigidMeshObstacleAgainstTheBox) {
   EXPECT_NEAR(impulse[2] / impulse[1], 1.0, 0.05);
 }
 
+// Column `name` of a CSV with a header row.
+std::vector<double> csv_column(const std::string& path, const std::string& name) {
+  std::ifstream in(path);
+  std::string line, cell;
+  std::getline(in, line);
+  int col = -1, k = 0;
+  for (std::stringstream hs(line); std::getline(hs, cell, ','); ++k)
+    if (cell == name) col = k;
+  EXPECT_GE(col, 0) << name << " in " << path;
+  std::vector<double> v;
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    for (int j = 0; j <= col && std::getline(ls, cell, ','); ++j)
+      if (j == col) v.push_back(std::stod(cell));
+  }
+  return v;
+}
+
+// The rigid-limit comparison is paired: the elastic case's normal force is averaged over the
+// rigid case's steady window (not over a window picked from its own history), recomputed here
+// from the elastic case's response_history.csv; Rigid reference = only runs the rigid case alone
+// and gives the reference's own figures.
+TEST(StructuralResponseRun, RigidReferenceIsComparedOverTheRigidWindow) {
+  auto run = [](const char* reference, const std::string& name) {
+    sr::Parameters prm;
+    set_tiny_case(prm);
+    prm.set("Response/Rigid obstacle=mesh");
+    prm.set(std::string("Response/Rigid reference=") + reference);
+    prm.set("Output/VTK interval=0");
+    const auto p = prm.get();
+    std::ostringstream text;
+    prm.print(text);
+    const std::string out = (std::filesystem::temp_directory_path() / name).string();
+    std::filesystem::remove_all(out);
+    EXPECT_FALSE(sr::run_study(p, out, text.str()).empty());
+    return out;
+  };
+  const std::string paired = run("run", "test_structural_response_paired");
+  const std::string rigid = paired + "/rigid_reference/summary.json", elastic = paired + "/summary.json";
+  auto num = [](const std::string& f, const char* key) { return sr::read_summary_number(f, key); };
+  const double t0 = num(elastic, "rigid_limit_window_t0_s"), t1 = num(elastic, "rigid_limit_window_t1_s");
+  EXPECT_EQ(t0, num(rigid, "steady_t0_s"));
+  EXPECT_EQ(t1, num(rigid, "steady_t1_s"));
+  const auto t = csv_column(paired + "/response_history.csv", "t_s");
+  const auto fn = csv_column(paired + "/response_history.csv", "Fn_x_N");
+  ASSERT_EQ(t.size(), fn.size());
+  double sum = 0;
+  int n = 0;
+  for (std::size_t j = 0; j < t.size(); ++j)
+    if (t[j] >= t0 && t[j] <= t1) sum += fn[j], ++n;
+  ASSERT_GT(n, 3);
+  const double mean = sum / n, ref = num(rigid, "steady_normal_force_N");
+  std::printf("elastic normal force over the rigid window [%.4f, %.4f] s: %.6f N (own window "
+              "%.6f N), rigid %.6f N\n",
+              t0, t1, mean, num(elastic, "steady_normal_force_N"), ref);
+  // the CSV's 10 significant digits
+  EXPECT_NEAR(num(elastic, "rigid_limit_elastic_normal_force_N"), mean, 1e-8 * std::abs(mean));
+  EXPECT_NEAR(num(elastic, "rigid_limit_force_rel_diff"), (mean - ref) / ref, 1e-8);
+
+  const std::string alone = run("only", "test_structural_response_rigid_only");
+  EXPECT_FALSE(std::filesystem::exists(alone + "/structure"));
+  EXPECT_FALSE(std::filesystem::exists(alone + "/rigid_reference"));
+  std::ifstream js(alone + "/summary.json");
+  const std::string json((std::istreambuf_iterator<char>(js)), std::istreambuf_iterator<char>());
+  EXPECT_NE(json.find("\"rigid_obstacle\": \"mesh\""), std::string::npos);
+  // the same scene and deposit as the paired run's reference
+  EXPECT_NEAR(num(alone + "/summary.json", "impulse_x_N_s"), num(rigid, "impulse_x_N_s"),
+              1e-9 * num(rigid, "impulse_x_N_s"));
+}
+
 std::string file_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::stringstream ss;

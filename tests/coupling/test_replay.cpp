@@ -99,10 +99,9 @@ TEST(LoadReplay, StrideRefinementAndThinnerPlate) {
     const LoadReplay replay(rec, plate, stride);
     dem::Vec3 applied = dem::Vec3::Zero();
     for (std::size_t k = 0; k < replay.steps(); ++k) {
-      replay.apply(k, plate);
+      const dem::Vec3 J = replay.apply(k, plate);
       const auto F = plate.load_resultant(dealii::Point<3>()).force;
       // the nodal loads' resultant times the step is the step's impulse
-      const dem::Vec3 J = replay.step_impulse(k);
       for (int d = 0; d < 3; ++d)
         ASSERT_NEAR(F[d] * replay.step_length(), J[d], 1e-12 * std::max(1e-12, total.norm()));
       applied += J;

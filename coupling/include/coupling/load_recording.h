@@ -78,12 +78,11 @@ class LoadReplay {
              unsigned stride);
   std::size_t steps() const { return (recording_.size() + stride_ - 1) / stride_; }
   double step_length() const { return stride_ * recording_.interval; }
-  /// Sets the nodal loads of step k (mean force over it) on `target` (the constructor's).
-  void apply(std::size_t k, structure::ElasticObstacle& target) const;
+  /// Sets the nodal loads of step k (mean force over it) on `target` (the constructor's) and
+  /// returns the impulse they carry (N s: the step's records on the surface, in one pass).
+  dem::Vec3 apply(std::size_t k, structure::ElasticObstacle& target) const;
   /// The recording time at the end of step k (s).
   double end_time(std::size_t k) const;
-  /// Sum of J applied at step k (N s) and the impulse dropped there (off the surface).
-  dem::Vec3 step_impulse(std::size_t k) const;
   std::size_t dropped_vertices() const { return n_dropped_; }
   dem::Vec3 dropped_impulse() const;
 

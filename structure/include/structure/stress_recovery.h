@@ -59,6 +59,8 @@ namespace structure
     std::vector<dealii::types::global_dof_index> nodes;
     std::vector<double>                          weights;
     dealii::SymmetricTensor<2, 3> evaluate(const NodalStress &stress) const;
+    /// One component c (the order of NodalStress::s) only.
+    double component(const NodalStress &stress, unsigned int c) const;
   };
 
   /// Hot-spot and nominal stresses at the clamp (header); Pa, signed (tension > 0).
