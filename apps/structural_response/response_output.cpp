@@ -108,6 +108,10 @@ void ResponseCase::fill_summary(const CaseReduction& r, CaseResult& res) const {
   sum.set("hot_spot_stress_Pa", env ? env->hot_spot_peak() : kNaN);
   sum.set("hot_spot_stress_range_Pa", env ? env->hot_spot_range() : kNaN);
   sum.set("nominal_root_stress_max_Pa", el ? st_.max_nominal_root : kNaN);
+  const double fy = p_.yield_strength > 0 ? p_.yield_strength : kNaN;
+  sum.set("yield_strength_Pa", el ? fy : kNaN);
+  sum.set("utilisation_von_mises", env ? env->peak_von_mises / fy : kNaN);
+  sum.set("utilisation_nominal_root", el ? st_.max_nominal_root / fy : kNaN);
   sum.set("stress_envelope_updates", env ? double(env->updates) : 0.0);
   sum.set("max_deflection_m", el ? st_.max_defl : kNaN);
   sum.set("max_deflection_x_m", el ? st_.max_defl_x : kNaN);

@@ -42,6 +42,13 @@ structure::Material material_preset(const std::string& name) {
                    "' has no preset; allowed: aluminium | steel | polycarbonate (or custom)");
 }
 
+double preset_yield_strength(const std::string& name) {
+  if (name == "aluminium") return 240e6;
+  if (name == "steel") return 235e6;
+  if (name == "polycarbonate") return 60e6;
+  return 0;
+}
+
 struct Parameters::Impl {
   canal::StudyParameters base;                 // canal, flow, measurements, output
   std::map<std::string, std::string> pattern;  // own entries: full path -> allowed values
@@ -72,6 +79,12 @@ Parameters::Parameters() : impl_(std::make_unique<Impl>()) {
         "nu, used when Material = custom.");
   entry("Density", str(al.density), Patterns::Double(1, 1e5),
         "rho (kg/m^3), used when Material = custom.");
+  entry("Yield strength", "0", Patterns::Double(0, 1e11),
+        "f_y (Pa) of the utilisation figures (peak recovered von Mises stress and largest "
+        "nominal root stress over f_y; characteristic values, no partial factor). 0: the "
+        "material preset's: aluminium EN AW-6061 T6 240 MPa (EN 1999-1-1, 0.2 % proof strength), "
+        "steel S235 235 MPa (EN 1993-1-1), polycarbonate 60 MPa; a custom material needs a value "
+        "here, else no utilisation is reported.");
   entry("FE degree", "2", Patterns::Integer(1, 3),
         "Degree p of the Lagrange elements FE_Q(p)^3 (Q1 locks in bending on one cell through "
         "the thickness; Q2 is the default).");
@@ -247,6 +260,8 @@ ResponseParams Parameters::get() const {
                    P.get_double("Density")};
   else
     sp.material = material_preset(r.material_name);
+  r.yield_strength = P.get_double("Yield strength");
+  if (r.yield_strength == 0) r.yield_strength = preset_yield_strength(r.material_name);
   sp.fe_degree = unsigned(P.get_integer("FE degree"));
   sp.refinement = unsigned(P.get_integer("Refinement"));
   sp.rayleigh_mass = P.get_double("Rayleigh mass");

@@ -38,6 +38,9 @@ struct ResponseParams {
   /// Structure/Damping ratio: zeta of the first bending mode, stiffness-proportional
   /// (structure.rayleigh_stiffness = 2 zeta / omega_1, set by set_plate_geometry)
   double damping_ratio = 0.005;
+  /// Structure/Yield strength f_y (Pa) of the utilisation figures (the preset's when the entry
+  /// is 0; 0 for a custom material without a value: no utilisation)
+  double yield_strength = 240e6;
   // coupling
   int substeps = 0;              ///< 0: choose_substeps
   coupling::WallMotion motion = coupling::WallMotion::trial_step;
@@ -82,6 +85,11 @@ class Parameters {
 };
 
 /// The plate's geometry from the obstacle entries and the canal (upstream face at the canal's
+/// f_y of a material preset (Pa): aluminium EN AW-6061 T6 240 MPa (EN 1999-1-1, 0.2 % proof
+/// strength f_o), steel S235 235 MPa (EN 1993-1-1), polycarbonate 60 MPa (tensile yield); 0 for
+/// custom.
+double preset_yield_strength(const std::string& material_name);
+
 /// face_x, base on the canal base y = 0, centred across the canal), and, when damping_ratio > 0,
 /// its stiffness-proportional damping; call after changing r.scene or the material.
 void set_plate_geometry(ResponseParams& r);

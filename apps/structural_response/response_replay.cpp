@@ -11,6 +11,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 
 #include <structure/elastic_obstacle.h>
 
@@ -136,6 +137,10 @@ std::string run_replay(const ResponseParams& p, const std::string& recording_pat
   sum.set("peak_von_mises_recovered_Pa", env.peak_von_mises);
   sum.set("peak_von_mises_recovered_t_s", env.peak_time);
   sum.set("peak_von_mises_recovered_y_m", env.peak_location[1]);
+  const double fy = p.yield_strength > 0 ? p.yield_strength : std::numeric_limits<double>::quiet_NaN();
+  sum.set("yield_strength_Pa", fy);
+  sum.set("utilisation_von_mises", env.peak_von_mises / fy);
+  sum.set("utilisation_nominal_root", max_nominal / fy);
   sum.set("wall_time_s",
           std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count());
   sum.set("threads", omp_get_max_threads());

@@ -51,6 +51,20 @@ TEST(StructuralResponseParameters, DefaultsArePlateAndDragStudyCanal) {
   EXPECT_EQ(p.scene.n_particles, 10000);  // drag_study's quick preset
   EXPECT_EQ(p.substeps, 0);
   EXPECT_EQ(p.rigid, sr::RigidReference::none);
+  EXPECT_DOUBLE_EQ(p.yield_strength, 240e6);  // EN AW-6061 T6
+}
+
+TEST(StructuralResponseParameters, YieldStrengthFollowsTheMaterialUnlessSet) {
+  auto fy = [](std::vector<std::string> sets) {
+    sr::Parameters prm;
+    prm.apply_preset("quick");
+    for (const auto& s : sets) prm.set(s);
+    return prm.get().yield_strength;
+  };
+  EXPECT_DOUBLE_EQ(fy({"Structure/Material=steel"}), 235e6);
+  EXPECT_DOUBLE_EQ(fy({"Structure/Material=polycarbonate"}), 60e6);
+  EXPECT_DOUBLE_EQ(fy({"Structure/Material=custom"}), 0.0);  // no utilisation
+  EXPECT_DOUBLE_EQ(fy({"Structure/Material=steel", "Structure/Yield strength=355e6"}), 355e6);
 }
 
 TEST(StructuralResponseParameters, BadValuesNameTheEntry) {
@@ -279,6 +293,11 @@ TEST(StructuralResponseRun, TinyCoupledCanal) {
   EXPECT_GT(num("impulse_x_N_s"), 1e-3);
   EXPECT_GT(num("max_deflection_m"), 0);
   EXPECT_GT(num("peak_von_mises_Pa"), 0);
+  // f_y of the default aluminium; the summary's 12 significant digits
+  EXPECT_NEAR(num("utilisation_von_mises"), num("peak_von_mises_recovered_Pa") / 240e6,
+              1e-10 * num("utilisation_von_mises"));
+  EXPECT_NEAR(num("utilisation_nominal_root"), num("nominal_root_stress_max_Pa") / 240e6,
+              1e-10 * num("utilisation_nominal_root"));
   EXPECT_GT(num("coupled_intervals"), 100);
   // impulse given = impulse received, and the structure's momentum balance, to round-off
   EXPECT_LT(num("impulse_contacts_vs_steps_rel"), 1e-9);
