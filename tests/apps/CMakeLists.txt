@@ -62,3 +62,6 @@ aval_add_test(NAME app_test_inflow SOURCES test_inflow.cpp LIBS inflow LABELS ap
 
 # The tank's gate: a slot that holds a bead larger than it and passes a smaller one.
 aval_add_test(NAME app_test_gate SOURCES test_gate.cpp LIBS canal_scene LABELS app)
+# Its discharge against Beverloo's law (label slow: not in the sanitizer build's run).
+aval_add_test(NAME app_test_gate_discharge SOURCES test_gate_discharge.cpp LIBS canal_scene
+              LABELS "app;slow")

@@ -32,8 +32,9 @@ namespace {
 using namespace coupling;
 using namespace coupling::testing;
 
-constexpr double kBead = 1.5e-3;  // m: contact 0.6 T_1 long (the app's 2.47 mm bead lasts 1.0 T_1,
-                                  // a node of the half-sine's residual spectrum for mode 1)
+constexpr double kBead = 1.5e-3;  // m: contact 0.24 T_1 long (the app's 2.47 mm bead lasts
+                                  // 0.50 T_1, omega_1 t_c = pi: a zero of the half-sine's residual
+                                  // spectrum, where mode 1's amplitude is ill-conditioned)
 constexpr double kV0 = 1.0;       // m/s
 constexpr double kK1 = 25000, kE = 0.5;  // the grain-obstacle pair (tests' paper_pairs)
 
