@@ -5,8 +5,8 @@
    from a jittered lattice for 2 x 0.5 s (two legs of 100 000 steps; the springs restart at the
    second leg) to a dense flow (packing 0.60, mean v_x 2 m/s); written once to --state-dir.
 2. Speed: the state tiled k x k along x and y (a periodic state tiled is a state of the larger
-   box): k = 2 (34 992 beads) and 4 (139 968), each code on the same file with the same physics
-   (peers/in.lammps, peers/in.liggghts), 1 and 2 threads (ours: OpenMP) or MPI ranks (the Debian
+   box): k = 2 (34 992 beads) and 4 (139 968), each code on the same file with the same parameters
+   (peers/in.lammps, peers/in.liggghts; the tangential laws differ in detail: docs/performance.md), 1 and 2 threads (ours: OpenMP) or MPI ranks (the Debian
    packages have no OpenMP styles), --repeats times each, interleaved; the median and spread of
    particle-steps per second, and the ratios, go to docs/results/bench/chute.json. Each code runs
    at its script's skin (ours 0.1 d, bench_chute's default; the peers 0.2 d) and, on 1 thread,
