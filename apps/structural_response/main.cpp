@@ -54,9 +54,8 @@ int main(int argc, char** argv) {
     if (vm.count("replay")) {
       const unsigned stride = vm["stride"].as<unsigned>();
       if (stride == 0) throw dem::Error("--stride 0 is not allowed; it must be >= 1");
-      if (resume || vm.count("sweep"))
-        throw dem::Error("--replay runs alone: without --resume and --sweep");
-      sr::run_replay(p, vm["replay"].as<std::string>(), stride, out, text.str());
+      if (vm.count("sweep")) throw dem::Error("--replay runs alone: without --sweep");
+      sr::run_replay(p, vm["replay"].as<std::string>(), stride, out, text.str(), resume);
       return 0;
     }
     if (vm.count("sweep")) {

@@ -62,10 +62,13 @@ void run_sweep(const ResponseParams& p, const std::string& out, const std::strin
 
 /// One-way replay of a recorded interface load history (Coupling/Record loads) on the plate of
 /// `p` (response_replay.cpp): `stride` recorded intervals per structure step; parameters.prm,
-/// replay_history.csv, structure/ (VTU series) and summary.json in `out`. Returns the summary's
-/// path; dem::Error naming the file when the recording cannot be read.
+/// replay_history.csv, structure/ (VTU series) and summary.json in `out`, a checkpoint in
+/// out/checkpoint every Output/Checkpoint interval and at the end. Returns the summary's path
+/// ("" when stopped at ResponseParams::stop_at_step, the test hook); dem::Error naming the file
+/// when the recording cannot be read. resume: continue from out/checkpoint (the same physics
+/// entries, recording and stride, or dem::Error saying what differs).
 std::string run_replay(const ResponseParams& p, const std::string& recording, unsigned stride,
-                       const std::string& out, const std::string& prm_text);
+                       const std::string& out, const std::string& prm_text, bool resume = false);
 
 /// The plate's entries of a summary: material, damping, integrator, E, nu, rho, thickness, degree,
 /// refinement, natural frequencies (Hz) and the first mode's damping ratio.

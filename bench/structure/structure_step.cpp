@@ -2,7 +2,12 @@
 // right-hand side, one sparse Cholesky back-substitution) and of its factorization, for the
 // coupled app's plate (4 x 4 cm x 5 mm aluminium, Q2) at refinements 0, 1, 2 and the structure
 // tests' post. Prints per case: DoFs, factorization (s), median step (ms) over 5 repeats of 50
-// steps under a point load. A benchmark, not a test: run it alone, pinned (taskset -c 0).
+// steps under a point load, and the two other per-interval costs of the coupled app: the trial
+// step of the default wall motion (ElasticObstacle::trial_displacement: the same products and
+// back-substitution, no update) and the stress envelope's update (update_stress_envelope: six
+// sparse products and six back-substitutions of the recovery, the nodal von Mises and principal
+// stresses, the 18 hot-spot read-outs). A benchmark, not a test: run it alone, pinned
+// (taskset -c 0).
 #include <structure/elastic_obstacle.h>
 
 #include <algorithm>
@@ -16,6 +21,19 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// median over 5 repeats of 50 calls (s per call)
+template <class F>
+double median_cost(F&& f) {
+  std::vector<double> per_call;
+  for (int r = 0; r < 5; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int k = 0; k < 50; ++k) f();
+    per_call.push_back(seconds_since(t0) / 50);
+  }
+  std::sort(per_call.begin(), per_call.end());
+  return per_call[2];
+}
+
 void bench(const char* name, structure::Parameters prm, double dt) {
   structure::ElasticObstacle o(prm);
   o.setup();
@@ -25,15 +43,14 @@ void bench(const char* name, structure::Parameters prm, double dt) {
   auto t0 = std::chrono::steady_clock::now();
   o.do_timestep(dt);  // assembles and factorizes the effective matrix
   const double factorize = seconds_since(t0);
-  std::vector<double> per_step;
-  for (int r = 0; r < 5; ++r) {
-    t0 = std::chrono::steady_clock::now();
-    for (int k = 0; k < 50; ++k) o.do_timestep(dt);
-    per_step.push_back(seconds_since(t0) / 50);
-  }
-  std::sort(per_step.begin(), per_step.end());
-  std::printf("%-28s %7u DoFs  first step (factorization) %8.4f s  step %8.3f ms (median of 5)\n",
-              name, o.n_dofs(), factorize, 1e3 * per_step[2]);
+  const double step = median_cost([&] { o.do_timestep(dt); });
+  dealii::Vector<double> u_next;
+  const dealii::Vector<double> load(o.load());
+  const double trial = median_cost([&] { o.trial_displacement(dt, load, u_next); });
+  const double envelope = median_cost([&] { o.update_stress_envelope(); });
+  std::printf("%-28s %7u DoFs  first step (factorization) %8.4f s  step %8.3f ms  trial step "
+              "%8.3f ms  stress envelope %8.3f ms (medians of 5)\n",
+              name, o.n_dofs(), factorize, 1e3 * step, 1e3 * trial, 1e3 * envelope);
 }
 
 }  // namespace

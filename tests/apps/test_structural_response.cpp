@@ -574,6 +574,30 @@ TEST(StructuralResponseRun, InterruptedTinyCaseResumesBitwise) {
     EXPECT_NEAR(one_way, two_way, 1e-9 * std::abs(two_way)) << key;
   }
   EXPECT_EQ(sr::read_summary_number(replay, "dropped_vertices"), 0);
+
+  // the replay interrupted half way (stop_at_step) and resumed gives the uninterrupted replay's
+  // summary bit for bit (every entry but the wall time) and the same replay_history.csv; a
+  // finished replay resumed writes the same summary again; another stride is refused
+  const std::string d = (tmp / "test_structural_response_replay_resumed").string();
+  std::filesystem::remove_all(d);
+  const long half = long(sr::read_summary_number(replay, "steps")) / 2;
+  {
+    sr::ResponseParams q = p;
+    q.stop_at_step = half;
+    EXPECT_EQ(sr::run_replay(q, b + "/interface_loads.bin", 1, d, text), "");
+    EXPECT_TRUE(std::filesystem::exists(d + "/checkpoint/replay.ckpt"));
+    EXPECT_FALSE(std::filesystem::exists(d + "/summary.json"));
+  }
+  EXPECT_THROW(sr::run_replay(p, b + "/interface_loads.bin", 2, d, text, true), dem::Error);
+  for (int pass = 0; pass < 2; ++pass) {
+    const std::string resumed = sr::run_replay(p, b + "/interface_loads.bin", 1, d, text, true);
+    ASSERT_FALSE(resumed.empty());
+    auto without_wall_time = [](std::string s) {
+      return std::regex_replace(s, std::regex("\"wall_time_s\": [^,\n]*"), "");
+    };
+    EXPECT_EQ(without_wall_time(file_text(resumed)), without_wall_time(file_text(replay))) << pass;
+    EXPECT_EQ(file_text(d + "/replay_history.csv"), file_text(c + "/replay_history.csv")) << pass;
+  }
 }
 
 }  // namespace
