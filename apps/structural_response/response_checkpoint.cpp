@@ -61,28 +61,11 @@ void state_io(IO& io, St& st) {
 
 constexpr char kCaseMagic[8] = {'S', 'R', 'C', 'A', 'S', 'E', '0', '3'};
 
-std::string step_file(const std::string& dir, const char* what, long step) {
-  return dir + "/" + what + "-" + std::to_string(step) + ".ckpt";
-}
-
-/// Removes dir's <what>-<step>.ckpt files of other steps than `keep` (and the unnamed ones of
-/// the earlier layout).
-void remove_other_steps(const std::string& dir, const char* what, long keep) {
-  const std::string prefix = std::string(what) + "-", keep_name = fs::path(step_file(dir, what, keep)).filename();
-  for (const auto& e : fs::directory_iterator(dir)) {
-    const std::string name = e.path().filename().string();
-    const bool stepped = name.rfind(prefix, 0) == 0 && name.size() > prefix.size() + 5 &&
-                         name.compare(name.size() - 5, 5, ".ckpt") == 0;
-    if ((stepped && name != keep_name) || name == std::string(what) + ".ckpt") {
-      std::error_code ec;
-      fs::remove(e.path(), ec);
-    }
-  }
-}
-
 }  // namespace
 
 using apps_ckpt::atomic_write;
+using apps_ckpt::remove_other_steps;
+using apps_ckpt::step_file;
 
 // The case's checkpoint in `dir`: engine-<step>.ckpt (dem), structure-<step>.ckpt (the plate,
 // when there is one), case.ckpt (magic, parameter text, OpenMP and deal.II thread counts, step,

@@ -74,8 +74,8 @@ void save_replay(const std::string& out, const std::string& prm_text, const Repl
                  const ReplayState& st, const structure::ElasticObstacle& plate) {
   const std::string dir = out + "/checkpoint";
   fs::create_directories(dir);
-  const std::string structure_file = dir + "/structure-" + std::to_string(st.k) + ".ckpt";
-  apps_ckpt::atomic_write(structure_file, [&](const std::string& tmp) {
+  const long k = long(st.k);
+  apps_ckpt::atomic_write(apps_ckpt::step_file(dir, "structure", k), [&](const std::string& tmp) {
     std::ofstream o(tmp, std::ios::binary);
     plate.save_state(o);
     if (!o) throw dem::Error("cannot write '" + tmp + "'");
@@ -89,14 +89,7 @@ void save_replay(const std::string& out, const std::string& prm_text, const Repl
     if (!o) throw dem::Error("cannot write '" + tmp + "'");
   });
   // the structure files of other steps go only after replay.ckpt names this one
-  const std::string keep = fs::path(structure_file).filename().string();
-  for (const auto& e : fs::directory_iterator(dir)) {
-    const std::string name = e.path().filename().string();
-    if (name.rfind("structure-", 0) == 0 && name != keep && name.find(".tmp") == std::string::npos) {
-      std::error_code ec;
-      fs::remove(e.path(), ec);
-    }
-  }
+  apps_ckpt::remove_other_steps(dir, "structure", k);
 }
 
 void load_replay(const std::string& out, const std::string& prm_text, const ReplaySource& src,
@@ -118,7 +111,7 @@ void load_replay(const std::string& out, const std::string& prm_text, const Repl
                      std::to_string(src.records) + " intervals of " + num(src.interval) +
                      " s) with stride " + std::to_string(src.stride));
   replay_state_io(r, st);
-  const std::string sp = out + "/checkpoint/structure-" + std::to_string(st.k) + ".ckpt";
+  const std::string sp = apps_ckpt::step_file(out + "/checkpoint", "structure", long(st.k));
   std::ifstream sin(sp, std::ios::binary);
   if (!sin) throw dem::Error("--resume: no structure checkpoint '" + sp + "'");
   try {
