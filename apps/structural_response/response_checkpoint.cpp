@@ -59,7 +59,7 @@ void state_io(IO& io, St& st) {
   io.pod(st.mb_mass_removed), io.pod(st.mass_in_canal);
 }
 
-constexpr char kCaseMagic[8] = {'S', 'R', 'C', 'A', 'S', 'E', '0', '3'};
+constexpr char kCaseMagic[8] = {'S', 'R', 'C', 'A', 'S', 'E', '0', '4'};
 
 }  // namespace
 
@@ -69,7 +69,8 @@ using apps_ckpt::step_file;
 
 // The case's checkpoint in `dir`: engine-<step>.ckpt (dem), structure-<step>.ckpt (the plate,
 // when there is one), case.ckpt (magic, parameter text, OpenMP and deal.II thread counts, step,
-// plate time, coupler flag, wall seconds, coupler state, load bins, case state), each through a
+// plate time, coupler flag, wall seconds, coupler state (format 04: with the trial load of two
+// intervals back), load bins, case state), each through a
 // temporary file, case.ckpt last (it names the step of the other two), then the files of earlier
 // steps removed.
 void save_case(const std::string& dir, const std::string& prm_text, const dem::Simulation& sim,

@@ -126,11 +126,15 @@ Parameters::Parameters() : impl_(std::make_unique<Impl>()) {
         "the FE surface when the grains' forces are evaluated, velocity-Verlet-type load kicks; "
         "needs Structure/Rho infinity = 1) or predicted (grains first, wall extrapolated to X + "
         "2 u_{j+1} - u_j).");
-  entry("Trial load", "extrapolated", Patterns::Selection("held|extrapolated"),
+  entry("Trial load", "quadratic", Patterns::Selection("held|extrapolated|quadratic"),
         "Wall motion = trial-step: the load of the next interval in the trial step, held (the "
-        "last interval's) or extrapolated linearly from the last two (2 F_j - F_{j-1}: the wall "
+        "last interval's), extrapolated linearly from the last two (2 F_j - F_{j-1}: the wall "
         "then trails the structure by O(H^3 d2F/dt2); the staggering mismatch of the work fell by "
-        "17-38 x in the sub-cycling test at n = 1-2 and by 3.6 x in the quick canal).");
+        "17-38 x in the sub-cycling test at n = 1-2 and by 3.6 x in the quick canal) or "
+        "quadratically from the last three (the default: 3 F_j - 3 F_{j-1} + F_{j-2}; the "
+        "mismatch's leading terms at the kinks of the load, each contact's onset and the "
+        "hysteretic law's loading-unloading switch, cancel: coupling/coupled_solver.h; in the "
+        "quick canal the mismatch went from -9.4 % to +0.9 % of the structure's work).");
   entry("Highest frequency", "0", Patterns::Double(0, 1e9),
         "f_max (Hz) for choose_substeps: H also resolves this frequency with 20 points. 0: only "
         "the contact duration.");
@@ -281,7 +285,8 @@ ResponseParams Parameters::get() const {
              : motion == "predicted"  ? coupling::WallMotion::predicted
              : motion == "trial-step" ? coupling::WallMotion::trial_step
                                       : coupling::WallMotion::lagged;
-  r.trial_load_order = P.get("Trial load") == "extrapolated" ? 1 : 0;
+  const std::string trial_load = P.get("Trial load");
+  r.trial_load_order = trial_load == "quadratic" ? 2 : trial_load == "extrapolated" ? 1 : 0;
   r.f_max = P.get_double("Highest frequency");
   r.start_distance = P.get_double("Start distance");
   r.record_loads = P.get_bool("Record loads");

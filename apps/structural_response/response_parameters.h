@@ -44,7 +44,7 @@ struct ResponseParams {
   // coupling
   int substeps = 0;              ///< 0: choose_substeps
   coupling::WallMotion motion = coupling::WallMotion::trial_step;
-  int trial_load_order = 1;      ///< Coupling/Trial load: 0 held, 1 extrapolated
+  int trial_load_order = 2;      ///< Coupling/Trial load: 0 held, 1 extrapolated, 2 quadratic
   double f_max = 0;              ///< Hz, for choose_substeps; 0: ignored
   double start_distance = 0.1;   ///< m: coupling on when a bead is this close upstream of the face
   bool record_loads = false;     ///< Coupling/Record loads: <case>/interface_loads.bin

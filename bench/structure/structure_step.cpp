@@ -4,7 +4,9 @@
 // tests' post. Prints per case: DoFs, factorization (s), median step (ms) over 5 repeats of 50
 // steps under a point load, and the two other per-interval costs of the coupled app: the trial
 // step of the default wall motion (ElasticObstacle::trial_displacement: the same products and
-// back-substitution, no update) and the stress envelope's update (update_stress_envelope: six
+// back-substitution, no update; repeated from one state, so its products are computed once), the
+// coupled interval's pair of a step and a trial step (the step reusing the trial's products) and
+// the stress envelope's update (update_stress_envelope: six
 // sparse products and six back-substitutions of the recovery, the nodal von Mises and principal
 // stresses, the 18 hot-spot read-outs). A benchmark, not a test: run it alone, pinned
 // (taskset -c 0).
@@ -47,10 +49,17 @@ void bench(const char* name, structure::Parameters prm, double dt) {
   dealii::Vector<double> u_next;
   const dealii::Vector<double> load(o.load());
   const double trial = median_cost([&] { o.trial_displacement(dt, load, u_next); });
+  // the trial-step coupling's interval: the step, then the trial step from the new state (whose
+  // load-free right-hand side the next interval's step reuses)
+  const double interval = median_cost([&] {
+    o.do_timestep(dt);
+    o.trial_displacement(dt, load, u_next);
+  });
   const double envelope = median_cost([&] { o.update_stress_envelope(); });
   std::printf("%-28s %7u DoFs  first step (factorization) %8.4f s  step %8.3f ms  trial step "
-              "%8.3f ms  stress envelope %8.3f ms (medians of 5)\n",
-              name, o.n_dofs(), factorize, 1e3 * step, 1e3 * trial, 1e3 * envelope);
+              "%8.3f ms  step + trial step %8.3f ms  stress envelope %8.3f ms (medians of 5)\n",
+              name, o.n_dofs(), factorize, 1e3 * step, 1e3 * trial, 1e3 * interval,
+              1e3 * envelope);
 }
 
 }  // namespace

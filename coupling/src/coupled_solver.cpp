@@ -25,6 +25,10 @@ CoupledSolver::CoupledSolver(dem::Simulation& sim, structure::ElasticObstacle& o
   if (prm_.substeps < 1)
     throw std::invalid_argument("coupling: substeps = " + std::to_string(prm_.substeps) +
                                 " is not allowed; it must be >= 1");
+  if (prm_.trial_load_order < 0 || prm_.trial_load_order > 2)
+    throw std::invalid_argument("coupling: trial_load_order = " +
+                                std::to_string(prm_.trial_load_order) +
+                                " is not allowed; it must be 0 (held), 1 (linear) or 2 (quadratic)");
   if (prm_.wall_material < 0 || prm_.wall_material >= int(sim_.materials().size()))
     throw std::invalid_argument("coupling: wall_material = " + std::to_string(prm_.wall_material) +
                                 " is not a material of the DEM scene (0.." +
@@ -121,13 +125,20 @@ void CoupledSolver::hand_back_surface_motion(IntervalResult& r) {
     for (std::size_t k = 0; k < x_.size(); ++k) target[k] = 2.0 * x_[k] - x_prev_[k];
     set_wall_motion(mesh, target, H);
   } else if (prm_.motion == WallMotion::trial_step) {
-    // the load of the next interval extrapolated, 2 F_{j+1} - F_j (prm_.trial_load_order 1),
-    // or held, F_{j+1} (order 0)
+    // the load of the next interval: held, F_{j+1} (prm_.trial_load_order 0), extrapolated
+    // linearly, 2 F_{j+1} - F_j (order 1), or quadratically, 3 F_{j+1} - 3 F_j + F_{j-1}
+    // (order 2); an order falls back to the one its history allows in the first intervals
     const dealii::Vector<double>& F = obstacle_.load();
     dealii::Vector<double> load(F);
-    if (prm_.trial_load_order == 1 && previous_load_.size() == F.size()) {
+    const bool have1 = previous_load_.size() == F.size();
+    const bool have2 = have1 && previous_load2_.size() == F.size();
+    if (prm_.trial_load_order == 2 && have2) {
+      for (unsigned i = 0; i < F.size(); ++i)
+        load[i] = 3.0 * (F[i] - previous_load_[i]) + previous_load2_[i];
+    } else if (prm_.trial_load_order >= 1 && have1) {
       for (unsigned i = 0; i < F.size(); ++i) load[i] = 2.0 * F[i] - previous_load_[i];
     }
+    previous_load2_.swap(previous_load_);
     previous_load_.assign(F.begin(), F.end());
     dealii::Vector<double> u_next;
     obstacle_.trial_displacement(H, load, u_next);
@@ -155,15 +166,15 @@ void CoupledSolver::update_balance() {
 
 void CoupledSolver::save_state(dem::io::Writer& out) const {
   out.vec(x_), out.vec(x_prev_);
-  out.vec(previous_load_);
+  out.vec(previous_load_), out.vec(previous_load2_);
   out.pod(balance_);
   out.pod(intervals_);
 }
 
 void CoupledSolver::load_state(dem::io::Reader& in) {
   std::vector<dem::Vec3> x, x_prev;
-  std::vector<double> previous_load;
-  in.vec(x), in.vec(x_prev), in.vec(previous_load);
+  std::vector<double> previous_load, previous_load2;
+  in.vec(x), in.vec(x_prev), in.vec(previous_load), in.vec(previous_load2);
   if (x.size() != x_.size() || x_prev.size() != x_.size())
     throw dem::Error("checkpoint '" + in.name() + "': the coupling state has " +
                      std::to_string(x.size()) + " surface vertices, this coupling " +
@@ -173,6 +184,7 @@ void CoupledSolver::load_state(dem::io::Reader& in) {
   in.pod(b), in.pod(n);
   x_ = std::move(x), x_prev_ = std::move(x_prev);
   previous_load_ = std::move(previous_load);
+  previous_load2_ = std::move(previous_load2);
   balance_ = b;
   intervals_ = n;
 }

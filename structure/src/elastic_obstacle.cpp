@@ -115,6 +115,7 @@ namespace structure
     for (auto *v : {&displacement_, &velocity_, &acceleration_, &point_load_vector,
                     &surface_load_vector, &load_vector})
       v->reinit(dof_handler_.n_dofs());
+    ++state_version;
     current_time  = 0.0;
     last_dt       = 0.0;
     work_external = 0.0;
@@ -257,6 +258,7 @@ namespace structure
     displacement_ = rhs;
     velocity_     = 0.0;
     acceleration_ = 0.0;
+    ++state_version;
 
     // R = K u - f at the clamped DoFs.
     Vector<double> residual(displacement_.size());
@@ -271,6 +273,7 @@ namespace structure
   {
     velocity_      = 0.0;
     acceleration_  = 0.0;
+    ++state_version;
     current_time  = 0.0;
     work_external = 0.0;
     work_damping  = 0.0;
@@ -371,6 +374,7 @@ namespace structure
         in.read(r.second.data(), std::streamsize(len));
       }
     envelope_.load(in, recovery_.n_nodes(), recovery_.n_read_outs());
+    ++state_version;
     update_surface();
   }
 
@@ -382,19 +386,26 @@ namespace structure
     const double aR = prm.rayleigh_mass, bR = prm.rayleigh_stiffness;
     const unsigned int n = displacement_.size();
 
-    // S a_{n+1} = F - M x - K y (header)
-    Vector<double> v_star(velocity_);
-    v_star.add((1.0 - af) * (1.0 - ga) * h, acceleration_);
-    Vector<double> y(displacement_);
-    y.add((1.0 - af) * h, velocity_, (1.0 - af) * (0.5 - be) * h * h, acceleration_);
-    y.add(bR, v_star);
-    Vector<double> x(acceleration_);
-    x *= am;
-    x.add(aR, v_star);
-    Vector<double> Mx(n);
-    stiffness_matrix.vmult(a_new, y);
-    mass_matrix.vmult(Mx, x);
-    a_new.sadd(-1.0, -1.0, Mx);
+    // S a_{n+1} = F - M x - K y (header); -(K y + M x) kept for the next call at this state and h
+    if (load_free_version != state_version || load_free_dt != h)
+      {
+        Vector<double> v_star(velocity_);
+        v_star.add((1.0 - af) * (1.0 - ga) * h, acceleration_);
+        Vector<double> y(displacement_);
+        y.add((1.0 - af) * h, velocity_, (1.0 - af) * (0.5 - be) * h * h, acceleration_);
+        y.add(bR, v_star);
+        Vector<double> x(acceleration_);
+        x *= am;
+        x.add(aR, v_star);
+        Vector<double> Mx(n);
+        load_free_rhs.reinit(n);
+        stiffness_matrix.vmult(load_free_rhs, y);
+        mass_matrix.vmult(Mx, x);
+        load_free_rhs.sadd(-1.0, -1.0, Mx);
+        load_free_version = state_version;
+        load_free_dt      = h;
+      }
+    a_new = load_free_rhs;
     a_new += load;
     zero_clamped(a_new);
     effective_solver.solve(a_new);
@@ -475,6 +486,7 @@ namespace structure
     displacement_ += du;
     velocity_     = v_new;
     acceleration_ = a_new;
+    ++state_version;
     last_dt       = h;
     current_time += h;
     update_surface();
@@ -514,6 +526,7 @@ namespace structure
     mass_matrix.vmult(Mdv, delta);
     work_external += (velocity_ * Mdv) + 0.5 * (delta * Mdv);
     velocity_ += delta;
+    ++state_version;
     for (unsigned int k = 0; k < clamped_dofs.size(); ++k)
       add_clamp_force(k, (Mdv[clamped_dofs[k]] - half_kick[clamped_dofs[k]]) / dt);
     update_surface();

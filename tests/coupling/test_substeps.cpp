@@ -8,6 +8,7 @@
 // mismatch of the work (FE side minus DEM side) shrinks with H too.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include "coupling_scene.h"
@@ -70,7 +71,8 @@ TEST(Substeps, ConvergesInTheSubcyclingRatio) {
                             {WallMotion::lagged, 1.0, 0, "lagged"},
                             {WallMotion::predicted, 1.0, 0, "predicted"},
                             {WallMotion::trial_step, 0.8, 0, "trial-step (load held)"},
-                            {WallMotion::trial_step, 0.8, 1, "trial-step (load extrapolated)"}};
+                            {WallMotion::trial_step, 0.8, 1, "trial-step (load extrapolated)"},
+                            {WallMotion::trial_step, 0.8, 2, "trial-step (load quadratic)"}};
   for (const auto& [motion, rho, order, name] : schemes) {
     const Result ref = run(1, motion, rho, order);
     std::printf("%s wall: n = 1: W_FE = %.5e J, mismatch %.3e J (%.3f %%)\n", name, ref.work,
@@ -91,6 +93,24 @@ TEST(Substeps, ConvergesInTheSubcyclingRatio) {
     }
     EXPECT_LT(err_tip[0], 0.05) << name;
     EXPECT_LT(err_force[0], 0.05) << name;
+  }
+}
+
+// The trial step's quadratic load extrapolation (order 2) cancels the work the linear one
+// (order 1) creates at the kinks of the load history, a contact's onset and the hysteretic law's
+// loading-unloading switch (coupling/coupled_solver.h): -A sum d2F_j dF_{j+1} against
+// A sum d2F_j d2F_{j+2}. Measured: 9-37 x smaller for n = 1-8; asked: 5 x. With the sign of the
+// extrapolation's third term flipped (3 F_j - 3 F_{j-1} - F_{j-2}) the quadratic wall is off
+// by a full load step: the ratio falls to 0.004-0.07.
+TEST(Substeps, QuadraticTrialLoadCancelsTheKinkWork) {
+  for (int n : {1, 2, 4, 8}) {
+    const Result linear = run(n, WallMotion::trial_step, 0.8, 1);
+    const Result quadratic = run(n, WallMotion::trial_step, 0.8, 2);
+    std::printf("n = %d: mismatch linear %.3e J, quadratic %.3e J (W_FE %.4e J): %.1f x\n", n,
+                linear.mismatch, quadratic.mismatch, quadratic.work,
+                std::abs(linear.mismatch / quadratic.mismatch));
+    EXPECT_LT(5 * std::abs(quadratic.mismatch), std::abs(linear.mismatch)) << "n = " << n;
+    EXPECT_LT(std::abs(quadratic.mismatch), 1e-3 * quadratic.work) << "n = " << n;
   }
 }
 

@@ -89,8 +89,15 @@ struct CouplingParams {
   int substeps = 1;                          ///< n: DEM steps per structure step, >= 1
   WallMotion motion = WallMotion::trial_step;
   /// trial_step: the next interval's load in the trial step, 0 held (F_{j+1}), 1 extrapolated
-  /// linearly (2 F_{j+1} - F_j)
-  int trial_load_order = 1;
+  /// linearly (2 F_{j+1} - F_j), 2 quadratically (3 F_{j+1} - 3 F_j + F_{j-1}). The work the
+  /// staggering creates, sum_j F_{j+1} . (du_j - dw_j) with the wall's error e = u - w of the
+  /// order's next difference times the step's compliance A = (1 - alpha_f) beta H^2 S^-1, is
+  /// about -sum e_j . dF_{j+1}: with order 1, -A sum d2F_j dF_{j+1}, one signed term at each kink
+  /// of F(t) (a contact's onset, the loading-unloading switch of the hysteretic law); with
+  /// order 2, -A sum d3F_j dF_{j+1} = A sum d2F_j d2F_{j+2} (summation by parts), which vanishes
+  /// for isolated kinks (the default: in the quick canal -6.1 uJ of 66 uJ with order 1, +0.54 uJ
+  /// of 59 uJ with order 2)
+  int trial_load_order = 2;
   int wall_material = 2;                     ///< DEM material of the obstacle wall
   unsigned surface_subdivisions = 0;         ///< per face edge (0: the element degree)
   std::string wall_name = "elastic_obstacle";
@@ -178,7 +185,8 @@ class CoupledSolver {
   int wall_ = -1;
   InterfaceSurface surface_;
   std::vector<dem::Vec3> x_, x_prev_;  // FE positions at the surface vertices: now, one H ago
-  std::vector<double> previous_load_;  // trial step: the nodal load of the previous interval
+  std::vector<double> previous_load_;   // trial step: the nodal load of the previous interval
+  std::vector<double> previous_load2_;  // and of the one before (trial_load_order 2)
   InterfaceImpulse impulse_;
   CouplingBalance balance_;
   long intervals_ = 0;

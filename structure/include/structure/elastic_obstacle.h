@@ -70,6 +70,7 @@
 #include <deal.II/lac/vector.h>
 
 #include <array>
+#include <cstdint>
 #include <fstream>
 #include <iosfwd>
 #include <string>
@@ -284,6 +285,15 @@ namespace structure
     SurfaceMesh                                           surface_mesh;
     std::vector<std::array<dealii::types::global_dof_index, 3>> surface_vertex_dofs;
     PointStencil                                          tip_stencil;
+
+    // The load-free part of the step's right-hand side, -(K y + M x) (the header's S a_{n+1} =
+    // F - M x - K y), of the state numbered load_free_version at the step h: a do_timestep after a
+    // trial_displacement from the same state and h (the trial-step coupling's order) reuses it,
+    // one back-substitution and no sparse products. state_version counts the state's changes.
+    mutable dealii::Vector<double> load_free_rhs;
+    mutable std::uint64_t          load_free_version = ~std::uint64_t(0);
+    mutable double                 load_free_dt      = 0.0;
+    std::uint64_t                  state_version     = 0;
 
     double               current_time  = 0.0;
     double               last_dt       = 0.0;
