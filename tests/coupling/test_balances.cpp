@@ -61,8 +61,9 @@ TEST(Balances, ImpulseAndEnergy) {
   ASSERT_GT(W, 0);
   EXPECT_LT(std::abs(bal.structure_residual()), 1e-9 * W);
   EXPECT_NEAR(bal.dem_work, bal.engine_wall_work, 1e-9 * std::abs(bal.dem_work) + 1e-18);
-  // the default scheme (trial step, extrapolated load) at n = 4: measured -0.22 %
-  EXPECT_LT(std::abs(bal.staggering_mismatch()), 0.005 * W);
+  // the default scheme (trial step, quadratic load) at n = 4: measured +0.018 % (the linear
+  // extrapolation's -0.22 % fails)
+  EXPECT_LT(std::abs(bal.staggering_mismatch()), 0.001 * W);
 }
 
 TEST(Balances, ResultantAndMomentOfLoadsEqualContacts) {

@@ -134,7 +134,8 @@ TEST(PressedLayer, DefaultSchemeUndampedKeepsThePlateEnergyBounded) {
   const Thirds t = report("trial step, rho_inf = 0.8, undamped", r);
   EXPECT_LT(r.impulse_residual, 1e-9);
   EXPECT_GT(r.energy_residual, 0.0);  // the integrator removes energy, never adds it
-  EXPECT_LT(std::abs(r.mismatch), 5e-4 * r.work);  // measured 7e-5
+  // measured 2.1e-5 (the linear load extrapolation's 7e-5 fails)
+  EXPECT_LT(std::abs(r.mismatch), 5e-5 * r.work);
   EXPECT_LT(t.last, 1.1 * t.first);
   EXPECT_LT(t.last, 16 * r.static_energy);
 }
