@@ -9,12 +9,13 @@
 // the stress envelope's update (update_stress_envelope: six
 // sparse products and six back-substitutions of the recovery, the nodal von Mises and principal
 // stresses, the 18 hot-spot read-outs). A benchmark, not a test: run it alone, pinned
-// (taskset -c 0).
+// (taskset -c 0); an optional argument sets the finest refinement (default 2).
 #include <structure/elastic_obstacle.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <vector>
 
 namespace {
@@ -64,8 +65,10 @@ void bench(const char* name, structure::Parameters prm, double dt) {
 
 }  // namespace
 
-int main() {
-  for (unsigned ref = 0; ref <= 2; ++ref) {
+int main(int argc, char** argv) {
+  // optional argument: the finest refinement (default 2)
+  const unsigned finest = argc > 1 ? unsigned(std::atoi(argv[1])) : 2u;
+  for (unsigned ref = 0; ref <= finest; ++ref) {
     structure::Parameters p;
     p.geometry.thickness = 0.005, p.geometry.height = 0.04, p.geometry.width = 0.04;
     p.refinement = ref;
