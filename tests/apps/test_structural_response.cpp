@@ -9,6 +9,7 @@
 #include <structure/elastic_obstacle.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -99,6 +100,14 @@ TEST(StructuralResponseParameters, BadValuesNameTheEntry) {
             std::string::npos);
   EXPECT_NE(bad_get({"Response/Load bin=1e-5"}).find("Response/Load bin"), std::string::npos);
   EXPECT_EQ(bad_get({"Structure/Material=custom", "Structure/Young's modulus=2e9"}), "");
+  {  // drag_study's deposit entry: refused by name, not silently ignored
+    const std::string deposit = ::testing::TempDir() + "sr_deposit_refused.ckpt";
+    std::ofstream(deposit) << "a deposit";
+    const std::string e = bad_get({"Time/Deposit file=" + deposit});
+    EXPECT_NE(e.find("Time/Deposit file"), std::string::npos) << e;
+    EXPECT_NE(e.find("not allowed in structural_response"), std::string::npos) << e;
+    std::remove(deposit.c_str());
+  }
   EXPECT_NE(error_of([] { sr::Parameters().apply_preset("fast"); }).find("quick | paper"),
             std::string::npos);
 }
