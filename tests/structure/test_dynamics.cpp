@@ -211,3 +211,65 @@ TEST(Checkpoint, SavedStateResumesIdentically)
   a.save_state(again);
   EXPECT_THROW(c.load_state(again), std::invalid_argument);
 }
+
+// The trial step (ElasticObstacle::trial_displacement, the coupling's wall motion) leaves the
+// state alone, and the step after it reuses its load-free right-hand side: the run with a trial
+// step before every step is bitwise the run without, the trial under the step's own load is
+// that step's displacement, and a state loaded in between (another state, the same h) is not
+// stepped with the stale right-hand side.
+TEST(Dynamics, TrialStepLeavesTheStepsUnchanged)
+{
+  Parameters prm         = aluminium_post(0);
+  prm.rayleigh_mass      = 5.0;
+  prm.rayleigh_stiffness = 5e-5;
+  prm.rho_infinity       = 0.8;
+  ElasticObstacle a(prm), b(prm);
+  a.setup();
+  b.setup();
+  const auto   tip = structure::tip_point(prm.geometry);
+  const double dt  = 1e-4;
+  std::stringstream early;
+  for (int k = 0; k < 40; ++k)
+    {
+      const dealii::Tensor<1, 3> f({200.0 * std::cos(0.3 * k), -50.0, 30.0 * std::sin(0.1 * k)});
+      a.set_point_loads({{tip, f}});
+      b.set_point_loads({{tip, f}});
+      dealii::Vector<double> u_trial, u_other;
+      a.trial_displacement(dt, b.load(), u_other);  // under the previous interval's load
+      a.do_timestep(dt);
+      b.do_timestep(dt);
+      for (unsigned int i = 0; i < a.displacement().size(); ++i)
+        {
+          ASSERT_EQ(a.displacement()[i], b.displacement()[i]) << "step " << k << ", DoF " << i;
+          ASSERT_EQ(a.velocity()[i], b.velocity()[i]) << "step " << k << ", DoF " << i;
+        }
+      // the trial under the load the next step will take is that step's displacement
+      a.trial_displacement(dt, a.load(), u_trial);
+      ElasticObstacle c(prm);
+      c.setup();
+      std::stringstream s;
+      a.save_state(s);
+      c.load_state(s);
+      c.do_timestep(dt);
+      for (unsigned int i = 0; i < u_trial.size(); ++i)
+        ASSERT_EQ(u_trial[i], c.displacement()[i]) << "step " << k << ", DoF " << i;
+      if (k == 10)
+        b.save_state(early);
+    }
+  // a trial step from the state now, then another state loaded: its step must not reuse the
+  // trial's right-hand side
+  ElasticObstacle d(prm), e(prm);
+  d.setup();
+  e.setup();
+  dealii::Vector<double> u_trial;
+  d.load_state(early), early.clear(), early.seekg(0);
+  e.load_state(early);
+  std::stringstream later;
+  a.save_state(later);
+  d.trial_displacement(dt, d.load(), u_trial);
+  d.load_state(later);
+  d.do_timestep(dt);
+  a.do_timestep(dt);
+  for (unsigned int i = 0; i < a.displacement().size(); ++i)
+    ASSERT_EQ(a.displacement()[i], d.displacement()[i]) << "DoF " << i;
+}
