@@ -8,5 +8,13 @@ target_compile_definitions(drag_study_app
 target_link_libraries(drag_study_app PUBLIC study_parameters canal_scene paper_rules results_io
   vtk_output build_info)
 
+# flow_rule: the flow model's independent check (drag_study --flow-rule: a periodic rough incline,
+# Pouliquen's h_stop and flow rule). Depends on dem and apps/common only (no deal.II).
+add_library(flow_rule STATIC flow_rule_fit.cpp flow_rule_layer.cpp flow_rule_run.cpp)
+target_include_directories(flow_rule PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(flow_rule
+  PRIVATE FLOW_RULE_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_flow_rule.py")
+target_link_libraries(flow_rule PUBLIC canal_scene results_io build_info OpenMP::OpenMP_CXX Boost::headers)
+
 add_executable(drag_study main.cpp)
-target_link_libraries(drag_study PRIVATE drag_study_app Boost::program_options)
+target_link_libraries(drag_study PRIVATE drag_study_app flow_rule Boost::program_options)

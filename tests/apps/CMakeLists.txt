@@ -65,3 +65,9 @@ aval_add_test(NAME app_test_gate SOURCES test_gate.cpp LIBS canal_scene LABELS a
 # Its discharge against Beverloo's law (label slow: not in the sanitizer build's run).
 aval_add_test(NAME app_test_gate_discharge SOURCES test_gate_discharge.cpp LIBS canal_scene
               LABELS "app;slow")
+
+# The flow-rule check (apps/drag_study/flow_rule.h): its fits, its layer measurement, a thin
+# layer flowing and arresting, resume after an interruption.
+if(TARGET flow_rule)
+  aval_add_test(NAME app_test_flow_rule SOURCES test_flow_rule.cpp LIBS flow_rule LABELS app)
+endif()
