@@ -1,0 +1,130 @@
+#!/usr/bin/python3
+"""The coupled structural response's cost against its rigid reference, back to back.
+
+From two checkpoints of one structural_response run, both in the flow phase with grains on the
+obstacle, this resumes the rigid case (the plate's mesh static) and the coupled case in turn,
+each for --seconds of wall time on the same CPUs (taskset) and thread count, interleaved
+R E E R R E ..., and measures each one's DEM steps per second between its first progress line
+after --settle seconds and its last (the simulated time advanced over dt, per wall second: the
+checkpoint load and the plate's factorization are left out). The cost ratio of a pair is
+rate_rigid / rate_coupled; the result is the median over the pairs, with every run listed.
+
+  rigid case folder:   <rigid>/checkpoint/{case.ckpt, engine-*.ckpt} (a copy of the run's
+                       rigid_reference/checkpoint, taken while the flow loads the plate)
+  coupled case folder: <coupled>/checkpoint/... and <rigid_done>/checkpoint/... (the rigid case's
+                       final checkpoint: the coupled case is the study's second case, and its
+                       resume passes through the finished rigid case's reduction first)
+
+usage: bench/run_coupled_cost.py --binary B --rigid DIR --coupled DIR --rigid-done DIR
+           [--recording interface_loads.bin] [--seconds 120] [--settle 20] [--pairs 3]
+           [--cpus 0,1] [--threads 2] --json OUT
+           -- <the run's own options: --preset paper --set ... (without --output, --resume)>
+"""
+import argparse
+import json
+import os
+import re
+import shutil
+import signal
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+LINE = re.compile(r"^\[structural_response (rigid|elastic)\] t = ([0-9.]+) s\s+flow")
+
+
+def run_case(args, extra, kind, scratch):
+    out = os.path.join(scratch, "out")
+    shutil.rmtree(out, ignore_errors=True)
+    if kind == "rigid":
+        shutil.copytree(args.rigid, os.path.join(out, "rigid_reference", "checkpoint"))
+    else:
+        shutil.copytree(args.rigid_done, os.path.join(out, "rigid_reference", "checkpoint"))
+        shutil.copytree(args.coupled, os.path.join(out, "checkpoint"))
+        if args.recording:  # Coupling/Record loads: the resumed case appends to the recording
+            shutil.copy(args.recording, os.path.join(out, "interface_loads.bin"))
+    env = dict(os.environ, OMP_NUM_THREADS=str(args.threads), OMP_WAIT_POLICY="PASSIVE",
+               DEAL_II_NUM_THREADS="1")
+    cmd = ["taskset", "-c", args.cpus, args.binary] + extra + [
+        "--set", "Output/Checkpoint interval=0", "--set", "Output/Progress interval=2",
+        "--output", out, "--resume"]
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
+    dt, first, last, start, lines = None, None, None, None, []
+    deadline = None
+    for line in p.stdout:
+        now = time.monotonic()
+        lines.append(line)
+        m = re.search(r"dt = ([0-9.eE+-]+) s", line)
+        if m and dt is None:
+            dt = float(m.group(1))
+        m = LINE.match(line)
+        if m and m.group(1) == ("rigid" if kind == "rigid" else "elastic"):
+            if start is None:
+                start, deadline = now, now + args.seconds
+            t = float(m.group(2))
+            if now - start >= args.settle:
+                if first is None:
+                    first = (now, t)
+                last = (now, t)
+            if now >= deadline:
+                p.send_signal(signal.SIGKILL)
+                break
+    p.wait()
+    if dt is None or first is None or last is None or last[0] <= first[0]:
+        sys.exit("run_coupled_cost: no usable progress lines from %s:\n%s" % (kind, "".join(lines[-20:])))
+    rate = (last[1] - first[1]) / dt / (last[0] - first[0])
+    return {"case": kind, "steps_per_s": rate, "wall_s": last[0] - first[0],
+            "sim_t0_s": first[1], "sim_t1_s": last[1]}
+
+
+def main():
+    argv = sys.argv[1:]
+    extra = []
+    if "--" in argv:
+        k = argv.index("--")
+        argv, extra = argv[:k], argv[k + 1:]
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--binary", required=True)
+    ap.add_argument("--rigid", required=True)
+    ap.add_argument("--coupled", required=True)
+    ap.add_argument("--rigid-done", required=True)
+    ap.add_argument("--recording", help="the run's interface_loads.bin (when it records loads)")
+    ap.add_argument("--seconds", type=float, default=120)
+    ap.add_argument("--settle", type=float, default=20)
+    ap.add_argument("--pairs", type=int, default=3)
+    ap.add_argument("--cpus", default="0,1")
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--json", required=True)
+    args = ap.parse_args(argv)
+    scratch = tempfile.mkdtemp(prefix="coupled_cost_")
+    runs = []
+    try:
+        for k in range(args.pairs):
+            order = ("rigid", "elastic") if k % 2 == 0 else ("elastic", "rigid")
+            pair = {}
+            for kind in order:
+                r = run_case(args, extra, kind, scratch)
+                print("[run_coupled_cost] pair %d %s: %.1f steps/s over %.0f s" %
+                      (k, kind, r["steps_per_s"], r["wall_s"]), flush=True)
+                runs.append(dict(r, pair=k))
+                pair[kind] = r["steps_per_s"]
+            runs[-1]["ratio"] = runs[-2]["ratio"] = pair["rigid"] / pair["elastic"]
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+    ratios = [runs[2 * k]["ratio"] for k in range(args.pairs)]
+    res = {"coupled_over_rigid_wall_time": statistics.median(ratios),
+           "ratios": ratios,
+           "rigid_steps_per_s_median": statistics.median(r["steps_per_s"] for r in runs if r["case"] == "rigid"),
+           "coupled_steps_per_s_median": statistics.median(r["steps_per_s"] for r in runs if r["case"] == "elastic"),
+           "cpus": args.cpus, "threads": args.threads, "seconds_per_run": args.seconds,
+           "binary": os.path.basename(args.binary), "options": extra, "runs": runs}
+    with open(args.json, "w") as f:
+        json.dump(res, f, indent=1)
+    print("[run_coupled_cost] coupled / rigid wall time per step: median %.3f over %d pairs (%s)" %
+          (res["coupled_over_rigid_wall_time"], args.pairs, ", ".join("%.3f" % r for r in ratios)))
+
+
+if __name__ == "__main__":
+    main()
