@@ -81,12 +81,13 @@ struct CaseState {
 /// case.ckpt last (it names the step), then the other steps' files removed.
 void save_case(const std::string& dir, const std::string& prm_text, const dem::Simulation& sim,
                const structure::ElasticObstacle* plate, const coupling::CoupledSolver* coupler,
-               const LoadBins& bins, const CaseState& st, double wall_total);
-/// Continues a case from its checkpoint in `dir`, in the resume order of coupled_solver.h.
+               const LoadBins& bins, const CaseState& st, double wall_total, bool rigid_mesh);
+/// Continues a case from its checkpoint in `dir`, in the resume order of coupled_solver.h;
+/// add_rigid_mesh() is called before the engine loads when the case had added its static mesh.
 void load_case(const std::string& dir, const std::string& prm_text, const std::string& tag,
                dem::Simulation& sim, structure::ElasticObstacle* plate,
-               const std::function<coupling::CoupledSolver&()>& make_coupler, LoadBins& bins,
-               CaseState& st);
+               const std::function<coupling::CoupledSolver&()>& make_coupler,
+               const std::function<void()>& add_rigid_mesh, LoadBins& bins, CaseState& st);
 
 /// The samples reduced to the designer's numbers (response_reduction.cpp); NaN where not
 /// measurable.
@@ -117,6 +118,10 @@ class ResponseCase {
   // scene
   void print_setup() const;
   void start();
+  /// The deposit is settled (or loaded): checkpoint/deposit.ckpt when settled here, the rigid
+  /// mesh wall added, the gate opened, the flow phase begins.
+  void open_gate(bool save_deposit);
+  void add_rigid_mesh();
   coupling::CoupledSolver& make_coupler();
   void refresh_wall();
   double flow_t() const;

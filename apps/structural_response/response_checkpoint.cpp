@@ -59,7 +59,7 @@ void state_io(IO& io, St& st) {
   io.pod(st.mb_mass_removed), io.pod(st.mass_in_canal);
 }
 
-constexpr char kCaseMagic[8] = {'S', 'R', 'C', 'A', 'S', 'E', '0', '4'};
+constexpr char kCaseMagic[8] = {'S', 'R', 'C', 'A', 'S', 'E', '0', '5'};
 
 }  // namespace
 
@@ -75,7 +75,7 @@ using apps_ckpt::step_file;
 // steps removed.
 void save_case(const std::string& dir, const std::string& prm_text, const dem::Simulation& sim,
                const structure::ElasticObstacle* plate, const coupling::CoupledSolver* coupler,
-               const LoadBins& bins, const CaseState& st, double wall_total) {
+               const LoadBins& bins, const CaseState& st, double wall_total, bool rigid_mesh) {
   fs::create_directories(dir);
   const long step = sim.step_count();
   sim.save_checkpoint(step_file(dir, "engine", step));
@@ -98,6 +98,7 @@ void save_case(const std::string& dir, const std::string& prm_text, const dem::S
     w.pod(sim.step_count());
     w.pod(plate ? plate->time() : 0.0);
     w.pod(std::uint8_t(coupler ? 1 : 0));
+    w.pod(std::uint8_t(rigid_mesh ? 1 : 0));
     w.pod(wall_total);
     if (coupler) coupler->save_state(w);
     bins.save_state(w);
@@ -115,8 +116,8 @@ void save_case(const std::string& dir, const std::string& prm_text, const dem::S
 // coupler, the load bins and the case state. The scene is built and the plate set up by the caller.
 void load_case(const std::string& dir, const std::string& prm_text, const std::string& tag,
                dem::Simulation& sim, structure::ElasticObstacle* plate,
-               const std::function<coupling::CoupledSolver&()>& make_coupler, LoadBins& bins,
-               CaseState& st) {
+               const std::function<coupling::CoupledSolver&()>& make_coupler,
+               const std::function<void()>& add_rigid_mesh, LoadBins& bins, CaseState& st) {
   const std::string path = dir + "/case.ckpt";
   std::ifstream in =
       apps_ckpt::open_checkpoint(path, kCaseMagic, "a structural_response case checkpoint");
@@ -129,16 +130,18 @@ void load_case(const std::string& dir, const std::string& prm_text, const std::s
   int threads = 0, fe_threads = 0;  // OpenMP (engine), deal.II (plate)
   long step = 0;
   double plate_time = 0;
-  std::uint8_t has_coupler = 0;
+  std::uint8_t has_coupler = 0, has_rigid_mesh = 0;
   r.pod(threads), r.pod(fe_threads), r.pod(step), r.pod(plate_time), r.pod(has_coupler);
+  r.pod(has_rigid_mesh);
   r.pod(st.wall_seconds);
-  if (has_coupler > 1 || (has_coupler && !plate)) r.corrupt();
+  if (has_coupler > 1 || (has_coupler && !plate) || has_rigid_mesh > 1) r.corrupt();
   const int fe_now = int(dealii::MultithreadInfo::n_threads());
   if (threads != omp_get_max_threads() || fe_threads != fe_now)
     std::cout << tag << "warning: the checkpoint was written with " << threads << " threads ("
               << fe_threads << " deal.II threads), this run has " << omp_get_max_threads() << " ("
               << fe_now << "): the continuation is valid but not bitwise identical" << std::endl;
   coupling::CoupledSolver* coupler = has_coupler ? &make_coupler() : nullptr;
+  if (has_rigid_mesh) add_rigid_mesh();
   const std::string ep = step_file(dir, "engine", step);
   if (!fs::exists(ep))
     throw dem::Error("--resume: case checkpoint '" + path + "' is at step " +
@@ -175,7 +178,7 @@ void ResponseCase::save_checkpoint() {
   st_.mb_mass_inserted = mass_.mass_inserted(), st_.mb_mass_removed = mass_.mass_removed();
   if (recorder_.is_open()) st_.recording_bytes = recorder_.bytes();
   save_case(ckpt_dir_, prm_text_, *scene_.sim, plate_.get(), coupler_.get(), bins_, st_,
-            wall_total());
+            wall_total(), rigid_mesh_wall_ >= 0);
   last_checkpoint_ = std::chrono::steady_clock::now();
 }
 

@@ -5,9 +5,11 @@
 //      plate's face, then coupled intervals (n DEM steps + one Newmark step of H = n dt);
 //   3. the reduction (response_reduction.cpp) after the final checkpoint.
 #include <cmath>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 
+#include "checkpoint_file.h"
 #include "response_case.h"
 #include "text_format.h"
 
@@ -115,10 +117,22 @@ void ResponseCase::deposition_check(long s) {
     std::cout << tag_ << "deposition over at t = " << num(sim.time()) << " s (KE " << num(ke)
               << " J = " << num(ke / st_.potential_scale) << " x the potential scale"
               << (settled ? "" : "; maximum time reached") << "); the gate opens" << std::endl;
-    canal::open_gate(sim, p_.scene, scene_.geom);
-    st_.phase = 1, st_.gate_step = s, st_.gate_time = sim.time();
-    st_.next_sample = s + k_sample_, st_.next_profile = s + k_profile_;
+    open_gate(true);
   }
+}
+
+void ResponseCase::open_gate(bool save_deposit) {
+  dem::Simulation& sim = *scene_.sim;
+  if (save_deposit) {  // the deposit as drag_study writes it: before any mesh wall
+    std::filesystem::create_directories(ckpt_dir_);
+    apps_ckpt::atomic_write(ckpt_dir_ + "/deposit.ckpt",
+                            [&](const std::string& tmp) { sim.save_checkpoint(tmp); });
+  }
+  if (!elastic_ && p_.rigid_mesh) add_rigid_mesh();
+  canal::open_gate(sim, p_.scene, scene_.geom);
+  const long s = sim.step_count();
+  st_.phase = 1, st_.gate_step = s, st_.gate_time = sim.time();
+  st_.next_sample = s + k_sample_, st_.next_profile = s + k_profile_;
 }
 
 // the flow: the coupling switched on when the first bead nears the plate, samples, profiles

@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 
 #include "build_info.h"
@@ -93,6 +94,11 @@ void ResponseCase::fill_summary(const CaseReduction& r, CaseResult& res) const {
   sum.set("preset", p_.preset);
   sum.set("build_commit", apps_build::commit());
   sum.set("case", el ? "elastic" : "rigid");
+  // (relative to the case folder: a summary names no absolute path of the machine)
+  sum.set("deposit", p_.deposit_file.empty()
+                         ? std::string("settled in this case (checkpoint/deposit.ckpt)")
+                         : std::filesystem::relative(std::filesystem::absolute(p_.deposit_file),
+                                                     std::filesystem::absolute(out_)).string());
   sum.set("rigid_obstacle", el ? "none" : p_.rigid_mesh ? "mesh" : "box");
   sum.set("rigid_offset_m", !el && p_.rigid_mesh ? p_.rigid_offset : 0.0);
   sum.set("peak_von_mises_Pa", el ? st_.peak_vm.von_mises : kNaN);

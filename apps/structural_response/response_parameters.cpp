@@ -230,7 +230,9 @@ void Parameters::print(std::ostream& out) const {
   out << "# structural_response parameters; every entry with its documentation and allowed\n"
       << "# values. Use as a --prm file or with --set \"A/B=value\". Obstacle/Thickness is the\n"
       << "# elastic plate's (5 mm here; drag_study's rigid plate default is 2 cm). Time/Deposit\n"
-      << "# file is drag_study's: structural_response refuses it (its cases settle their tank).\n";
+      << "# file: every case of the run starts from that deposit (a drag_study run's or this\n"
+      << "# app's checkpoint/deposit.ckpt of the same canal and grains), its obstacle wall\n"
+      << "# replaced by the case's (the rigid box, or none where the plate or its mesh is it).\n";
   impl_->base.handler().print_parameters(out, dealii::ParameterHandler::PRM);
 }
 
@@ -255,11 +257,7 @@ ResponseParams Parameters::get() const {
   r.progress_seconds = s.progress_seconds;
   r.plots = s.plots;
   r.checkpoint_minutes = s.checkpoint_minutes;
-  if (!s.deposit_file.empty())
-    throw dem::Error("Time/Deposit file = '" + s.deposit_file +
-                     "' is not allowed in structural_response: its cases settle their own tank "
-                     "(the elastic plate's scene has no obstacle wall while it settles, so a "
-                     "drag_study deposit does not fit its walls); leave it empty");
+  r.deposit_file = s.deposit_file;
 
   auto& P = impl_->base.handler();
   P.enter_subsection("Structure");

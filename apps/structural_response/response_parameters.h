@@ -28,6 +28,9 @@ struct ResponseParams {
   // phases (drag_study's entries)
   double deposition_min_time = 0.1, deposition_max_time = 1.0, deposition_ke_ratio = 1e-4;
   double flow_time = 3.0;        ///< s after the gate opens
+  /// Time/Deposit file: a settled deposit to start from (a drag_study or structural_response
+  /// run's checkpoint/deposit.ckpt of the same canal and grains); empty: the case settles its tank
+  std::string deposit_file;
   // measurements (drag_study's entries)
   double sample_interval = 1e-3, profile_interval = 1e-2, moving_average = 0.05;
   double steady_tolerance = 0.10;

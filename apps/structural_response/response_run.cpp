@@ -94,6 +94,15 @@ bool resume_case(bool resume, bool first, const std::string& dir) {
   return false;
 }
 
+// With a rigid reference run and no Time/Deposit file, the later cases start from the rigid
+// case's deposit: one deposition for the study, and the comparison paired on one packing.
+ResponseParams shared_deposit(const ResponseParams& p, const std::string& out) {
+  ResponseParams q = p;
+  if (q.deposit_file.empty() && p.rigid == RigidReference::run)
+    q.deposit_file = out + "/rigid_reference/checkpoint/deposit.ckpt";
+  return q;
+}
+
 // The rigid reference; its run (Rigid reference = run) is the first case of a study or sweep.
 RigidRef rigid_reference(const ResponseParams& p, const std::string& out,
                          const std::string& prm_text, bool resume) {
@@ -139,8 +148,8 @@ std::string run_study(const ResponseParams& p, const std::string& out, const std
   }
   const RigidRef rr = rigid_reference(p, out, prm_text, resume);
   if (rr.stopped) return "";
-  CaseResult r =
-      run_case(p, out, true, prm_text, resume_case(resume, p.rigid != RigidReference::run, out));
+  CaseResult r = run_case(shared_deposit(p, out), out, true, prm_text,
+                          resume_case(resume, p.rigid != RigidReference::run, out));
   if (r.stopped) return "";
   set_rigid(r.summary, r, rr);
   drag::write_summary_json(out + "/summary.json", r.summary);
@@ -185,7 +194,7 @@ void run_sweep(const ResponseParams& p, const std::string& out, const std::strin
     const std::string dir = out + "/sweep/" + what + "_" + num(values[k], 6);
     const std::string text = prm_text + "\n# sweep: " + what + " = " + num(values[k], 10) + "\n";
     const bool first = k == 0 && p.rigid != RigidReference::run;
-    CaseResult r = run_case(cases[k], dir, true, text, resume_case(resume, first, dir));
+    CaseResult r = run_case(shared_deposit(cases[k], out), dir, true, text, resume_case(resume, first, dir));
     if (r.stopped) return;
     const double rel = set_rigid(r.summary, r, rr);
     drag::write_summary_json(dir + "/summary.json", r.summary);

@@ -28,11 +28,19 @@ ResponseCase::ResponseCase(const ResponseParams& p0, const std::string& out, boo
       tag_(elastic ? "[structural_response] " : "[structural_response rigid] "),
       ckpt_dir_(out + "/checkpoint"),
       bins_(p0.load_bin) {
-  // the elastic plate's wall is the coupling's mesh; the rigid case's a dem::Box or the same mesh
-  p_.scene.obstacle = !elastic && !p_.rigid_mesh;
+  // The elastic plate's wall is the coupling's mesh; the rigid case's a dem::Box or the same
+  // mesh. Every case settles its tank in drag_study's scene, obstacle wall included (inactive
+  // where the plate or its mesh is the obstacle), so that a deposit of any case or of drag_study
+  // fits every case; the mesh walls are added when the gate opens.
+  p_.scene.obstacle = true;
   std::filesystem::create_directories(out_ + "/vtk");
   if (!resume_) apps_ckpt::write_text(out_ + "/parameters.prm", prm_text_);
   scene_ = canal::build_canal(p_.scene);
+  if (elastic_ || p_.rigid_mesh) {
+    dem::Wall& w = scene_.sim->walls().walls[std::size_t(scene_.geom.wall_obstacle)];
+    w.active = false;
+    w.remove_at = -std::numeric_limits<double>::infinity();
+  }
   const auto& c = p_.scene;
   dt_ = scene_.sim->params().dt;
   d_mean_ = 2 * c.radius;
@@ -50,15 +58,6 @@ ResponseCase::ResponseCase(const ResponseParams& p0, const std::string& out, boo
     n_ = p_.substeps > 0 ? p_.substeps : coupling::choose_substeps(dt_, T_c_, p_.f_max);
   }
   H_ = n_ * dt_;
-  if (!elastic_ && p_.rigid_mesh) {
-    // the plate's interface surface as a static wall (displaced by the twin's offset)
-    structure::ElasticObstacle surface_of(sp_);
-    surface_of.setup();
-    const coupling::InterfaceSurface s = coupling::make_interface_surface(surface_of);
-    std::vector<dem::Vec3> x = s.reference;
-    for (auto& v : x) v.x() += p_.rigid_offset;
-    rigid_mesh_wall_ = scene_.sim->walls().add(coupling::make_wall_mesh(s, x), 2, "rigid_mesh");
-  }
 
   // schedules (multiples of n, so coupled intervals hit them)
   k_sample_ = std::max(1L, std::lround(p_.sample_interval / H_)) * n_;
@@ -92,14 +91,29 @@ void ResponseCase::print_setup() const {
   std::cout << std::flush;
 }
 
-// A fresh case (engine set up, mass balance, deposition scale) or its checkpoint.
+// The plate's interface surface as a static wall (Response/Rigid obstacle = mesh; displaced by
+// the twin's offset).
+void ResponseCase::add_rigid_mesh() {
+  structure::ElasticObstacle surface_of(sp_);
+  surface_of.setup();
+  const coupling::InterfaceSurface s = coupling::make_interface_surface(surface_of);
+  std::vector<dem::Vec3> x = s.reference;
+  for (auto& v : x) v.x() += p_.rigid_offset;
+  rigid_mesh_wall_ = scene_.sim->walls().add(coupling::make_wall_mesh(s, x), 2, "rigid_mesh");
+  scene_.sim->invalidate_lists();
+  refresh_wall();
+  if (!elastic_) scene_.sim->walls().walls[std::size_t(rigid_wall())].record_contacts = true;
+}
+
+// A fresh case (engine set up, mass balance, deposition scale; with Time/Deposit file the
+// deposit loaded and the gate opened) or its checkpoint.
 void ResponseCase::start() {
   dem::Simulation& sim = *scene_.sim;
   if (resume_) {
     loading_ = true;
     load_case(ckpt_dir_, prm_text_, tag_, sim, plate_.get(), [&]() -> coupling::CoupledSolver& {
       return make_coupler();
-    }, bins_, st_);
+    }, [&] { add_rigid_mesh(); }, bins_, st_);
     loading_ = false;
     if (p_.record_loads && coupler_) recorder_.resume(recording_path(), st_.recording_bytes);
     mass_.mass_of_id = st_.mass_of_id;
@@ -108,14 +122,28 @@ void ResponseCase::start() {
     std::cout << tag_ << "resumed from " << ckpt_dir_ << " at t = " << sim.time() << " s, step "
               << sim.step_count() << (coupler_ ? " (coupled)" : "") << std::endl;
   } else {
-    sim.setup();
+    if (!p_.deposit_file.empty()) {
+      // the deposit's beads and state, this case's obstacle wall in place of the deposit's
+      // (refused, naming what differs, when the canal or the grains are not this case's)
+      sim.load_checkpoint(p_.deposit_file, {"obstacle"});
+      if (sim.params().dt != dt_)
+        throw dem::Error("Time/Deposit file '" + p_.deposit_file + "' was settled with dt = " +
+                         num(sim.params().dt, 10) + " s, this case steps " + num(dt_, 10) +
+                         " s (Time/Time step fraction and the grains must be the deposit's)");
+      std::cout << tag_ << "deposit " << p_.deposit_file << ": " << sim.particles().size()
+                << " beads at t = " << num(sim.time()) << " s" << std::endl;
+    } else {
+      sim.setup();
+    }
     mass_.init(sim);
     for (double m : sim.particles().m) st_.potential_scale += m;
     st_.potential_scale *= scene_.geom.gravity.norm() * d_mean_;
-    st_.next_vtk = k_vtk_;
+    st_.next_vtk = sim.step_count() + k_vtk_;
   }
   refresh_wall();
-  if (!elastic_) sim.walls().walls[std::size_t(rigid_wall())].record_contacts = true;
+  if (!elastic_ && rigid_wall() >= 0)
+    sim.walls().walls[std::size_t(rigid_wall())].record_contacts = true;
+  if (!resume_ && !p_.deposit_file.empty()) open_gate(false);
 }
 
 // the coupler: its mesh wall, the step observer, the obstacle wall's pointer
@@ -138,7 +166,7 @@ void ResponseCase::refresh_wall() {
 }
 
 int ResponseCase::rigid_wall() const {
-  return p_.rigid_mesh ? rigid_mesh_wall_ : scene_.geom.wall_obstacle;
+  return p_.rigid_mesh ? rigid_mesh_wall_ : scene_.geom.wall_obstacle;  // -1 before the gate
 }
 
 std::string ResponseCase::recording_path() const { return out_ + "/interface_loads.bin"; }

@@ -100,12 +100,13 @@ TEST(StructuralResponseParameters, BadValuesNameTheEntry) {
             std::string::npos);
   EXPECT_NE(bad_get({"Response/Load bin=1e-5"}).find("Response/Load bin"), std::string::npos);
   EXPECT_EQ(bad_get({"Structure/Material=custom", "Structure/Young's modulus=2e9"}), "");
-  {  // drag_study's deposit entry: refused by name, not silently ignored
-    const std::string deposit = ::testing::TempDir() + "sr_deposit_refused.ckpt";
+  {  // drag_study's deposit entry is read (its contents are checked when a case loads it)
+    const std::string deposit = ::testing::TempDir() + "sr_deposit_entry.ckpt";
     std::ofstream(deposit) << "a deposit";
-    const std::string e = bad_get({"Time/Deposit file=" + deposit});
-    EXPECT_NE(e.find("Time/Deposit file"), std::string::npos) << e;
-    EXPECT_NE(e.find("not allowed in structural_response"), std::string::npos) << e;
+    EXPECT_EQ(bad_get({"Time/Deposit file=" + deposit}), "");
+    sr::Parameters prm;
+    prm.set("Time/Deposit file=" + deposit);
+    EXPECT_EQ(prm.get().deposit_file, deposit);
     std::remove(deposit.c_str());
   }
   EXPECT_NE(error_of([] { sr::Parameters().apply_preset("fast"); }).find("quick | paper"),
@@ -426,6 +427,12 @@ TEST(StructuralResponseRun, RigidReferenceIsComparedOverTheRigidWindow) {
   EXPECT_NEAR(num(elastic, "rigid_limit_elastic_normal_force_N"), mean, 1e-8 * std::abs(mean));
   EXPECT_NEAR(num(elastic, "rigid_limit_force_rel_diff"), (mean - ref) / ref, 1e-8);
 
+  // one deposition for the study: the elastic case starts from the rigid case's deposit
+  std::ifstream ej(elastic);
+  const std::string ejson((std::istreambuf_iterator<char>(ej)), std::istreambuf_iterator<char>());
+  EXPECT_NE(ejson.find("\"deposit\": \"rigid_reference/checkpoint/deposit.ckpt\""), std::string::npos);
+  EXPECT_EQ(num(elastic, "gate_time_s"), num(rigid, "gate_time_s"));
+
   const std::string alone = run("only", "test_structural_response_rigid_only");
   EXPECT_FALSE(std::filesystem::exists(alone + "/structure"));
   EXPECT_FALSE(std::filesystem::exists(alone + "/rigid_reference"));
@@ -435,6 +442,105 @@ TEST(StructuralResponseRun, RigidReferenceIsComparedOverTheRigidWindow) {
   // the same scene and deposit as the paired run's reference
   EXPECT_NEAR(num(alone + "/summary.json", "impulse_x_N_s"), num(rigid, "impulse_x_N_s"),
               1e-9 * num(rigid, "impulse_x_N_s"));
+}
+
+// Time/Deposit file: a deposit settled by drag_study's scene (its 2 cm obstacle box in place)
+// starts every kind of case at the gate: the elastic plate (the box's place taken by nothing),
+// the rigid mesh and the rigid box; each case's gate opens at the deposit's time with the
+// deposit's beads. A deposit of another canal is refused, naming the wall that differs.
+TEST(StructuralResponseRun, ADragStudyDepositStartsEveryCase) {
+  sr::Parameters base;
+  set_tiny_case(base);
+  const auto tmp = std::filesystem::temp_directory_path();
+  const std::string deposit = (tmp / "test_structural_response_drag_deposit.ckpt").string();
+  double t_deposit = 0;
+  std::size_t beads = 0;
+  {
+    canal::CanalParams c = base.get().scene;
+    c.obstacle = true;
+    c.thickness = 0.02;  // drag_study's plate
+    auto sc = canal::build_canal(c);
+    sc.sim->setup();
+    sc.sim->run(2000);
+    t_deposit = sc.sim->time();
+    beads = sc.sim->particles().size();
+    sc.sim->save_checkpoint(deposit);
+  }
+  for (const char* kind : {"elastic", "mesh", "box"}) {
+    sr::Parameters prm;
+    set_tiny_case(prm);
+    prm.set("Output/VTK interval=0");
+    prm.set("Time/Deposit file=" + deposit);
+    prm.set("Time/Flow time=0.05");
+    if (std::string(kind) != "elastic") prm.set(std::string("Response/Rigid obstacle=") + kind);
+    const auto p = prm.get();
+    std::ostringstream text;
+    prm.print(text);
+    const std::string out = (tmp / ("test_structural_response_deposit_" + std::string(kind))).string();
+    std::filesystem::remove_all(out);
+    const sr::CaseResult r = sr::run_case(p, out, std::string(kind) == "elastic", text.str());
+    auto value = [&](const std::string& key) {
+      for (const auto& [k, v] : r.summary.entries())
+        if (k == key) return std::get<double>(v);
+      ADD_FAILURE() << "no summary entry " << key;
+      return 0.0;
+    };
+    EXPECT_EQ(value("gate_time_s"), t_deposit) << kind;
+    EXPECT_EQ(value("n_particles"), double(beads)) << kind;
+    EXPECT_LT(std::abs(value("mass_balance_error_kg")), 1e-12) << kind;
+  }
+  sr::Parameters other;
+  set_tiny_case(other);
+  other.set("Canal/Tank length=0.12");
+  other.set("Time/Deposit file=" + deposit);
+  std::ostringstream text;
+  other.print(text);
+  const std::string out = (tmp / "test_structural_response_deposit_other").string();
+  std::filesystem::remove_all(out);
+  try {
+    sr::run_case(other.get(), out, true, text.str());
+    ADD_FAILURE() << "a deposit of another canal was loaded";
+  } catch (const dem::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("wall"), std::string::npos) << e.what();
+  }
+  std::remove(deposit.c_str());
+}
+
+// The rigid mesh case interrupted in the deposition (no mesh wall yet: it comes with the gate)
+// and again in the flow (the case checkpoint says the mesh is there, so the scene is rebuilt
+// with it before the engine loads), resumed each time: the uninterrupted run's impulse and
+// peak bitwise (1 thread).
+TEST(StructuralResponseRun, RigidMeshCaseResumesAcrossTheGate) {
+  sr::Parameters prm;
+  set_tiny_case(prm);
+  prm.set("Response/Rigid obstacle=mesh");
+  prm.set("Output/VTK interval=0");
+  auto p = prm.get();
+  std::ostringstream os;
+  prm.print(os);
+  const auto tmp = std::filesystem::temp_directory_path();
+  const std::string a = (tmp / "test_structural_response_mesh_straight").string();
+  const std::string b = (tmp / "test_structural_response_mesh_resumed").string();
+  std::filesystem::remove_all(a);
+  std::filesystem::remove_all(b);
+  const sr::CaseResult straight = sr::run_case(p, a, false, os.str());
+  double gate = 0, dt = 0;
+  for (const auto& [k, v] : straight.summary.entries()) {
+    if (k == "gate_time_s") gate = std::get<double>(v);
+    if (k == "dt_s") dt = std::get<double>(v);
+  }
+  ASSERT_GT(gate, 0);
+  p.stop_at_step = std::lround(0.5 * gate / dt);
+  EXPECT_TRUE(sr::run_case(p, b, false, os.str()).stopped);
+  p.stop_at_step = std::lround((gate + 0.2) / dt);
+  EXPECT_TRUE(sr::run_case(p, b, false, os.str(), true).stopped);
+  p.stop_at_step = 0;
+  const sr::CaseResult resumed = sr::run_case(p, b, false, os.str(), true);
+  EXPECT_GT(straight.impulse, 1e-3);
+  EXPECT_EQ(std::memcmp(&straight.impulse, &resumed.impulse, sizeof(double)), 0)
+      << straight.impulse << " vs " << resumed.impulse;
+  EXPECT_EQ(std::memcmp(&straight.peak_force, &resumed.peak_force, sizeof(double)), 0);
+  EXPECT_TRUE(std::filesystem::exists(b + "/checkpoint/deposit.ckpt"));
 }
 
 std::string file_text(const std::string& path) {
