@@ -105,6 +105,8 @@ void validate(const CanalParams& p) {
           "false while 'Time/Sleep speed' > 0 (the ledger sums every contact each step, sleeping "
           "grains skip theirs)");
   require(p.skin >= 0, "skin", p.skin, ">= 0 m");
+  require(p.domain_start >= 0 && p.domain_start < p.tank_length + p.flow_length - p.face_from_end,
+          "domain_start", p.domain_start, "[0, the obstacle's face) m (0: the whole canal)");
   require_pair(p.grain_grain, "grain-grain");
   require_pair(p.grain_wall, "grain-wall");
   require_pair(p.grain_obstacle, "grain-obstacle");
@@ -226,7 +228,7 @@ CanalScene build_canal(const CanalParams& p) {
   sp.gravity = g.gravity;
   // grains leave the domain (and are removed) only past the canal's end, where they fall off the
   // base; the margins elsewhere catch a leak through a wall, which the engine then logs
-  sp.domain_lo = Vec3(-0.05, -4 * Rmax, -0.05);
+  sp.domain_lo = Vec3(p.domain_start > 0 ? p.domain_start - 4 * Rmax : -0.05, -4 * Rmax, -0.05);
   sp.domain_hi = Vec3(g.x_end + 4 * Rmax, p.wall_height + 0.5, p.width + 0.05);
   sp.outflow = true;
   sp.normal_law = p.normal_law;
@@ -240,15 +242,15 @@ CanalScene build_canal(const CanalParams& p) {
 
   // --- walls (one-sided rectangles, normal u x v towards the grains)
   auto& ws = sim.walls();
-  const double L = g.x_end, W = p.width, H = p.wall_height;
+  const double x0 = p.domain_start, L = g.x_end - x0, W = p.width, H = p.wall_height;
   {
     dem::Rectangle base;
-    base.centre = Vec3(0.5 * L, 0, 0.5 * W);
+    base.centre = Vec3(x0 + 0.5 * L, 0, 0.5 * W);
     base.u = Vec3::UnitZ(), base.v = Vec3::UnitX();  // normal +y
     base.half_u = 0.5 * W, base.half_v = 0.5 * L;
     g.wall_base = ws.add(base, 1, "base");
     dem::Rectangle left;
-    left.centre = Vec3(0.5 * L, 0.5 * H, 0);
+    left.centre = Vec3(x0 + 0.5 * L, 0.5 * H, 0);
     left.u = Vec3::UnitX(), left.v = Vec3::UnitY();  // normal +z
     left.half_u = 0.5 * L, left.half_v = 0.5 * H;
     g.wall_left = ws.add(left, 1, "left wall");
@@ -257,17 +259,20 @@ CanalScene build_canal(const CanalParams& p) {
     right.u = Vec3::UnitY(), right.v = Vec3::UnitX();  // normal -z
     right.half_u = 0.5 * H, right.half_v = 0.5 * L;
     g.wall_right = ws.add(right, 1, "right wall");
-    dem::Rectangle back;
-    back.centre = Vec3(0, 0.5 * H, 0.5 * W);
-    back.u = Vec3::UnitY(), back.v = Vec3::UnitZ();  // normal +x
-    back.half_u = 0.5 * H, back.half_v = 0.5 * W;
-    ws.add(back, 1, "tank back wall");
-    g.wall_gate = ws.add(gate_box(p, g), 1, "gate");
+    if (x0 == 0) {  // the tank: its back wall and the gate (a short canal has neither)
+      dem::Rectangle back;
+      back.centre = Vec3(0, 0.5 * H, 0.5 * W);
+      back.u = Vec3::UnitY(), back.v = Vec3::UnitZ();  // normal +x
+      back.half_u = 0.5 * H, back.half_v = 0.5 * W;
+      ws.add(back, 1, "tank back wall");
+      g.wall_gate = ws.add(gate_box(p, g), 1, "gate");
+    }
   }
   if (p.obstacle) g.wall_obstacle = ws.add(obstacle_box(p, g), 2, "obstacle");
 
-  // --- beads on a jittered cubic lattice in the tank, lowest potential energy first
-  const long n = requested_particles(p);
+  // --- beads on a jittered cubic lattice in the tank, lowest potential energy first (none in a
+  // short canal: its grains come through the upstream end)
+  const long n = x0 > 0 ? 0 : requested_particles(p);
   const double a = 2 * Rmax * p.lattice_spacing;  // lattice step
   const double gap = a - 2 * Rmax;                // smallest clearance between two sites' beads
   const double amp = 0.5 * gap * p.jitter;        // |jitter| per axis, < gap / 2
@@ -313,7 +318,12 @@ CanalScene build_canal(const CanalParams& p) {
     sc.mass_inserted += p.density * bead_volume(r);
   }
 
-  // --- time step from the engine's critical step (stiffest branch, smallest mass, walls included)
+  // --- time step from the engine's critical step (stiffest branch, smallest mass, walls included);
+  // a short canal has no grains yet: its step is the recorded run's (set by the caller)
+  if (x0 > 0) {
+    sc.dt_reason = "a short canal: the step of the run whose inflow it replays";
+    return sc;
+  }
   const dem::TimeStepLimit lim = sim.time_step_limit();
   sc.dt_critical = lim.dt_critical;
   sc.dt_reason = lim.reason;
@@ -338,6 +348,19 @@ void MassBalance::init(const dem::Simulation& sim) {
     mass_inserted_ += P.m[i];
   }
   mass_in_ = mass_inserted_;
+}
+
+void MassBalance::insert_last(const dem::Simulation& sim, std::size_t n) {
+  const auto& P = sim.particles();
+  for (std::size_t i = P.size() - std::min(n, P.size()); i < P.size(); ++i) {
+    const auto id = P.id[i];
+    if (id >= mass_of_id.size()) mass_of_id.resize(id + 1, 0.0), present.resize(id + 1, 0);
+    mass_of_id[id] = P.m[i];
+    present[id] = 1;
+    mass_inserted_ += P.m[i];
+    mass_in_ += P.m[i];
+    ++inserted_;
+  }
 }
 
 void MassBalance::check(const dem::Simulation& sim) {

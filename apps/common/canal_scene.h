@@ -62,6 +62,9 @@ struct CanalParams {
   double l_o = 0.04;           ///< obstacle width across the flow (m)
   double thickness = 0.02;     ///< frontal plate thickness along x (m)
   double face_from_end = 0.05; ///< distance from the upstream face (edge) to the canal's end (m)
+  /// > 0: a short canal fed through its upstream end (an inflow replay): base and side walls
+  /// from x = domain_start to the end, no tank, no gate, no beads placed (m; 0: the whole canal)
+  double domain_start = 0;
   // --- grains
   double radius = 2.466e-3;    ///< mean radius R_m (m)
   double radius_scatter = 0.02;  ///< dR: radius uniform in [R(1-dR), R(1+dR)]
@@ -154,6 +157,8 @@ class MassBalance {
  public:
   /// Records the id and mass of every particle now in the simulation as inserted.
   void init(const dem::Simulation& sim);
+  /// Records the last n particles stored (just added, e.g. by an inflow) as inserted.
+  void insert_last(const dem::Simulation& sim, std::size_t n);
   /// Updates the removed mass from the ids that disappeared; throws dem::Error when the balance
   /// fails (count: in + removed != inserted, or an id never inserted; mass to 1e-9 relative).
   void check(const dem::Simulation& sim);

@@ -13,7 +13,7 @@
 namespace inflow {
 
 namespace {
-constexpr char kMagic[8] = {'I', 'N', 'F', 'L', 'O', 'W', '0', '1'};
+constexpr char kMagic[8] = {'I', 'N', 'F', 'L', 'O', 'W', '0', '2'};
 constexpr double kCrossed = std::numeric_limits<double>::infinity();  ///< recorded already
 }
 
@@ -43,6 +43,8 @@ void save(const std::string& path, const Record& rec) {
     out.write(kMagic, 8);
     dem::io::Writer w(out);
     w.pod(rec.section_x);
+    w.pod(rec.t_origin);
+    w.pod(rec.dt);
     w.vec(rec.grains);
     out.close();
     if (!out) throw dem::Error("writing inflow record '" + tmp + "' failed (disk full?)");
@@ -55,11 +57,14 @@ Record load(const std::string& path) {
   char magic[8];
   in.read(magic, 8);
   if (!in || std::memcmp(magic, kMagic, 8) != 0)
-    throw dem::Error("'" + path + "' is not an inflow record (INFLOW01)");
+    throw dem::Error("'" + path + "' is not an inflow record (INFLOW02)");
   dem::io::Reader r(in, path);
   Record rec;
   r.pod(rec.section_x);
+  r.pod(rec.t_origin);
+  r.pod(rec.dt);
   r.vec(rec.grains);
+  if (!std::isfinite(rec.section_x) || !std::isfinite(rec.t_origin) || !(rec.dt >= 0)) r.corrupt();
   double t = -std::numeric_limits<double>::infinity();
   for (const Grain& g : rec.grains) {
     if (!(g.t >= t) || !(g.r > 0) || !std::isfinite(g.r) || g.material < 0 ||
@@ -126,6 +131,43 @@ std::size_t InflowSource::inject(dem::Simulation& sim) {
   waiting_ = std::move(still);
   entered_ += n;
   return n;
+}
+
+void InflowSource::save_state(dem::io::Writer& w) const {
+  w.pod(std::uint64_t(next_));
+  std::vector<std::uint64_t> waiting(waiting_.begin(), waiting_.end());
+  w.vec(waiting);
+  w.vec(was_delayed_);
+  std::vector<std::uint64_t> ek;
+  std::vector<double> et;
+  for (const auto& [k, t] : entries_) ek.push_back(k), et.push_back(t);
+  w.vec(ek);
+  w.vec(et);
+  w.pod(std::uint64_t(entered_)), w.pod(std::uint64_t(delayed_)), w.pod(total_delay_);
+}
+
+void InflowSource::load_state(dem::io::Reader& r) {
+  std::uint64_t next = 0, entered = 0, delayed = 0;
+  std::vector<std::uint64_t> waiting, ek;
+  std::vector<double> et;
+  r.pod(next);
+  r.vec(waiting);
+  r.vec(was_delayed_);
+  r.vec(ek);
+  r.vec(et);
+  r.pod(entered), r.pod(delayed), r.pod(total_delay_);
+  const std::size_t n = rec_.grains.size();
+  if (next > n || was_delayed_.size() != n || ek.size() != et.size() || entered != ek.size() ||
+      entered + waiting.size() > next)
+    r.corrupt();
+  for (auto k : waiting)
+    if (k >= next) r.corrupt();
+  for (auto k : ek)
+    if (k >= next) r.corrupt();
+  next_ = std::size_t(next), entered_ = std::size_t(entered), delayed_ = std::size_t(delayed);
+  waiting_.assign(waiting.begin(), waiting.end());
+  entries_.clear();
+  for (std::size_t q = 0; q < ek.size(); ++q) entries_.emplace_back(std::size_t(ek[q]), et[q]);
 }
 
 }  // namespace inflow

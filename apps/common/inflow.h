@@ -14,11 +14,13 @@
 // the recording, every grain enters the replay at the state and the moment it had in the recorded
 // run. What the replay cannot hold is the contact across the section: a grain past it no longer
 // feels the grains behind it (dilute, rapid flows: little).
-// File: "INFLOW01", then the section and the grains in dem/binary_io.h (native byte order).
+// File: "INFLOW02", then the section, the recorded run's time origin and step, and the grains in
+// dem/binary_io.h (native byte order).
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "dem/binary_io.h"
 #include "dem/simulation.h"
 
 namespace inflow {
@@ -33,6 +35,8 @@ struct Grain {
 
 struct Record {
   double section_x = 0;  ///< m
+  double t_origin = 0;   ///< s: the recorded run's time origin (the drag study's gate opening)
+  double dt = 0;         ///< s: the recorded run's time step (0: not given)
   std::vector<Grain> grains;  ///< in time order
 };
 
@@ -78,6 +82,9 @@ class InflowSource {
   /// Every grain that entered: its index in the record and the simulation time it entered at.
   const std::vector<std::pair<std::size_t, double>>& entries() const { return entries_; }
   const Record& record() const { return rec_; }
+  /// The source's progress (a resumed run): which grains entered, wait, and when.
+  void save_state(dem::io::Writer& w) const;
+  void load_state(dem::io::Reader& r);
 
  private:
   Record rec_;

@@ -222,9 +222,21 @@ void declare_run(Declarer& d) {
         "pairs, walls) except the obstacle wall, which takes this run's shape and height (a "
         "sweep of obstacles, or a calibration of the gate, on one deposit); the gate then opens "
         "at once. Empty: settle here.");
+  d.entry("Inflow file", "", Patterns::Anything(),
+        "Replay a recorded inflow (the inflow.bin of a run with Measurements/Inflow record "
+        "distance > 0) into a short canal: base and side walls from the recorded section to the "
+        "canal's end, no tank, no gate; every recorded grain enters at its recorded time and "
+        "state (the flow time counted from the recorded run's gate opening, the recorded run's "
+        "time step). The obstacle, the windows and the measurements are this run's. Empty: the "
+        "whole canal from its tank.");
   d.leave();
 
   d.enter("Measurements");
+  d.entry("Inflow record distance", "0", Patterns::Double(0, 10),
+        "Record every grain that crosses the section this far upstream of the obstacle's "
+        "upstream face (m) during the flow, once, with its time, radius, position, velocity and "
+        "spin at the first sample after the crossing, into inflow.bin (the input of Time/Inflow "
+        "file); 0: no recording.");
   d.entry("Sample interval", "1e-3", Patterns::Double(1e-6, 1),
         "Interval of the obstacle-load and thickness samples (s).");
   d.entry("Profile interval", "1e-2", Patterns::Double(1e-6, 1),
@@ -426,8 +438,10 @@ StudyParams StudyParameters::get() const {
   s.deposition_ke_ratio = P.get_double("Deposition kinetic energy ratio");
   s.flow_time = P.get_double("Flow time");
   s.deposit_file = P.get("Deposit file");
+  s.inflow_file = P.get("Inflow file");
   P.leave_subsection();
   P.enter_subsection("Measurements");
+  s.inflow_record_distance = P.get_double("Inflow record distance");
   s.sample_interval = P.get_double("Sample interval");
   s.profile_interval = P.get_double("Profile interval");
   s.moving_average = P.get_double("Moving average window");
@@ -491,6 +505,21 @@ StudyParams StudyParameters::get() const {
   if (!s.deposit_file.empty() && !std::ifstream(s.deposit_file))
     fail("Time/Deposit file = '" + s.deposit_file + "' cannot be read; allowed: an engine "
          "checkpoint (a run's checkpoint/deposit.ckpt), or empty to settle the tank");
+  if (!s.inflow_file.empty() && !std::ifstream(s.inflow_file))
+    fail("Time/Inflow file = '" + s.inflow_file + "' cannot be read; allowed: a recorded inflow "
+         "(a run's inflow.bin), or empty for the whole canal");
+  if (!s.inflow_file.empty() && !s.deposit_file.empty())
+    fail("Time/Inflow file and Time/Deposit file are both set; allowed: one of them (a replayed "
+         "inflow has no tank to deposit)");
+  if (!s.inflow_file.empty() && s.inflow_record_distance > 0)
+    fail("Measurements/Inflow record distance = " + std::to_string(s.inflow_record_distance) +
+         " with Time/Inflow file set; allowed: 0 (a replay records nothing)");
+  if (s.inflow_record_distance > 0 &&
+      !(s.inflow_record_distance < c.flow_length - c.face_from_end - c.gate_thickness))
+    fail("Measurements/Inflow record distance = " + std::to_string(s.inflow_record_distance) +
+         " m reaches the gate; allowed: (0, " +
+         std::to_string(c.flow_length - c.face_from_end - c.gate_thickness) +
+         ") m (Canal/Flow zone length - Obstacle/Distance from canal end - Canal/Gate thickness)");
   if (s.fine_ds_min > s.fine_ds_max)
     fail("Measurements/Fine window first = " + std::to_string(s.fine_ds_min) +
          " exceeds Fine window last = " + std::to_string(s.fine_ds_max));

@@ -23,6 +23,8 @@ struct StudyParams {
   double deposition_ke_ratio = 1e-4;   ///< stop when KE < ratio * sum(m) |g| d_mean
   double flow_time = 3.0;              ///< s after the gate opens
   std::string deposit_file;            ///< engine checkpoint of a settled deposit; empty: settle
+  std::string inflow_file;             ///< a recorded inflow (inflow.bin) replayed into a short canal
+  double inflow_record_distance = 0;   ///< m upstream of the obstacle's face; 0: no recording
   // measurements
   double sample_interval = 1e-3;       ///< force and thickness samples (s)
   double profile_interval = 1e-2;      ///< velocity and solid-fraction profile samples (s)

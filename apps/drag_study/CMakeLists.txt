@@ -5,7 +5,7 @@ add_library(drag_study_app STATIC study_scene.cpp study_run.cpp study_sampling.c
 target_include_directories(drag_study_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(drag_study_app
   PRIVATE DRAG_STUDY_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_drag_study.py")
-target_link_libraries(drag_study_app PUBLIC study_parameters canal_scene paper_rules results_io
+target_link_libraries(drag_study_app PUBLIC study_parameters canal_scene paper_rules results_io inflow
   vtk_output build_info)
 
 # flow_rule: the flow model's independent check (drag_study --flow-rule: a periodic rough incline,

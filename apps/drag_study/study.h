@@ -22,6 +22,9 @@
 #include "results_io.h"
 #include "study_parameters.h"
 #include "vtk_output.h"
+#include "inflow.h"
+
+#include <memory>
 
 namespace drag_study {
 
@@ -135,10 +138,14 @@ class DragStudy {
   void report(const Reduction& r) const;
   void plots() const;
 
-  const StudyParams& prm_;
+  StudyParams prm_;  // a copy: a replay sets its scene's domain_start
   std::string out_, prm_text_;
   canal::CanalScene scene_;
   canal::MassBalance balance_;
+  /// Measurements/Inflow record distance > 0: the grains crossing its section (inflow.bin)
+  std::unique_ptr<inflow::InflowRecorder> recorder_;
+  /// Time/Inflow file: the replayed inflow of the short canal
+  std::unique_ptr<inflow::InflowSource> source_;
   StudyState st_;
   dem::Box box_;
   double d_mean_ = 0;

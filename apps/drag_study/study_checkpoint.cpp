@@ -20,7 +20,7 @@ namespace drag_study {
 
 namespace {
 
-constexpr char kMagic[8] = {'D', 'R', 'A', 'G', 'S', 'T', 'D', '3'};  // 3: the deposit's volumes
+constexpr char kMagic[8] = {'D', 'R', 'A', 'G', 'S', 'T', 'D', '4'};  // 4: the inflow
 
 // a profile in the dem/binary_io.h format, both directions (IO is dem::io::Writer or Reader)
 template <class IO, class P>
@@ -77,6 +77,15 @@ void DragStudy::save_checkpoint() {
     w.vec(st_.mass_of_id), w.vec(st_.present);
     w.pod(st_.mb_inserted), w.pod(st_.mb_removed), w.pod(st_.mb_mass_inserted),
         w.pod(st_.mb_mass_removed);
+    // the inflow: the recorder's grains and last positions, the source's progress
+    w.pod(std::uint8_t(recorder_ ? 1 : 0));
+    if (recorder_) {
+      w.pod(recorder_->record().section_x);
+      w.vec(recorder_->record().grains);
+      w.vec(recorder_->last_positions());
+    }
+    w.pod(std::uint8_t(source_ ? 1 : 0));
+    if (source_) source_->save_state(w);
     out.close();
     if (!out) throw dem::Error("writing study checkpoint '" + tmp + "' failed (disk full?)");
   });
@@ -128,6 +137,21 @@ void DragStudy::load_checkpoint() {
   r.vec(st_.mass_of_id), r.vec(st_.present);
   r.pod(st_.mb_inserted), r.pod(st_.mb_removed), r.pod(st_.mb_mass_inserted),
       r.pod(st_.mb_mass_removed);
+  std::uint8_t has_recorder = 0, has_source = 0;
+  r.pod(has_recorder);
+  if (bool(has_recorder) != bool(recorder_) || has_recorder > 1) r.corrupt();  // (parameters checked)
+  if (recorder_) {
+    inflow::Record rec;
+    std::vector<double> last;
+    r.pod(rec.section_x);
+    r.vec(rec.grains);
+    r.vec(last);
+    if (rec.section_x != recorder_->record().section_x) r.corrupt();
+    recorder_->restore(std::move(rec), std::move(last));
+  }
+  r.pod(has_source);
+  if (bool(has_source) != bool(source_) || has_source > 1) r.corrupt();
+  if (source_) source_->load_state(r);
   scene_.sim->load_checkpoint(dir + "/" + engine);
   if (scene_.sim->step_count() != step)
     throw dem::Error("--resume: engine checkpoint at step " +

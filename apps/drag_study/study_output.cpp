@@ -26,6 +26,12 @@ using apps_text::num;
 using dem::Vec3;
 
 void DragStudy::write_results(const Reduction& r) const {
+  if (recorder_) {  // the inflow through the section, with the flow's time origin and step
+    inflow::Record rec = recorder_->record();
+    rec.t_origin = st_.gate_time;
+    rec.dt = scene_.sim->params().dt;
+    inflow::save(out_ + "/inflow.bin", rec);
+  }
   write_tables(r);
   write_obstacle_faces(r);
   write_summary(r);
@@ -256,6 +262,19 @@ void DragStudy::write_summary(const Reduction& r) const {
   sum.set("slope_deg", c.slope_deg);
   sum.set("rho_glass_kg_m3", c.density);
   sum.set("profile_samples_steady", double(r.n_prof));
+  if (recorder_) {
+    sum.set("inflow_record_section_x_m", recorder_->record().section_x);
+    sum.set("inflow_recorded_grains", double(recorder_->record().grains.size()));
+  }
+  if (source_) {
+    sum.set("inflow_file", std::filesystem::path(prm_.inflow_file).filename().string());
+    sum.set("inflow_section_x_m", source_->record().section_x);
+    sum.set("inflow_replayed_grains", double(source_->entries().size()));
+    sum.set("inflow_pending_grains", double(source_->pending()));
+    sum.set("inflow_delayed_grains", double(source_->delayed()));
+    sum.set("inflow_mean_delay_s",
+            source_->delayed() > 0 ? source_->total_delay() / double(source_->delayed()) : 0.0);
+  }
   atomic_write(out_ + "/summary.json", [&](const std::string& p) { drag::write_summary_json(p, sum); });
   summary_ = sum;
 }

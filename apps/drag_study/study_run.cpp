@@ -34,7 +34,7 @@ std::string DragStudy::run(bool resume) {
     load_checkpoint();
   } else {
     if (prm_.deposit_file.empty()) {
-      sim.setup();
+      sim.setup();  // a replay: an empty short canal
     } else {
       // the deposit's beads and state; this run's obstacle in place of the deposit's (read
       // before anything is written: a deposit that does not fit leaves the folder as it was)
@@ -46,17 +46,30 @@ std::string DragStudy::run(bool resume) {
     balance_.init(sim);
     if (k_vtk_ > 0) write_snapshot();
     if (!prm_.deposit_file.empty()) open_gate();
+    if (source_) {  // the flow starts at once, at the recorded run's gate opening
+      st_.phase = 1;
+      st_.gate_step = sim.step_count();
+      st_.gate_time = sim.time();
+    }
   }
   start_ = last_progress_ = last_checkpoint_ = std::chrono::steady_clock::now();
   steps_at_start_ = sim.step_count();
   progress(true);
   while (st_.phase < 2) {
+    // the replayed grains due at this sample: entered just before the engine runs on (the lists
+    // are rebuilt there), after this sample's measurements and checkpoint (a resumed run enters
+    // them here again; a second call at the same step adds none)
+    if (source_ && st_.phase == 1 && (sim.step_count() - st_.gate_step) % k_sample_ == 0)
+      balance_.insert_last(sim, source_->inject(sim));
     sim.run(steps_to_next_event());
     const long s = sim.step_count();
     if (st_.phase == 0 && s % k_sample_ == 0) deposition_check();
     if (st_.phase == 1) {
       const long sf = s - st_.gate_step;
-      if (sf % k_sample_ == 0) sample_load_and_thickness();
+      if (sf % k_sample_ == 0) {
+        if (recorder_) recorder_->observe(sim);
+        sample_load_and_thickness();
+      }
       if (sf % k_profile_ == 0) sample_profiles();
       if (flow_time_now() >= prm_.flow_time - 0.5 * sim.params().dt) st_.phase = 2;
     }

@@ -13,10 +13,29 @@ DragStudy::DragStudy(const StudyParams& prm, const std::string& output_dir,
     : prm_(prm), out_(output_dir), prm_text_(prm_text) {}
 
 void DragStudy::setup_scene() {
+  inflow::Record rec;
+  if (!prm_.inflow_file.empty()) {
+    // the short canal from the recorded section, at the recorded run's step
+    rec = inflow::load(prm_.inflow_file);
+    if (!(rec.dt > 0))
+      throw dem::Error("Time/Inflow file '" + prm_.inflow_file + "' gives no time step");
+    prm_.scene.domain_start = rec.section_x;
+    // the engine's default skin is 0.2 x the mean diameter of the grains at setup, and a short
+    // canal starts empty: the nominal one, so that a resumed replay keeps the same lists
+    if (prm_.scene.skin <= 0) prm_.scene.skin = 0.2 * 2 * prm_.scene.radius;
+  }
   scene_ = canal::build_canal(prm_.scene);
   auto& sim = *scene_.sim;
   const auto& c = prm_.scene;
   const auto& g = scene_.geom;
+  if (!prm_.inflow_file.empty()) {
+    sim.set_dt(rec.dt);
+    // the replay's time 0 is the recorded run's gate opening (its flow time 0)
+    const double shift = -rec.t_origin;
+    source_ = std::make_unique<inflow::InflowSource>(std::move(rec), shift);
+  }
+  if (prm_.inflow_record_distance > 0)
+    recorder_ = std::make_unique<inflow::InflowRecorder>(g.face_x - prm_.inflow_record_distance);
   d_mean_ = 2 * c.radius;
   if (g.wall_obstacle >= 0) {
     box_ = sim.walls().boxes[sim.walls().walls[g.wall_obstacle].index];
@@ -33,6 +52,18 @@ void DragStudy::setup_scene() {
   dc_w_.clear();
   for (double len : prm_.influence_lengths)  // only x_min, x_max matter (basal profiles span W)
     dc_w_.push_back(drag::measurement_windows(dc_ds, c.l_o, g.face_x, g.z_centre, len * d_mean_));
+  if (c.domain_start > 0) {  // a replay's windows must lie downstream of its section
+    double lo = g.face_x;
+    for (const auto* ws : {&paper_w_, &fine_w_})
+      for (const auto& w : *ws) lo = std::min(lo, w.window.x_min);
+    for (const auto& ws : dc_w_)
+      for (const auto& w : ws) lo = std::min(lo, w.window.x_min);
+    if (lo < c.domain_start)
+      throw dem::Error("Time/Inflow file: the farthest measurement window starts at x = " +
+                       std::to_string(lo) + " m, upstream of the replayed section x = " +
+                       std::to_string(c.domain_start) + " m; record the inflow farther upstream "
+                       "(Measurements/Inflow record distance) or bring the windows nearer");
+  }
   const double dt = sim.params().dt;
   k_sample_ = std::max(1L, std::lround(prm_.sample_interval / dt));
   k_profile_ = std::max(1L, std::lround(prm_.profile_interval / dt / double(k_sample_))) * k_sample_;

@@ -148,7 +148,7 @@ ParticleId Simulation::add_particle(const Vec3& x, const Vec3& v, double radius,
   if (prm_.track_energy && setup_done_)
     ledger_.inserted += 0.5 * p_.m[i] * v.squaredNorm() - p_.m[i] * prm_.gravity.dot(x);
   need_rebuild_ = true;
-  if (setup_done_) check_time_step();
+  if (setup_done_) kernels_stale_ = true, check_time_step();
   return pid;
 }
 
@@ -383,6 +383,7 @@ void Simulation::rebuild() {
   for (double r : p_.r) rmax = std::max(rmax, r);
   const double cutoff = 2 * rmax + skin_;
   update_uniform_pair();
+  if (kernels_stale_) choose_kernels(), kernels_stale_ = false;
   if (prm_.sort_every > 0 && builds_ % prm_.sort_every == 0 && !p_.empty())
     p_.permute(cell_order(p_, cutoff));
   NeighbourSettings ns;

@@ -44,6 +44,15 @@ if(Python3_Interpreter_FOUND AND TARGET drag_study)
   set_tests_properties(DragStudySweep PROPERTIES LABELS app TIMEOUT 600)
 endif()
 
+# The inflow record and replay in the drag study: every grain enters, the load and h_top of the
+# recorded run, a killed replay resumed to the same summary, the refusals.
+if(Python3_Interpreter_FOUND AND TARGET drag_study)
+  add_test(NAME DragStudyInflowReplay
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/inflow_replay.py
+                   $<TARGET_FILE:drag_study> ${CMAKE_CURRENT_BINARY_DIR}/inflow_replay_scratch)
+  set_tests_properties(DragStudyInflowReplay PROPERTIES LABELS app TIMEOUT 600)
+endif()
+
 # The parameter reference in docs/parameters/ is the apps' own --print-parameters output
 # (scripts/gen_parameter_docs writes it): a declaration changed without regenerating it fails.
 foreach(app drag_study structural_response)

@@ -255,3 +255,33 @@ TEST(PlaneWall, ContactRecordsExactAcrossThreadCounts) {
   }
   EXPECT_EQ(sim.walls().walls[w].n_contacts, 1500);
 }
+
+// A grain added after setup (an inflow into a scene set up empty) gets the contact law of its
+// pair, friction included: on a 20 deg plane of the grain-grain pair (mu = tan 30 > the 2/7 tan 20
+// that rolling needs) a frictional sphere rolls (v = 5/7 g sin(theta) t, r w = v) instead of
+// sliding (v = g sin(theta) t, w = 0). Set up with the grain present and set up empty with the
+// grain added afterwards must give the same motion.
+TEST(Insertion, GrainAddedAfterSetupGetsItsPairsFriction) {
+  const double th = 20 * M_PI / 180, g = 9.81;
+  auto roll = [&](bool add_after_setup) {
+    auto prm = basic_params(1e-6, g * Vec3(std::sin(th), 0, -std::cos(th)), 0.2);
+    Simulation sim(prm, paper_pairs(true), paper_materials());
+    sim.walls().add(Plane{Vec3::Zero(), Vec3::UnitZ()}, 0, "plane");  // the grain-grain pair
+    const Vec3 x0(0, 0, kRadius * (1 - 1e-4));
+    if (!add_after_setup) sim.add_particle(x0, Vec3::Zero(), kRadius, 0);
+    sim.setup();
+    if (add_after_setup) sim.add_particle(x0, Vec3::Zero(), kRadius, 0);
+    sim.set_dt(0.02 * sim.time_step_limit().dt_critical);
+    while (sim.time() < 0.05) sim.step();
+    return std::make_pair(sim.particles().v[0], sim.particles().w[0]);
+  };
+  const auto [v_ref, w_ref] = roll(false);
+  const auto [v, w] = roll(true);
+  const double t = 0.05, rolling = 5.0 / 7.0 * g * std::sin(th) * t;
+  EXPECT_NEAR(v_ref.x(), rolling, 0.03 * rolling);
+  EXPECT_NEAR(kRadius * w_ref.y(), v_ref.x(), 0.03 * v_ref.x());  // rolls without slipping
+  // (the added grain misses the first half kick's contact force: 2e-5 apart; sliding would be
+  // 40 % faster with w = 0)
+  EXPECT_NEAR(v.x(), v_ref.x(), 1e-3 * v_ref.x());
+  EXPECT_NEAR(w.y(), w_ref.y(), 1e-3 * std::abs(w_ref.y()));
+}

@@ -210,6 +210,10 @@ class Simulation {
   double wall_disp_since_build_ = 0;
   bool need_rebuild_ = true;
   bool setup_done_ = false;
+  /// a particle was added after setup: the kernels (friction or not) are chosen again at the
+  /// next list build, for the particles present then (e.g. frictional grains entering a scene
+  /// set up empty)
+  bool kernels_stale_ = false;
   double time_ = 0;
   long step_ = 0;
   long builds_ = 0;
