@@ -258,6 +258,14 @@ ResponseParams Parameters::get() const {
   r.plots = s.plots;
   r.checkpoint_minutes = s.checkpoint_minutes;
   r.deposit_file = s.deposit_file;
+  if (!s.inflow_file.empty())
+    throw dem::Error("Time/Inflow file = '" + s.inflow_file + "' is not allowed in "
+                     "structural_response (a replayed inflow is drag_study's short canal); leave "
+                     "it empty");
+  if (s.inflow_record_distance > 0)
+    throw dem::Error("Measurements/Inflow record distance = " + std::to_string(s.inflow_record_distance) +
+                     " is not allowed in structural_response (drag_study records inflows); "
+                     "allowed: 0");
 
   auto& P = impl_->base.handler();
   P.enter_subsection("Structure");

@@ -109,6 +109,8 @@ TEST(StructuralResponseParameters, BadValuesNameTheEntry) {
     EXPECT_EQ(prm.get().deposit_file, deposit);
     std::remove(deposit.c_str());
   }
+  EXPECT_NE(bad_get({"Measurements/Inflow record distance=0.3"}).find("Inflow record distance"),
+            std::string::npos);
   EXPECT_NE(error_of([] { sr::Parameters().apply_preset("fast"); }).find("quick | paper"),
             std::string::npos);
 }
