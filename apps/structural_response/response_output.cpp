@@ -182,6 +182,10 @@ void ResponseCase::fill_summary(const CaseReduction& r, CaseResult& res) const {
   sum.set("structure_dt_s", H_);
   sum.set("contact_duration_s", T_c_);
   sum.set("wall_motion", coupling::wall_motion_name(p_.motion));
+  // Coupling/Trial load: the trial step's load extrapolation (the trial-step scheme's order)
+  sum.set("trial_load", p_.trial_load_order == 2   ? "quadratic"
+                        : p_.trial_load_order == 1 ? "extrapolated"
+                                                   : "held");
   sum.set("recorded_loads", el && p_.record_loads ? "interface_loads.bin" : "none");
   set_plate_summary(sum, p_, sp_, modes_hz_);
   sum.set("l_o_m", c.l_o);
