@@ -1,23 +1,24 @@
 #!/usr/bin/python3
 """The coupled structural response's cost against its rigid reference, back to back.
 
-From two checkpoints of one structural_response run, both in the flow phase with grains on the
-obstacle, this resumes the rigid case (the plate's mesh static) and the coupled case in turn,
-each for --seconds of wall time on the same CPUs (taskset) and thread count, interleaved
-R E E R R E ..., and measures each one's DEM steps per second between its first progress line
-after --settle seconds and its last (the simulated time advanced over dt, per wall second: the
-checkpoint load and the plate's factorization are left out). The cost ratio of a pair is
+From checkpoints of one structural_response run in the flow phase, this resumes the rigid case
+(the plate's mesh static) and the coupled case in turn on the same CPUs (taskset) and thread
+count, interleaved R E E R R E ..., and measures each one's DEM steps per second over the same
+simulated interval [--t0, --t1] (s; the rigid case's checkpoint may be earlier: it runs up to t0
+first), from the progress lines (the simulated time advanced over dt, per wall second between
+the first line at or after t0 and the first at or after t1). The cost ratio of a pair is
 rate_rigid / rate_coupled; the result is the median over the pairs, with every run listed.
 
-  rigid case folder:   <rigid>/checkpoint/{case.ckpt, engine-*.ckpt} (a copy of the run's
-                       rigid_reference/checkpoint, taken while the flow loads the plate)
-  coupled case folder: <coupled>/checkpoint/... and <rigid_done>/checkpoint/... (the rigid case's
-                       final checkpoint: the coupled case is the study's second case, and its
-                       resume passes through the finished rigid case's reduction first)
+  rigid case folder:   <rigid>/{case.ckpt, engine-*.ckpt} (a copy of the run's
+                       rigid_reference/checkpoint, at or before t0)
+  coupled case folder: <coupled>/... (a copy of the run's checkpoint/, at or before t0) and
+                       <rigid_done>/... (the rigid case's final checkpoint: the coupled case is the
+                       study's second case, and its resume passes the finished rigid case's
+                       reduction first)
 
 usage: bench/run_coupled_cost.py --binary B --rigid DIR --coupled DIR --rigid-done DIR
-           [--recording interface_loads.bin] [--seconds 120] [--settle 20] [--pairs 3]
-           [--cpus 0,1] [--threads 2] --json OUT
+           --t0 T0 --t1 T1 [--recording interface_loads.bin] [--pairs 3] [--cpus 0,1]
+           [--threads 2] --json OUT
            -- <the run's own options: --preset paper --set ... (without --output, --resume)>
 """
 import argparse
@@ -32,7 +33,7 @@ import sys
 import tempfile
 import time
 
-LINE = re.compile(r"^\[structural_response (rigid|elastic)\] t = ([0-9.]+) s\s+flow")
+LINE = re.compile(r"^\[structural_response( rigid)?\] t = ([0-9.]+) s\s+flow")
 
 
 def run_case(args, extra, kind, scratch):
@@ -51,8 +52,7 @@ def run_case(args, extra, kind, scratch):
         "--set", "Output/Checkpoint interval=0", "--set", "Output/Progress interval=2",
         "--output", out, "--resume"]
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
-    dt, first, last, start, lines = None, None, None, None, []
-    deadline = None
+    dt, first, last, lines = None, None, None, []
     for line in p.stdout:
         now = time.monotonic()
         lines.append(line)
@@ -60,15 +60,12 @@ def run_case(args, extra, kind, scratch):
         if m and dt is None:
             dt = float(m.group(1))
         m = LINE.match(line)
-        if m and m.group(1) == ("rigid" if kind == "rigid" else "elastic"):
-            if start is None:
-                start, deadline = now, now + args.seconds
+        if m and (m.group(1) is not None) == (kind == "rigid"):
             t = float(m.group(2))
-            if now - start >= args.settle:
-                if first is None:
-                    first = (now, t)
+            if t >= args.t0 and first is None:
+                first = (now, t)
+            if t >= args.t1 and first is not None:
                 last = (now, t)
-            if now >= deadline:
                 p.send_signal(signal.SIGKILL)
                 break
     p.wait()
@@ -91,8 +88,8 @@ def main():
     ap.add_argument("--coupled", required=True)
     ap.add_argument("--rigid-done", required=True)
     ap.add_argument("--recording", help="the run's interface_loads.bin (when it records loads)")
-    ap.add_argument("--seconds", type=float, default=120)
-    ap.add_argument("--settle", type=float, default=20)
+    ap.add_argument("--t0", type=float, required=True)
+    ap.add_argument("--t1", type=float, required=True)
     ap.add_argument("--pairs", type=int, default=3)
     ap.add_argument("--cpus", default="0,1")
     ap.add_argument("--threads", type=int, default=2)
@@ -118,7 +115,7 @@ def main():
            "ratios": ratios,
            "rigid_steps_per_s_median": statistics.median(r["steps_per_s"] for r in runs if r["case"] == "rigid"),
            "coupled_steps_per_s_median": statistics.median(r["steps_per_s"] for r in runs if r["case"] == "elastic"),
-           "cpus": args.cpus, "threads": args.threads, "seconds_per_run": args.seconds,
+           "cpus": args.cpus, "threads": args.threads, "sim_interval_s": [args.t0, args.t1],
            "binary": os.path.basename(args.binary), "options": extra, "runs": runs}
     with open(args.json, "w") as f:
         json.dump(res, f, indent=1)
