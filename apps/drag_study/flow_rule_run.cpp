@@ -18,6 +18,7 @@
 #include "build_info.h"
 #include "checkpoint_file.h"
 #include "flow_rule_layer.h"
+#include "plot_script.h"
 #include "results_io.h"
 #include "text_format.h"
 
@@ -113,17 +114,6 @@ Reduced reduce(const std::vector<std::vector<FlowStage>>& layers, double d, bool
     }
   r.rule = fit_flow_rule(r.x, r.fr);
   return r;
-}
-
-void plot(const std::string& out) {
-  const std::string script = FLOW_RULE_PLOT_SCRIPT;
-  if (script.empty() || !fs::exists(script)) {
-    std::cout << "[flow_rule] plot script not found ('" << script << "'): no PNG" << std::endl;
-    return;
-  }
-  const std::string cmd = "/usr/bin/python3 '" + script + "' '" + out + "'";
-  if (std::system(cmd.c_str()) != 0)
-    std::cout << "[flow_rule] warning: '" << cmd << "' failed; the CSV files are complete" << std::endl;
 }
 
 }  // namespace
@@ -291,7 +281,7 @@ std::string run_flow_rule(const canal::CanalParams& p, const FlowRuleSpec& spec,
             << " +- " << num(r.rule.beta_ci95, 2) << ", gamma " << num(r.rule.gamma, 3) << " +- "
             << num(r.rule.gamma_ci95, 2) << " over " << r.rule.n << " steady stages (published: beta "
             << kBetaPouliquen << ", gamma 0)" << std::endl;
-  plot(out);
+  apps_plot::run_script("[flow_rule]", FLOW_RULE_PLOT_SCRIPT, out);
   return path;
 }
 

@@ -11,6 +11,7 @@
 
 #include "checkpoint_file.h"
 #include "build_info.h"
+#include "plot_script.h"
 #include "study.h"
 #include "text_format.h"
 
@@ -302,15 +303,7 @@ void DragStudy::report(const Reduction& r) const {
 }
 
 void DragStudy::plots() const {
-  const std::string script = DRAG_STUDY_PLOT_SCRIPT;
-  if (script.empty() || !std::filesystem::exists(script)) {
-    std::cout << "[drag_study] plot script not found ('" << script << "'): no PNG" << std::endl;
-    return;
-  }
-  const std::string cmd = "/usr/bin/python3 '" + script + "' '" + out_ + "'";
-  if (std::system(cmd.c_str()) != 0)
-    std::cout << "[drag_study] warning: '" << cmd << "' failed; the CSV files are complete"
-              << std::endl;
+  apps_plot::run_script("[drag_study]", DRAG_STUDY_PLOT_SCRIPT, out_);
 }
 
 }  // namespace drag_study

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "checkpoint_file.h"
+#include "plot_script.h"
 #include "study.h"
 #include "text_format.h"
 
@@ -160,17 +161,7 @@ std::string run_sweep(const std::function<void(canal::StudyParameters&)>& apply_
   const fs::path script = fs::path(DRAG_STUDY_PLOT_SCRIPT).parent_path() / "plot_sweep.py";
   canal::StudyParameters q;
   apply_sources(q);
-  if (q.get().plots) {
-    if (fs::exists(script)) {
-      const std::string cmd = "/usr/bin/python3 '" + script.string() + "' '" + out + "'";
-      if (std::system(cmd.c_str()) != 0)
-        std::cout << "[drag_study] warning: '" << cmd << "' failed; summary.csv is complete"
-                  << std::endl;
-    } else {
-      std::cout << "[drag_study] plot script not found ('" << script.string() << "'): no PNG"
-                << std::endl;
-    }
-  }
+  if (q.get().plots) apps_plot::run_script("[drag_study]", script.string(), out, "summary.csv is complete");
   std::cout << "[drag_study] sweep: " << out << "/summary.csv" << std::endl;
   return out + "/summary.csv";
 }

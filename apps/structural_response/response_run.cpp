@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "dem/measure.h"
+#include "plot_script.h"
 #include "response_case.h"
 #include "results_io.h"
 #include "text_format.h"
@@ -124,16 +125,7 @@ RigidRef rigid_reference(const ResponseParams& p, const std::string& out,
 }
 
 void plots(const ResponseParams& p, const std::string& out) {
-  if (!p.plots) return;
-  const std::string script = STRUCTURAL_RESPONSE_PLOT_SCRIPT;
-  if (script.empty() || !fs::exists(script)) {
-    std::cout << "[structural_response] plot script not found ('" << script << "'): no PNG\n";
-    return;
-  }
-  const std::string cmd = "/usr/bin/python3 '" + script + "' '" + out + "'";
-  if (std::system(cmd.c_str()) != 0)
-    std::cout << "[structural_response] warning: '" << cmd << "' failed; the CSV files are complete"
-              << std::endl;
+  if (p.plots) apps_plot::run_script("[structural_response]", STRUCTURAL_RESPONSE_PLOT_SCRIPT, out);
 }
 
 }  // namespace
