@@ -53,6 +53,16 @@ if(Python3_Interpreter_FOUND AND TARGET drag_study)
   set_tests_properties(DragStudyInflowReplay PROPERTIES LABELS app TIMEOUT 600)
 endif()
 
+# scripts/structural_oneway's design sweep over seeds (per plate the median and extremes over the
+# recordings, the utilisations), on a stand-in for structural_response.
+if(Python3_Interpreter_FOUND)
+  add_test(NAME StructuralOnewaySeeds
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/oneway_design_seeds.py
+                   ${PROJECT_SOURCE_DIR}/scripts/structural_oneway
+                   ${CMAKE_CURRENT_BINARY_DIR}/oneway_design_seeds_scratch)
+  set_tests_properties(StructuralOnewaySeeds PROPERTIES LABELS app TIMEOUT 120)
+endif()
+
 # The parameter reference in docs/parameters/ is the apps' own --print-parameters output
 # (scripts/gen_parameter_docs writes it): a declaration changed without regenerating it fails.
 foreach(app drag_study structural_response)
