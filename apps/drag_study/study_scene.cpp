@@ -20,9 +20,6 @@ void DragStudy::setup_scene() {
     if (!(rec.dt > 0))
       throw dem::Error("Time/Inflow file '" + prm_.inflow_file + "' gives no time step");
     prm_.scene.domain_start = rec.section_x;
-    // the engine's default skin is 0.2 x the mean diameter of the grains at setup, and a short
-    // canal starts empty: the nominal one, so that a resumed replay keeps the same lists
-    if (prm_.scene.skin <= 0) prm_.scene.skin = 0.2 * 2 * prm_.scene.radius;
   }
   scene_ = canal::build_canal(prm_.scene);
   auto& sim = *scene_.sim;

@@ -196,6 +196,12 @@ void Simulation::update_uniform_pair() {
     uniform_pair_ = p_.material[0] * int(pairs_.size()) + p_.material[0];
 }
 
+double Simulation::default_skin() const {
+  double rs = 0;
+  for (double r : p_.r) rs += r;
+  return p_.empty() ? 0.0 : 0.2 * 2 * rs / double(p_.size());
+}
+
 void Simulation::setup() {
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     const int m = walls_.walls[w].material;
@@ -207,13 +213,9 @@ void Simulation::setup() {
     }
   }
   check_time_step();
-  if (prm_.skin <= 0) {
-    double rs = 0;
-    for (double r : p_.r) rs += r;
-    skin_ = p_.empty() ? 1e-3 : 0.2 * 2 * rs / double(p_.size());
-  } else {
-    skin_ = prm_.skin;
-  }
+  // the default skin, 0.2 x the mean diameter, is taken from the grains at setup; a scene set up
+  // empty takes it from the grains of its first list build that holds any (rebuild)
+  skin_ = prm_.skin > 0 ? prm_.skin : default_skin();
   choose_kernels();
   walls_.update_active(time_);
   need_rebuild_ = true;
@@ -379,6 +381,7 @@ void Simulation::rebuild() {
     remove_mark_.assign(p_.size(), 0);
     outflow_mark_.assign(p_.size(), 0);
   }
+  if (skin_ <= 0) skin_ = default_skin();  // set up empty: the first grains fix it, once
   double rmax = 0;
   for (double r : p_.r) rmax = std::max(rmax, r);
   const double cutoff = 2 * rmax + skin_;

@@ -261,6 +261,37 @@ TEST(PlaneWall, ContactRecordsExactAcrossThreadCounts) {
 // that rolling needs) a frictional sphere rolls (v = 5/7 g sin(theta) t, r w = v) instead of
 // sliding (v = g sin(theta) t, w = 0). Set up with the grain present and set up empty with the
 // grain added afterwards must give the same motion.
+// The default skin is 0.2 x the mean diameter of the grains at setup; a scene set up empty (an
+// inflow, a hopper filled later) takes it from the grains of its first list build, whatever their
+// size, and a checkpoint keeps it: not a fixed length chosen without grains (1 mm was 5 diameters
+// of these 0.1 mm grains).
+TEST(Insertion, SceneSetUpEmptyTakesItsSkinFromItsFirstGrains) {
+  const double r = 5e-5;
+  auto prm = basic_params(1e-7, Vec3(0, 0, -9.81), 0.01);
+  Simulation sim(prm, single_pair(1e3, 0.5, 500, 30), single_material());
+  sim.setup();
+  EXPECT_EQ(sim.skin(), 0.0);
+  sim.step();
+  sim.add_particle(Vec3(0, 0, 0), Vec3::Zero(), r, 0);
+  sim.add_particle(Vec3(4 * r, 0, 0), Vec3::Zero(), 2 * r, 0);
+  sim.step();
+  EXPECT_DOUBLE_EQ(sim.skin(), 0.2 * 2 * 1.5 * r);
+  sim.add_particle(Vec3(0, 8 * r, 0), Vec3::Zero(), 4 * r, 0);  // later grains change nothing
+  for (int k = 0; k < 10; ++k) sim.step();
+  EXPECT_DOUBLE_EQ(sim.skin(), 0.2 * 2 * 1.5 * r);
+  const std::string path = ::testing::TempDir() + "skin_from_first_grains.ckpt";
+  sim.save_checkpoint(path);
+  Simulation resumed(prm, single_pair(1e3, 0.5, 500, 30), single_material());
+  resumed.load_checkpoint(path);
+  EXPECT_DOUBLE_EQ(resumed.skin(), sim.skin());
+  // set up with grains: their mean diameter at once
+  Simulation filled(prm, single_pair(1e3, 0.5, 500, 30), single_material());
+  filled.add_particle(Vec3(0, 0, 0), Vec3::Zero(), r, 0);
+  filled.add_particle(Vec3(4 * r, 0, 0), Vec3::Zero(), 3 * r, 0);
+  filled.setup();
+  EXPECT_DOUBLE_EQ(filled.skin(), 0.2 * 2 * 2 * r);
+}
+
 TEST(Insertion, GrainAddedAfterSetupGetsItsPairsFriction) {
   const double th = 20 * M_PI / 180, g = 9.81;
   auto roll = [&](bool add_after_setup) {

@@ -46,7 +46,8 @@ struct SimulationParams {
   std::array<bool, 3> periodic{false, false, false};
   bool outflow = false;          ///< particles leaving the domain are removed at the next list
                                  ///< build (else: error)
-  double skin = 0;               ///< Verlet skin (m); <= 0 means 0.2 * mean diameter at setup
+  double skin = 0;               ///< Verlet skin (m); <= 0: 0.2 * mean diameter at setup (set up
+                                 ///< empty: of the grains at the first list build holding any)
   int sort_every = 20;           ///< spatial re-sort every this many list builds (0: never)
   NormalLawKind normal_law = NormalLawKind::WaltonBraun;
   bool track_energy = false;
@@ -131,7 +132,8 @@ class Simulation {
   bool momentum_audit_exact() const { return prm_.sleep_speed <= 0 && !any_fixed_; }
   TimeStepLimit time_step_limit() const;
   long list_builds() const { return builds_; }
-  /// The neighbour skin in use (m): SimulationParams::skin, or the default chosen at setup.
+  /// The neighbour skin in use (m): SimulationParams::skin, or the default chosen at setup (0
+  /// while a scene set up empty holds no grain).
   double skin() const { return skin_; }
   /// Number of sleeping grains (0 unless SimulationParams::sleep_speed > 0).
   std::size_t sleeping_count() const;
@@ -234,7 +236,8 @@ class Simulation {
   double reference_kinetic_ = 0;
   double elastic_bound_ = 0, last_elastic_bound_ = 0;
   double energy_floor_ = 0;  ///< N m g r: scale below which KE jumps are not checked
-  double skin_ = 0;
+  double skin_ = 0;  // 0 only while a scene set up empty has no grains yet
+  double default_skin() const;
   double min_radius_ = 0;  ///< the smallest radius (at the last build)
   std::vector<std::uint8_t> wake_;  ///< set by the pair loop: a sleeper touched by a moving grain
   int uniform_pair_ = -1;  ///< every particle of one material m: m * materials + m (at the last build)
