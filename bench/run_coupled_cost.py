@@ -20,6 +20,10 @@ usage: bench/run_coupled_cost.py --binary B --rigid DIR --coupled DIR --rigid-do
            --t0 T0 --t1 T1 [--recording interface_loads.bin] [--pairs 3] [--cpus 0,1]
            [--threads 2] --json OUT
            -- <the run's own options: --preset paper --set ... (without --output, --resume)>
+       bench/run_coupled_cost.py --merge COST_JSON SUMMARY_JSON OUT_JSON
+           (the run's summary.json with the measured coupled_over_rigid_wall_time added: the
+           run's own two wall times are not comparable when it ran on a shared machine or in
+           pieces)
 """
 import argparse
 import json
@@ -76,8 +80,27 @@ def run_case(args, extra, kind, scratch):
             "sim_t0_s": first[1], "sim_t1_s": last[1]}
 
 
+def merge(cost_path, summary_path, out_path):
+    cost = json.load(open(cost_path))
+    summary = json.load(open(summary_path))
+    summary["coupled_over_rigid_wall_time"] = cost["coupled_over_rigid_wall_time"]
+    summary["coupled_over_rigid_wall_time_pairs"] = cost["ratios"]
+    summary["coupled_over_rigid_wall_time_source"] = (
+        "%s: back to back over t = %g-%g s, %d threads on CPUs %s" % (
+            os.path.basename(cost_path), cost["sim_interval_s"][0], cost["sim_interval_s"][1],
+            cost["threads"], cost["cpus"]))
+    with open(out_path, "w") as f:
+        json.dump(summary, f, indent=2)
+        f.write("\n")
+
+
 def main():
     argv = sys.argv[1:]
+    if argv[:1] == ["--merge"]:
+        if len(argv) != 4:
+            sys.exit("usage: bench/run_coupled_cost.py --merge COST_JSON SUMMARY_JSON OUT_JSON")
+        merge(*argv[1:])
+        return 0
     extra = []
     if "--" in argv:
         k = argv.index("--")
