@@ -18,40 +18,31 @@ endif()
 aval_add_test(NAME app_test_bad_inputs SOURCES test_bad_inputs.cpp
               LIBS study_parameters dem LABELS app)
 
+find_package(Python3 COMPONENTS Interpreter)
+# A script test of the drag study: <script> <the drag_study binary> <a scratch folder of its own>;
+# further arguments are test properties.
+function(drag_study_script_test name script)
+  if(Python3_Interpreter_FOUND AND TARGET drag_study)
+    add_test(NAME ${name}
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/${script}
+                     $<TARGET_FILE:drag_study> ${CMAKE_CURRENT_BINARY_DIR}/${name}_scratch)
+    set_tests_properties(${name} PROPERTIES LABELS app TIMEOUT 600 ${ARGN})
+  endif()
+endfunction()
+
 # Kill and resume: the drag study killed with SIGKILL at random moments, resumed, ends with the
 # uninterrupted run's results bitwise (2 threads); no output file is ever half written.
-find_package(Python3 COMPONENTS Interpreter)
-if(Python3_Interpreter_FOUND AND TARGET drag_study)
-  add_test(NAME KillAndResumeDragStudy
-           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/kill_resume.py
-                   $<TARGET_FILE:drag_study> ${CMAKE_CURRENT_BINARY_DIR}/kill_resume_scratch)
-  set_tests_properties(KillAndResumeDragStudy PROPERTIES LABELS app TIMEOUT 600 RUN_SERIAL TRUE)
-endif()
+drag_study_script_test(KillAndResumeDragStudy kill_resume.py RUN_SERIAL TRUE)
 
 # A bad input never touches an earlier results folder (each refused, named, every file kept).
-if(Python3_Interpreter_FOUND AND TARGET drag_study)
-  add_test(NAME BadInputKeepsEarlierResults
-           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_keeps_results.py
-                   $<TARGET_FILE:drag_study> ${CMAKE_CURRENT_BINARY_DIR}/bad_input_scratch)
-  set_tests_properties(BadInputKeepsEarlierResults PROPERTIES LABELS app TIMEOUT 600)
-endif()
+drag_study_script_test(BadInputKeepsEarlierResults bad_input_keeps_results.py)
 
 # The obstacle sweep (fig. 9): cases from one deposit, summary.csv, resume, a bad height refused.
-if(Python3_Interpreter_FOUND AND TARGET drag_study)
-  add_test(NAME DragStudySweep
-           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/sweep_resume.py
-                   $<TARGET_FILE:drag_study> ${CMAKE_CURRENT_BINARY_DIR}/sweep_scratch)
-  set_tests_properties(DragStudySweep PROPERTIES LABELS app TIMEOUT 600)
-endif()
+drag_study_script_test(DragStudySweep sweep_resume.py)
 
 # The inflow record and replay in the drag study: every grain enters, the load and h_top of the
 # recorded run, a killed replay resumed to the same summary, the refusals.
-if(Python3_Interpreter_FOUND AND TARGET drag_study)
-  add_test(NAME DragStudyInflowReplay
-           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/inflow_replay.py
-                   $<TARGET_FILE:drag_study> ${CMAKE_CURRENT_BINARY_DIR}/inflow_replay_scratch)
-  set_tests_properties(DragStudyInflowReplay PROPERTIES LABELS app TIMEOUT 600)
-endif()
+drag_study_script_test(DragStudyInflowReplay inflow_replay.py)
 
 # scripts/structural_oneway's design sweep over seeds (per plate the median and extremes over the
 # recordings, the utilisations), on a stand-in for structural_response.
