@@ -197,6 +197,7 @@ void kick_lanes(const KickArgs& a, std::size_t b, std::size_t e, KickSums& s) {
 /// evaluation to add to.
 template <bool Second, bool First>
 void kick_range(const KickArgs& a, std::size_t b, std::size_t e, KickSums& s) {
+  if (b >= e) return;  // nothing to move (and an empty store has no arrays to point into)
   const int key = (a.rot ? 4 : 0) + (a.motion ? 2 : 0) + (a.energy ? 1 : 0);  // per range
   switch (key) {
     case 0: return kick_lanes<Second, First, false, false, false>(a, b, e, s);
