@@ -11,6 +11,7 @@ add_library(structure STATIC
   src/mesh.cpp
   src/elastic_obstacle.cpp
   src/spd_factorization.cpp
+  src/shared_pattern_products.cpp
   src/loads.cpp
   src/modal_analysis.cpp
   src/stress_recovery.cpp
@@ -25,3 +26,6 @@ find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 # OpenMP: the stress recovery's components and the coupled interval's concurrent tasks
 target_link_libraries(structure PRIVATE Eigen3::Eigen ${CHOLMOD_LIBRARY} PUBLIC OpenMP::OpenMP_CXX)
 set_target_properties(structure PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# the fused products equal deal.II's vmult bit for bit only without fused multiply-adds
+set_source_files_properties(src/shared_pattern_products.cpp PROPERTIES COMPILE_OPTIONS
+                            -ffp-contract=off)

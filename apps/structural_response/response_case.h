@@ -180,9 +180,13 @@ class ResponseCase {
   CaseState st_;
   canal::MassBalance mass_;
   const dem::Wall* obstacle_wall_ = nullptr;
-  // the hot-spot stress of the last coupled interval (0 before the coupling starts: the plate is
-  // at rest; a resumed run advances one interval before it samples)
-  double last_hot_spot_ = 0;
+  // the stress envelope (every coupled interval's new state, once): the state an interval starts
+  // from is folded in beside that interval's structure step, from a copy of its displacement;
+  // envelope_pending_: the current state is not in the envelope yet (flush_envelope folds it in
+  // before anything reads or saves the envelope: a snapshot, a checkpoint, the reduction)
+  bool envelope_pending_ = false;
+  dealii::Vector<double> envelope_u_;
+  void flush_envelope();
   std::chrono::steady_clock::time_point last_checkpoint_, last_progress_;
   long steps_at_start_ = 0;
 };

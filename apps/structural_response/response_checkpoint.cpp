@@ -172,6 +172,7 @@ void load_case(const std::string& dir, const std::string& prm_text, const std::s
 }
 
 void ResponseCase::save_checkpoint() {
+  flush_envelope();  // the plate's state carries the envelope
   st_.mass_of_id = mass_.mass_of_id;
   st_.present = mass_.present;
   st_.mb_inserted = mass_.inserted(), st_.mb_removed = mass_.removed();

@@ -6,6 +6,7 @@
 //   3. the reduction (response_reduction.cpp) after the final checkpoint.
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 
@@ -68,9 +69,15 @@ void ResponseCase::advance() {
   dem::Simulation& sim = *scene_.sim;
   if (coupler_) {
     const double t0 = plate_->time();
-    // the recovered stress's peak and envelope, every interval, beside the trial step
-    const coupling::IntervalResult r = coupler_->advance(
-        [this] { last_hot_spot_ = plate_->update_stress_envelope().hot_spot; });
+    // the recovered stress's envelope of the state this interval starts from (the previous
+    // interval's result), every interval, beside this interval's structure step
+    std::function<void()> envelope;
+    if (envelope_pending_) {
+      envelope_u_ = plate_->displacement();
+      envelope = [this, t0] { plate_->update_stress_envelope(envelope_u_, t0); };
+    }
+    const coupling::IntervalResult r = coupler_->advance(envelope);
+    envelope_pending_ = true;
     if (recorder_.is_open()) recorder_.append(t0, coupler_->last_impulse());
     bins_.add(coupler_->last_impulse(), H_, flow_t());
     // for the surface traction series (mean since the last snapshot)
@@ -97,6 +104,12 @@ void ResponseCase::advance() {
     sim.step();
     if (obstacle_wall_) on_step(*obstacle_wall_);
   }
+}
+
+void ResponseCase::flush_envelope() {
+  if (!plate_ || !envelope_pending_) return;
+  plate_->update_stress_envelope();
+  envelope_pending_ = false;
 }
 
 // every DEM step of the flow: impulse and peak of the grains' force on the obstacle

@@ -57,7 +57,7 @@ void ResponseCase::sample() {
     vm = pk.von_mises;
     if (vm > st_.peak_vm.von_mises) st_.peak_vm = pk, st_.peak_vm_t = flow_t();
     nominal = plate_->nominal_root_stress();
-    hot_spot = last_hot_spot_;
+    hot_spot = plate_->clamp_stress().hot_spot;  // the current state's (every sample)
   }
   S.rx.push_back(R.x()), S.ry.push_back(R.y()), S.rz.push_back(R.z());
   S.ux.push_back(u.x()), S.uy.push_back(u.y()), S.uz.push_back(u.z());
@@ -70,6 +70,7 @@ void ResponseCase::sample() {
 
 void ResponseCase::snapshot() {
   dem::Simulation& sim = *scene_.sim;
+  flush_envelope();  // the VTU holds the envelope fields
   sim.update_contact_counts();
   const int k = int(st_.vtk_particles.size());
   char name[64];

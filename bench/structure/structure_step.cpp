@@ -57,10 +57,12 @@ void bench(const char* name, structure::Parameters prm, double dt) {
     o.trial_displacement(dt, load, u_next);
   });
   const double envelope = median_cost([&] { o.update_stress_envelope(); });
+  structure::NodalStress nodal;
+  const double recovery = median_cost([&] { o.stress_recovery().recover(o.displacement(), nodal); });
   std::printf("%-28s %7u DoFs  first step (factorization) %8.4f s  step %8.3f ms  trial step "
-              "%8.3f ms  step + trial step %8.3f ms  stress envelope %8.3f ms (medians of 5)\n",
+              "%8.3f ms  step + trial step %8.3f ms  stress envelope %8.3f ms (its recovery %8.3f ms) (medians of 5)\n",
               name, o.n_dofs(), factorize, 1e3 * step, 1e3 * trial, 1e3 * interval,
-              1e3 * envelope);
+              1e3 * envelope, 1e3 * recovery);
 }
 
 }  // namespace

@@ -81,14 +81,47 @@ IntervalResult CoupledSolver::advance(const std::function<void()>& beside) {
     impulse_.add_step(w.contacts, surface_, sim_.walls().meshes[std::size_t(w.index)], dt);
     if (observer_) observer_(sim_, w);
   }
-  // the load J / H: the structure's step (grains first) or its second half kick (synchronous)
+  // the load J / H: the structure's step (grains first) or its second half kick (synchronous),
+  // then the wall's motion for the next interval
   impulse_.apply_to(obstacle_, surface_, H);
-  if (synchronous)
-    obstacle_.apply_load_change(H);
-  else
-    obstacle_.do_timestep(H);
-  ++intervals_;
   IntervalResult r;
+  auto structure_part = [&] {
+    if (synchronous) {
+      obstacle_.apply_load_change(H);
+    } else {
+      obstacle_.do_timestep(H);
+      hand_back_surface_motion(r);
+    }
+  };
+  if (beside) {
+    // the caller's work beside the structure's: a task that the team's second thread takes;
+    // the structure's sparse products and the caller's are row-block tasks either thread may
+    // take, so the two threads share all of it; an exception is rethrown here
+    std::exception_ptr error[2];
+#pragma omp parallel num_threads(2) if (omp_get_max_threads() > 1)
+#pragma omp single
+    {
+#pragma omp task shared(error, beside)
+      {
+        try {
+          beside();
+        } catch (...) {
+          error[1] = std::current_exception();
+        }
+      }
+      try {
+        structure_part();
+      } catch (...) {
+        error[0] = std::current_exception();
+      }
+#pragma omp taskwait
+    }
+    for (const auto& e : error)
+      if (e) std::rethrow_exception(e);
+  } else {
+    structure_part();
+  }
+  ++intervals_;
   r.time = sim_.time();
   r.mean_force = impulse_.impulse() / H;
   r.max_contacts = impulse_.max_contacts();
@@ -99,35 +132,6 @@ IntervalResult CoupledSolver::advance(const std::function<void()>& beside) {
   update_balance();
   if (synchronous)
     r.interface_gap = interface_gap();  // round-off: the wall is where the structure is
-  if (prm_.motion == WallMotion::trial_step && beside) {
-    // the trial step (reads the structure, writes the wall) beside the caller's work (reads
-    // the structure): two threads that share no written data; an exception is rethrown here
-    std::exception_ptr error[2];
-#pragma omp parallel sections num_threads(2) if (omp_get_max_threads() > 1)
-    {
-#pragma omp section
-      {
-        try {
-          hand_back_surface_motion(r);
-        } catch (...) {
-          error[0] = std::current_exception();
-        }
-      }
-#pragma omp section
-      {
-        try {
-          beside();
-        } catch (...) {
-          error[1] = std::current_exception();
-        }
-      }
-    }
-    for (const auto& e : error)
-      if (e) std::rethrow_exception(e);
-    return r;
-  }
-  if (!synchronous) hand_back_surface_motion(r);
-  if (beside) beside();
   return r;
 }
 

@@ -47,6 +47,7 @@ namespace structure
     make_grid();
     setup_system();
     assemble_system();
+    stiffness_and_mass.set({&stiffness_matrix, &mass_matrix});
     setup_surface();
     const double E = prm.material.youngs_modulus, nu = prm.material.poisson_ratio;
     recovery_.setup(dof_handler_, mapping, stress_strain_tensor(lame_lambda(E, nu), shear_modulus(E, nu)),
@@ -378,33 +379,60 @@ namespace structure
     update_surface();
   }
 
-  void
-  ElasticObstacle::step_increments(double h, const Vector<double> &load, Vector<double> &du,
-                                   Vector<double> &v_new, Vector<double> &a_new) const
+  double
+  ElasticObstacle::compute_load_free_rhs(double h, const Vector<double> *v_f) const
   {
     const double am = scheme.alpha_m, af = scheme.alpha_f, be = scheme.beta, ga = scheme.gamma;
     const double aR = prm.rayleigh_mass, bR = prm.rayleigh_stiffness;
     const unsigned int n = displacement_.size();
+    Vector<double> v_star(velocity_);
+    v_star.add((1.0 - af) * (1.0 - ga) * h, acceleration_);
+    Vector<double> y(displacement_);
+    y.add((1.0 - af) * h, velocity_, (1.0 - af) * (0.5 - be) * h * h, acceleration_);
+    y.add(bR, v_star);
+    Vector<double> x(acceleration_);
+    x *= am;
+    x.add(aR, v_star);
+    Vector<double> Ky(n), Mx(n), Kv, Mv;
+    // one pass over the shared pattern: K y, M x and, for the damping audit, K v_f, M v_f
+    std::vector<SharedPatternMatrices::Product> products = {{0, y.begin(), Ky.begin()},
+                                                            {1, x.begin(), Mx.begin()}};
+    if (v_f && bR > 0.0)
+      Kv.reinit(n), products.push_back({0, v_f->begin(), Kv.begin()});
+    if (v_f && aR > 0.0)
+      Mv.reinit(n), products.push_back({1, v_f->begin(), Mv.begin()});
+    stiffness_and_mass.vmult(products);
+    load_free_rhs.reinit(n, true);
+    for (unsigned int i = 0; i < n; ++i)
+      load_free_rhs[i] = -Ky[i] - Mx[i];
+    load_free_version = state_version;
+    load_free_dt      = h;
+    // v_f . C v_f, each quadratic form summed row by row as SparseMatrix::matrix_norm_square does
+    double damping = 0.0;
+    if (v_f && (aR > 0.0 || bR > 0.0))
+      {
+        double vMv = 0.0, vKv = 0.0;
+        for (unsigned int i = 0; i < n; ++i)
+          {
+            if (aR > 0.0)
+              vMv += (*v_f)[i] * Mv[i];
+            if (bR > 0.0)
+              vKv += (*v_f)[i] * Kv[i];
+          }
+        damping = (aR > 0.0 ? aR * vMv : 0.0) + (bR > 0.0 ? bR * vKv : 0.0);
+      }
+    return damping;
+  }
+
+  void
+  ElasticObstacle::step_increments(double h, const Vector<double> &load, Vector<double> &du,
+                                   Vector<double> &v_new, Vector<double> &a_new) const
+  {
+    const double be = scheme.beta, ga = scheme.gamma;
 
     // S a_{n+1} = F - M x - K y (header); -(K y + M x) kept for the next call at this state and h
     if (load_free_version != state_version || load_free_dt != h)
-      {
-        Vector<double> v_star(velocity_);
-        v_star.add((1.0 - af) * (1.0 - ga) * h, acceleration_);
-        Vector<double> y(displacement_);
-        y.add((1.0 - af) * h, velocity_, (1.0 - af) * (0.5 - be) * h * h, acceleration_);
-        y.add(bR, v_star);
-        Vector<double> x(acceleration_);
-        x *= am;
-        x.add(aR, v_star);
-        Vector<double> Mx(n);
-        load_free_rhs.reinit(n);
-        stiffness_matrix.vmult(load_free_rhs, y);
-        mass_matrix.vmult(Mx, x);
-        load_free_rhs.sadd(-1.0, -1.0, Mx);
-        load_free_version = state_version;
-        load_free_dt      = h;
-      }
+      compute_load_free_rhs(h, nullptr);
     a_new = load_free_rhs;
     a_new += load;
     zero_clamped(a_new);
@@ -477,16 +505,16 @@ namespace structure
         add_clamp_force(k, r);
       }
 
-    // energy audit: external work F . du, dissipation h v_f . C v_f
+    // energy audit: external work F . du (dissipation h v_f . C v_f below)
     work_external += load_vector * du;
-    if (aR > 0.0 || bR > 0.0)
-      work_damping += h * ((aR > 0.0 ? aR * mass_matrix.matrix_norm_square(v_f) : 0.0) +
-                           (bR > 0.0 ? bR * stiffness_matrix.matrix_norm_square(v_f) : 0.0));
 
     displacement_ += du;
     velocity_     = v_new;
     acceleration_ = a_new;
     ++state_version;
+    // the next step's load-free right-hand side at this h (the trial step and the next step
+    // reuse it) in the same pass over K and M as the damping audit's K v_f, M v_f
+    work_damping += h * compute_load_free_rhs(h, &v_f);
     last_dt       = h;
     current_time += h;
     update_surface();

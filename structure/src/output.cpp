@@ -11,6 +11,7 @@
 #include <deal.II/numerics/data_postprocessor.h>
 
 #include <filesystem>
+#include <stdexcept>
 #include <iomanip>
 #include <sstream>
 
@@ -192,9 +193,20 @@ namespace structure
   ClampStress
   ElasticObstacle::update_stress_envelope()
   {
-    const NodalStress s     = recovered_stress();
+    return update_stress_envelope(displacement_, current_time);
+  }
+
+  ClampStress
+  ElasticObstacle::update_stress_envelope(const Vector<double> &u, double t)
+  {
+    if (u.size() != displacement_.size())
+      throw std::invalid_argument("structure: update_stress_envelope: the displacement has " +
+                                  std::to_string(u.size()) + " entries, the obstacle " +
+                                  std::to_string(displacement_.size()) + " DoFs");
+    NodalStress s;
+    recovery_.recover(u, s);
     const ClampStress clamp = recovery_.clamp_stress(s);
-    envelope_.update(s, clamp, current_time, recovery_.support_points());
+    envelope_.update(s, clamp, t, recovery_.support_points());
     return clamp;
   }
 

@@ -140,6 +140,8 @@ namespace structure
       }
     // simplicial: recover() solves the six components on several threads at once
     mass_solver.factorize(mass, "mass matrix of the stress recovery", SpdMethod::simplicial);
+    stress_operators.set({&stress_operator[0], &stress_operator[1], &stress_operator[2],
+                          &stress_operator[3], &stress_operator[4], &stress_operator[5]});
 
     // hot-spot read-outs: upstream face (x = x_front), then downstream (x_front + t), n_across
     // points from one side to the other, at 0.4 t and 1.0 t above the clamp (unrotated box)
@@ -161,13 +163,25 @@ namespace structure
   {
     // the six components are independent (each its own product and solve, the same arithmetic
     // on any thread): split over the OpenMP threads unless the caller is already parallel
+    std::vector<SharedPatternMatrices::Product> products;
     for (unsigned int c = 0; c < 6; ++c)
-      out.s[c].reinit(scalar_dofs.n_dofs());
-#pragma omp parallel for schedule(static) if (omp_get_max_threads() > 1 && !omp_in_parallel())
-    for (int c = 0; c < 6; ++c)
       {
-        stress_operator[c].vmult(out.s[c], u);
-        mass_solver.solve(out.s[c]);
+        out.s[c].reinit(scalar_dofs.n_dofs(), true);
+        products.push_back({c, u.begin(), out.s[c].begin()});
+      }
+    stress_operators.vmult(products);
+    if (omp_in_parallel())
+      {
+        // shared: a task's variables are otherwise firstprivate copies
+#pragma omp taskloop grainsize(1) shared(out)
+        for (int c = 0; c < 6; ++c)
+          mass_solver.solve(out.s[c]);
+      }
+    else
+      {
+#pragma omp parallel for schedule(static) if (omp_get_max_threads() > 1)
+        for (int c = 0; c < 6; ++c)
+          mass_solver.solve(out.s[c]);
       }
   }
 

@@ -29,6 +29,7 @@
 
 #include <deal.II/base/function.h>
 #include <deal.II/fe/fe_q.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
 #include <deal.II/fe/fe_system.h>
 #include <deal.II/numerics/vector_tools.h>
 
@@ -37,6 +38,8 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <string>
+#include <utility>
 
 namespace
 {
@@ -371,4 +374,98 @@ TEST(SpdFactorization, BothMethodsSolveAndRefuseIndefiniteMatrices)
           EXPECT_NE(std::string(e.what()).find("test matrix"), std::string::npos) << e.what();
         }
     }
+}
+
+namespace
+{
+  // two matrices of one random pattern (rows x cols, about per_row entries a row), entries and
+  // sources spread over several decades so that any change of summation order or rounding shows
+  struct RandomPair
+  {
+    dealii::SparsityPattern      pattern;
+    dealii::SparseMatrix<double> A, B;
+    RandomPair(unsigned int rows, unsigned int cols, unsigned int per_row)
+    {
+      dealii::DynamicSparsityPattern dsp(rows, cols);
+      unsigned long                  seed = 12345;
+      auto next = [&seed] { return (seed = seed * 6364136223846793005UL + 1442695040888963407UL) >> 33; };
+      for (unsigned int i = 0; i < rows; ++i)
+        for (unsigned int k = 0; k < per_row; ++k)
+          dsp.add(i, unsigned(next() % cols));
+      pattern.copy_from(dsp);
+      A.reinit(pattern), B.reinit(pattern);
+      for (unsigned int i = 0; i < rows; ++i)
+        for (auto it = A.begin(i); it != A.end(i); ++it)
+          it->value() = (double(next() % 2001) - 1000.0) * std::pow(10.0, double(next() % 7) - 3.0);
+      for (unsigned int i = 0; i < rows; ++i)
+        for (auto it = B.begin(i); it != B.end(i); ++it)
+          it->value() = std::sin(double(next() % 100000)) * 1e-3;
+    }
+  };
+
+  dealii::Vector<double> source(unsigned int n, double phase)
+  {
+    dealii::Vector<double> x(n);
+    for (unsigned int i = 0; i < n; ++i)
+      x[i] = std::sin(phase + 0.37 * i) * std::pow(10.0, double(i % 5) - 2.0);
+    return x;
+  }
+} // namespace
+
+// The fused products of SharedPatternMatrices are deal.II's vmult bit for bit, on one thread, on
+// two, and as tasks inside a team (the coupled interval's way), for a square and a rectangular
+// pattern; bad calls are refused.
+TEST(SharedPatternMatrices, FusedProductsAreVmultBitForBit)
+{
+  for (const auto &shape : {std::pair<unsigned, unsigned>{600, 600}, {300, 900}})
+    {
+      const unsigned int rows = shape.first, cols = shape.second;
+      const RandomPair m(rows, cols, 40);
+      SharedPatternMatrices fused;
+      fused.set({&m.A, &m.B});
+      ASSERT_EQ(fused.m(), rows);
+      ASSERT_EQ(fused.n(), cols);
+      const dealii::Vector<double> x0 = source(cols, 0.1), x1 = source(cols, 2.3),
+                                   x2 = source(cols, 4.0);
+      dealii::Vector<double> ref0(rows), ref1(rows), ref2(rows);
+      m.A.vmult(ref0, x0), m.B.vmult(ref1, x1), m.A.vmult(ref2, x2);
+      auto check = [&](const char *how) {
+        dealii::Vector<double> y0(rows), y1(rows), y2(rows);
+        auto run = [&] {
+          fused.vmult({{0, x0.begin(), y0.begin()}, {1, x1.begin(), y1.begin()},
+                       {0, x2.begin(), y2.begin()}});
+        };
+        if (std::string(how) == "tasks")
+          {
+#pragma omp parallel num_threads(2)
+#pragma omp single
+            run();
+          }
+        else
+          run();
+        for (unsigned int i = 0; i < rows; ++i)
+          {
+            ASSERT_EQ(y0[i], ref0[i]) << how << " row " << i;
+            ASSERT_EQ(y1[i], ref1[i]) << how << " row " << i;
+            ASSERT_EQ(y2[i], ref2[i]) << how << " row " << i;
+          }
+      };
+      const int before = omp_get_max_threads();
+      omp_set_num_threads(1);
+      check("one thread");
+      omp_set_num_threads(2);
+      check("two threads");
+      check("tasks");
+      omp_set_num_threads(before);
+      EXPECT_GT(ref0.l2_norm(), 0.0);
+    }
+  const RandomPair a(50, 50, 5), b(50, 50, 5);
+  SharedPatternMatrices fused;
+  EXPECT_THROW(fused.set({&a.A, &b.A}), std::invalid_argument);  // two patterns
+  EXPECT_THROW(fused.set({}), std::invalid_argument);
+  fused.set({&a.A});
+  dealii::Vector<double> x(50), y(50);
+  EXPECT_THROW(fused.vmult({{1, x.begin(), y.begin()}}), std::invalid_argument);  // no matrix 1
+  EXPECT_THROW(fused.vmult(std::vector<SharedPatternMatrices::Product>(9, {0, x.begin(), y.begin()})),
+               std::invalid_argument);
 }

@@ -148,10 +148,12 @@ class CoupledSolver {
                 const CouplingParams& prm);
 
   /// One interval: n DEM steps, impulse accumulated, one structure step, surface motion back.
-  /// `beside` (optional) is work on the structure's new state (e.g. its stress envelope) that
-  /// may read the structure but must not change its state or loads: with the trial-step motion
-  /// it runs while the trial step is solved, on a second OpenMP thread when there is one (the
-  /// DEM's threads wait there otherwise), else after it; the results are the same either way.
+  /// `beside` (optional) is the caller's work that runs while the structure steps and the wall's
+  /// next motion is solved, on a second OpenMP thread when there is one (the DEM's threads wait
+  /// there otherwise), else one after the other: it must not read the structure's state or loads (they
+  /// change meanwhile; take what it needs before the call, e.g. a copy of the displacement whose
+  /// stress envelope it computes, ElasticObstacle::update_stress_envelope(u, t)) and must not
+  /// write what the structure or the grains read; the results are the same either way.
   IntervalResult advance(const std::function<void()>& beside = {});
   /// advance() until the DEM time reaches t (s).
   void run_until(double t);

@@ -56,6 +56,7 @@
 #include <structure/modal_analysis.h>
 #include <structure/parameters.h>
 #include <structure/spd_factorization.h>
+#include <structure/shared_pattern_products.h>
 #include <structure/stress_recovery.h>
 #include <structure/surface.h>
 
@@ -205,6 +206,11 @@ namespace structure
     /// Folds the current recovered stress into the envelope (every coupling interval; a
     /// recovery costs six products and six back-substitutions) and returns the clamp stress.
     ClampStress update_stress_envelope();
+    /// The same for a displacement u of this obstacle's DoFs at time t (s) instead of the
+    /// current state: reads nothing of the state but its size and writes only the envelope, so
+    /// it may run while the obstacle steps (the coupled interval's concurrent work, on a copy of
+    /// the displacement taken before the step); std::invalid_argument for a size mismatch.
+    ClampStress update_stress_envelope(const dealii::Vector<double> &u, double t);
     const StressEnvelope &stress_envelope() const { return envelope_; }
     const StressRecovery &stress_recovery() const { return recovery_; }
 
@@ -239,6 +245,9 @@ namespace structure
     void step_increments(double h, const dealii::Vector<double> &load,
                          dealii::Vector<double> &du, dealii::Vector<double> &v_new,
                          dealii::Vector<double> &a_new) const;
+    /// load_free_rhs = -(K y + M x) of the current state at the step h (header), cached; with
+    /// v_f also v_f . C v_f (returned; 0 without) from the same pass over K and M
+    double compute_load_free_rhs(double h, const dealii::Vector<double> *v_f) const;
     void assemble_load_vector();
     void update_reaction(const dealii::Vector<double> &residual);
     void add_clamp_force(unsigned int k, double r); // r on clamped DoF k: reaction and moment
@@ -258,6 +267,7 @@ namespace structure
     dealii::SparseMatrix<double> mass_matrix;      // unconstrained
     dealii::SparseMatrix<double> stiffness_matrix; // unconstrained
     dealii::SparseMatrix<double> effective_matrix; // S, clamped rows/columns eliminated
+    SharedPatternMatrices        stiffness_and_mass; // K, M entries for the fused products
     SpdFactorization             effective_solver;
     SpdFactorization             static_solver;    // K, clamped
     SpdFactorization             mass_solver;      // M, clamped

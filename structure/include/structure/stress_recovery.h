@@ -27,6 +27,7 @@
 #pragma once
 
 #include <structure/parameters.h>
+#include <structure/shared_pattern_products.h>
 #include <structure/spd_factorization.h>
 
 #include <deal.II/base/point.h>
@@ -82,7 +83,9 @@ namespace structure
     void setup(const dealii::DoFHandler<3> &vector_dofs, const dealii::MappingQ1<3> &mapping,
                const dealii::SymmetricTensor<4, 3> &C, const Geometry &geometry);
 
-    /// Nodal stress of the displacement u (vector DoFs).
+    /// Nodal stress of the displacement u (vector DoFs): the six products B_c u in one pass,
+    /// then the six solves; on the OpenMP threads (rows, then components) when called outside
+    /// a parallel region, as tasks of the enclosing team inside one.
     void recover(const dealii::Vector<double> &u, NodalStress &out) const;
     /// Probe of the recovered field at p (reference configuration); std::invalid_argument when
     /// p lies outside the obstacle.
@@ -101,6 +104,7 @@ namespace structure
     dealii::SparsityPattern      mass_pattern, coupling_pattern;
     dealii::SparseMatrix<double> mass;
     std::array<dealii::SparseMatrix<double>, 6> stress_operator; // B_c
+    SharedPatternMatrices        stress_operators;                // B_c's entries, one pass for all six
     SpdFactorization             mass_solver;
     std::vector<StressProbe>     probe_04t, probe_10t; // upstream face, then downstream
     std::vector<dealii::Point<3>> clamp_line_points;
