@@ -24,6 +24,9 @@ usage: bench/run_coupled_cost.py --binary B --rigid DIR --coupled DIR --rigid-do
            --t0 T0 --t1 T1 [--recording interface_loads.bin] [--pairs 3] [--cpus 0,1]
            [--threads 2] [--standalone [--rigid-set S]... [--coupled-set S]...] --json OUT
            -- <the run's own options: --preset paper --set ... (without --output, --resume)>
+       bench/run_coupled_cost.py --combine OUT_JSON RUN_JSON...
+           (several calls' results on one binary, e.g. --pairs 1 alternated with another
+           build's, as one: every pair, the medians over all)
        bench/run_coupled_cost.py --merge COST_JSON SUMMARY_JSON OUT_JSON
            (the run's summary.json with the measured coupled_over_rigid_wall_time added: the
            run's own two wall times are not comparable when it ran on a shared machine or in
@@ -103,8 +106,43 @@ def merge(cost_path, summary_path, out_path):
         f.write("\n")
 
 
+def combine(out_path, in_paths):
+    """One result from several runs of this script on the same binary, options and interval
+    (e.g. calls with --pairs 1 alternated with another build's): every pair kept, renumbered,
+    the medians over all of them."""
+    parts = [json.load(open(p)) for p in in_paths]
+    keys = ("binary", "options", "sim_interval_s", "cpus", "threads", "standalone", "rigid_set",
+            "coupled_set")
+    for p, d in zip(in_paths[1:], parts[1:]):
+        for k in keys:
+            if d[k] != parts[0][k]:
+                sys.exit("--combine: %s differs from %s in %s" % (p, in_paths[0], k))
+    runs, ratios = [], []
+    for d in parts:
+        base = len(ratios)
+        for r in d["runs"]:
+            runs.append(dict(r, pair=base + r["pair"]))
+        ratios += d["ratios"]
+    res = {k: parts[0][k] for k in keys}
+    res.update({"coupled_over_rigid_wall_time": statistics.median(ratios), "ratios": ratios,
+                "rigid_steps_per_s_median": statistics.median(
+                    r["steps_per_s"] for r in runs if r["case"] == "rigid"),
+                "coupled_steps_per_s_median": statistics.median(
+                    r["steps_per_s"] for r in runs if r["case"] == "elastic"),
+                "combined_from": [os.path.basename(p) for p in in_paths], "runs": runs})
+    with open(out_path, "w") as f:
+        json.dump(res, f, indent=1)
+    print("[run_coupled_cost] combined %d pairs: median %.3f" % (len(ratios),
+                                                                 res["coupled_over_rigid_wall_time"]))
+
+
 def main():
     argv = sys.argv[1:]
+    if argv[:1] == ["--combine"]:
+        if len(argv) < 3:
+            sys.exit("usage: bench/run_coupled_cost.py --combine OUT_JSON RUN_JSON...")
+        combine(argv[1], argv[2:])
+        return 0
     if argv[:1] == ["--merge"]:
         if len(argv) != 4:
             sys.exit("usage: bench/run_coupled_cost.py --merge COST_JSON SUMMARY_JSON OUT_JSON")

@@ -1,15 +1,19 @@
-// Cost of the structure's time step (ElasticObstacle::do_timestep: two sparse products, one
-// right-hand side, one sparse Cholesky back-substitution) and of its factorization, for the
-// coupled app's plate (4 x 4 cm x 5 mm aluminium, Q2) at refinements 0, 1, 2 and the structure
-// tests' post. Prints per case: DoFs, factorization (s), median step (ms) over 5 repeats of 50
-// steps under a point load, and the two other per-interval costs of the coupled app: the trial
-// step of the default wall motion (ElasticObstacle::trial_displacement: the same products and
-// back-substitution, no update; repeated from one state, so its products are computed once), the
-// coupled interval's pair of a step and a trial step (the step reusing the trial's products) and
-// the stress envelope's update (update_stress_envelope: six
-// sparse products and six back-substitutions of the recovery, the nodal von Mises and principal
-// stresses, the 18 hot-spot read-outs). A benchmark, not a test: run it alone, pinned
-// (taskset -c 0); an optional argument sets the finest refinement (default 2).
+// Cost of the structure's time step (ElasticObstacle::do_timestep: one sparse Cholesky
+// back-substitution, then the next step's load-free right-hand side -(K y + M x) and the damping
+// audit's K v_f in one fused pass over K and M) and of its factorization, for the coupled app's
+// plate (4 x 4 cm x 5 mm aluminium, Q2) at refinements 0, 1, 2 and the structure tests' post.
+// Prints per case: DoFs, factorization (s), median step (ms) over 5 repeats of 50 steps under a
+// point load, and the other per-interval costs of the coupled app: the trial step of the default
+// wall motion (ElasticObstacle::trial_displacement from the state the step left: its products
+// are the step's, so one back-substitution), the coupled interval's pair of a step and a trial
+// step, the stress envelope's update (update_stress_envelope: the recovery's six sparse products
+// in one pass and six back-substitutions, the nodal von Mises and principal stresses, the 18
+// hot-spot read-outs; its recovery alone beside it), and last the coupled interval's concurrent
+// form: the envelope of the state the interval starts from as an OpenMP task beside the step
+// and the trial step (CoupledSolver::advance with the app's envelope; on two threads the
+// products of both are row-block tasks either thread takes). A benchmark, not a test: run it
+// alone, pinned (taskset -c 0; -c 0,1 for two threads); an optional argument sets the finest
+// refinement (default 2).
 #include <structure/elastic_obstacle.h>
 
 #include <algorithm>
@@ -17,6 +21,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <vector>
+
+#include <omp.h>
 
 namespace {
 
@@ -57,12 +63,28 @@ void bench(const char* name, structure::Parameters prm, double dt) {
     o.trial_displacement(dt, load, u_next);
   });
   const double envelope = median_cost([&] { o.update_stress_envelope(); });
+  // the coupled interval's concurrent form (CoupledSolver::advance with the app's envelope): the
+  // envelope of the state the interval starts from as a task beside the step and trial step
+  dealii::Vector<double> u_start;
+  const double concurrent = median_cost([&] {
+    u_start = o.displacement();
+    const double t = o.time();
+#pragma omp parallel num_threads(2) if (omp_get_max_threads() > 1)
+#pragma omp single
+    {
+#pragma omp task shared(o, u_start)
+      o.update_stress_envelope(u_start, t);
+      o.do_timestep(dt);
+      o.trial_displacement(dt, load, u_next);
+#pragma omp taskwait
+    }
+  });
   structure::NodalStress nodal;
   const double recovery = median_cost([&] { o.stress_recovery().recover(o.displacement(), nodal); });
   std::printf("%-28s %7u DoFs  first step (factorization) %8.4f s  step %8.3f ms  trial step "
-              "%8.3f ms  step + trial step %8.3f ms  stress envelope %8.3f ms (its recovery %8.3f ms) (medians of 5)\n",
+              "%8.3f ms  step + trial step %8.3f ms  stress envelope %8.3f ms (its recovery %8.3f ms)  step + trial step with the envelope beside %8.3f ms (medians of 5)\n",
               name, o.n_dofs(), factorize, 1e3 * step, 1e3 * trial, 1e3 * interval,
-              1e3 * envelope, 1e3 * recovery);
+              1e3 * envelope, 1e3 * recovery, 1e3 * concurrent);
 }
 
 }  // namespace

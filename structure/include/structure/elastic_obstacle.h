@@ -297,9 +297,10 @@ namespace structure
     PointStencil                                          tip_stencil;
 
     // The load-free part of the step's right-hand side, -(K y + M x) (the header's S a_{n+1} =
-    // F - M x - K y), of the state numbered load_free_version at the step h: a do_timestep after a
-    // trial_displacement from the same state and h (the trial-step coupling's order) reuses it,
-    // one back-substitution and no sparse products. state_version counts the state's changes.
+    // F - M x - K y), of the state numbered load_free_version at the step h: do_timestep computes
+    // it for the state it leaves (with its damping audit, one pass over K and M), so the trial
+    // step from that state and the next step at the same h are one back-substitution each and no
+    // sparse products. state_version counts the state's changes.
     mutable dealii::Vector<double> load_free_rhs;
     mutable std::uint64_t          load_free_version = ~std::uint64_t(0);
     mutable double                 load_free_dt      = 0.0;
