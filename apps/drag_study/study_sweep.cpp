@@ -117,6 +117,7 @@ std::string run_sweep(const std::function<void(canal::StudyParameters&)>& apply_
   // every case validated before anything runs (or is written)
   std::vector<Case> cases;
   std::string deposit;  // the deposit every case starts from
+  bool replay = false;  // every case replays one recorded inflow (Time/Inflow file): no deposit
   for (const auto& shape : spec.shapes)
     for (double r : spec.ratios) {
       Case c;
@@ -129,7 +130,10 @@ std::string run_sweep(const std::function<void(canal::StudyParameters&)>& apply_
       try {
         for (const auto& a : c.sets) q.set(a);
         const canal::StudyParams p = q.get();
-        if (cases.empty()) deposit = p.deposit_file;
+        if (cases.empty()) {
+          deposit = p.deposit_file;
+          replay = !p.inflow_file.empty();
+        }
       } catch (const std::exception& e) {
         throw dem::Error("sweep case " + sweep_case_name(shape, r) + " (h_o = " +
                          num(r * spec.flow_depth) + " m): " + e.what());
@@ -141,7 +145,7 @@ std::string run_sweep(const std::function<void(canal::StudyParameters&)>& apply_
   std::vector<drag::Summary> done;
   for (std::size_t k = 0; k < cases.size(); ++k) {
     Case& c = cases[k];
-    if (k > 0 || !deposit.empty()) c.sets.push_back("Time/Deposit file=" + shared);
+    if (!replay && (k > 0 || !deposit.empty())) c.sets.push_back("Time/Deposit file=" + shared);
     canal::StudyParameters q;
     apply_sources(q);
     for (const auto& a : c.sets) q.set(a);

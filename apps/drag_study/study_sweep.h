@@ -4,7 +4,9 @@
 // <out>/<shape>_r<ratio>/ with Obstacle/Shape = shape and Obstacle/Height = ratio x the reference
 // flow depth; all cases start from one settled deposit (Time/Deposit file, or the first case's
 // checkpoint/deposit.ckpt when that is empty), the obstacle placed by the engine's explicit wall
-// replacement (dem::Simulation::load_checkpoint(path, {"obstacle"})). After every case
+// replacement (dem::Simulation::load_checkpoint(path, {"obstacle"})); or, with Time/Inflow file,
+// every case replays that one recorded inflow into its short canal (no tank, no deposit). After
+// every case
 // <out>/summary.csv is rewritten (one row per finished case, h_o / h_top at the ratio measured in
 // that case), and at the end scripts/plot_sweep.py draws <out>/cd_vs_ho_htop.png. With resume
 // every case that has a checkpoint continues from it (a finished one goes straight to its
