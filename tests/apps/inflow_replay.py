@@ -11,7 +11,9 @@ recorded run's steady load within 15 % and h_top within 25 % (the tiny scene's c
 section is what differs; measured: +1.7 % and +1 %); a replay interrupted (SIGKILL after its
 first checkpoints) and resumed ends with the uninterrupted replay's summary, every entry but the
 wall time; a replay with Time/Deposit file, or with windows upstream of the section, is refused
-naming the entries.
+naming the entries; a sweep on the replay (--sweep with Time/Inflow file, 2 heights) replays every
+recorded grain into each case, with no deposit, each case with its own obstacle and a larger load
+for the taller one.
 """
 import json
 import os
@@ -99,6 +101,22 @@ def main(exe, scratch):
     p = run(exe, ["--set", "Time/Inflow file=" + inflow, "--set", "Measurements/Fine window last=12",
                   "--output", os.path.join(scratch, "y")], check=False)
     assert p.returncode != 0 and "upstream of the replayed section" in p.stdout, p.stdout[-500:]
+
+    # the obstacle sweep on the replay: every case replays the one record into its own canal
+    sw = os.path.join(scratch, "sweep")
+    run(exe, ["--set", "Time/Inflow file=" + inflow, "--sweep", "--ratios", "0.5,1",
+              "--flow-depth", "0.03", "--shapes", "frontal", "--output", sw])
+    loads = []
+    for r in (0.5, 1):
+        s = summary(os.path.join(sw, "frontal_r%g" % r))
+        assert s["inflow_replayed_grains"] == a["inflow_recorded_grains"], "sweep case lost grains"
+        assert abs(s["h_o_m"] - 0.03 * r) < 1e-12, s["h_o_m"]
+        prm = open(os.path.join(sw, "frontal_r%g" % r, "parameters.prm")).read().splitlines()
+        dep = [l.split("=", 1)[1].strip() for l in prm if l.strip().startswith("set Deposit file")]
+        assert dep == [""], "sweep case on the replay given a deposit: %s" % dep
+        loads.append(s["steady_force_N"])
+    assert loads[1] > loads[0] > 0, "sweep loads %s" % loads
+    print("sweep on the replay: loads %s N" % loads)
     print("OK")
 
 
