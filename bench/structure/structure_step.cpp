@@ -6,8 +6,8 @@
 // point load, and the other per-interval costs of the coupled app: the trial step of the default
 // wall motion (ElasticObstacle::trial_displacement from the state the step left: its products
 // are the step's, so one back-substitution), the coupled interval's pair of a step and a trial
-// step, the stress envelope's update (update_stress_envelope: the recovery's six sparse products
-// in one pass and six back-substitutions, the nodal von Mises and principal stresses, the 18
+// step, the stress envelope's update (update_stress_envelope: the recovery's nine scalar
+// products G_l u_k in one pass, B_c u from them and six back-substitutions, the nodal von Mises and principal stresses, the 18
 // hot-spot read-outs; its recovery alone beside it), and last the coupled interval's concurrent
 // form: the envelope of the state the interval starts from as an OpenMP task beside the step
 // and the trial step (CoupledSolver::advance with the app's envelope; on two threads the

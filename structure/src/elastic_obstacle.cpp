@@ -385,22 +385,28 @@ namespace structure
     const double am = scheme.alpha_m, af = scheme.alpha_f, be = scheme.beta, ga = scheme.gamma;
     const double aR = prm.rayleigh_mass, bR = prm.rayleigh_stiffness;
     const unsigned int n = displacement_.size();
-    Vector<double> v_star(velocity_);
-    v_star.add((1.0 - af) * (1.0 - ga) * h, acceleration_);
-    Vector<double> y(displacement_);
-    y.add((1.0 - af) * h, velocity_, (1.0 - af) * (0.5 - be) * h * h, acceleration_);
-    y.add(bR, v_star);
-    Vector<double> x(acceleration_);
-    x *= am;
-    x.add(aR, v_star);
-    Vector<double> Ky(n), Mx(n), Kv, Mv;
+    // y = u + (1 - af) h v + (1 - af)(1/2 - be) h^2 a + b_R v*,  x = am a + a_R v*,
+    // v* = v + (1 - af)(1 - ga) h a
+    for (auto &w : rhs_work)
+      w.reinit(n, true); // no zero fill: every entry written below
+    Vector<double> &y = rhs_work[0], &x = rhs_work[1], &Ky = rhs_work[2], &Mx = rhs_work[3],
+                   &Kv = rhs_work[4], &Mv = rhs_work[5];
+    const double cv = (1.0 - af) * (1.0 - ga) * h, cu1 = (1.0 - af) * h,
+                 cu2 = (1.0 - af) * (0.5 - be) * h * h;
+    for (unsigned int i = 0; i < n; ++i)
+      {
+        const double u = displacement_[i], v = velocity_[i], a = acceleration_[i];
+        const double v_star = v + cv * a;
+        y[i] = u + cu1 * v + cu2 * a + bR * v_star;
+        x[i] = am * a + aR * v_star;
+      }
     // one pass over the shared pattern: K y, M x and, for the damping audit, K v_f, M v_f
     std::vector<SharedPatternMatrices::Product> products = {{0, y.begin(), Ky.begin()},
                                                             {1, x.begin(), Mx.begin()}};
     if (v_f && bR > 0.0)
-      Kv.reinit(n), products.push_back({0, v_f->begin(), Kv.begin()});
+      products.push_back({0, v_f->begin(), Kv.begin()});
     if (v_f && aR > 0.0)
-      Mv.reinit(n), products.push_back({1, v_f->begin(), Mv.begin()});
+      products.push_back({1, v_f->begin(), Mv.begin()});
     stiffness_and_mass.vmult(products);
     load_free_rhs.reinit(n, true);
     for (unsigned int i = 0; i < n; ++i)
@@ -497,11 +503,9 @@ namespace structure
     for (unsigned int k = 0; k < clamped_dofs.size(); ++k)
       {
         const auto i = clamped_dofs[k];
-        double     r = -load_vector[i];
-        for (auto it = stiffness_matrix.begin(i); it != stiffness_matrix.end(i); ++it)
-          r += it->value() * u_part[it->column()];
-        for (auto it = mass_matrix.begin(i); it != mass_matrix.end(i); ++it)
-          r += it->value() * m_part[it->column()];
+        // row i of K u_part + M m_part in one pass over the shared pattern (0: K, 1: M)
+        const double r = stiffness_and_mass.row_sum(unsigned(i), 0, u_part.begin(), 1, m_part.begin()) -
+                         load_vector[i];
         add_clamp_force(k, r);
       }
 

@@ -76,17 +76,17 @@ namespace structure
     using RowsFn = void (*)(const std::size_t *, const unsigned int *, const double *,
                             unsigned int, const SharedPatternMatrices::Product *, unsigned int,
                             unsigned int);
-    constexpr RowsFn rows_of[9] = {nullptr,  rows<1>, rows<2>, rows<3>, rows<4>,
-                                   rows<5>, rows<6>, rows<7>, rows<8>};
+    constexpr RowsFn rows_of[13] = {nullptr, rows<1>, rows<2>, rows<3>,  rows<4>,  rows<5>, rows<6>,
+                                    rows<7>, rows<8>, rows<9>, rows<10>, rows<11>, rows<12>};
   } // namespace
 
   void
   SharedPatternMatrices::vmult(const std::vector<Product> &products) const
   {
     const unsigned int P = unsigned(products.size());
-    if (P == 0 || P > 8)
+    if (P == 0 || P > 12)
       throw std::invalid_argument("structure: SharedPatternMatrices::vmult: " +
-                                  std::to_string(P) + " products; allowed: 1 to 8");
+                                  std::to_string(P) + " products; allowed: 1 to 12");
     for (const auto &p : products)
       if (p.matrix >= n_mat)
         throw std::invalid_argument("structure: SharedPatternMatrices::vmult: matrix " +

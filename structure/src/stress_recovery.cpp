@@ -79,69 +79,73 @@ namespace structure
       DoFTools::make_sparsity_pattern(scalar_dofs, dsp);
       mass_pattern.copy_from(dsp);
     }
+    // node_dof[3 j + k]: the vector DoF of component k at scalar node j (the vector element is
+    // FE_Q(p)^3, so its shape function of component k and base index i sits at scalar node i)
+    if (vector_fe.n_components() != 3 || vector_fe.n_dofs_per_cell() != 3 * fe->n_dofs_per_cell())
+      throw std::invalid_argument("structure: StressRecovery::setup: the displacement element is "
+                                  "not FE_Q(" + std::to_string(vector_fe.degree) + ")^3");
+    const unsigned int ns = fe->n_dofs_per_cell(), nv = vector_fe.n_dofs_per_cell();
+    node_dof.assign(3 * std::size_t(n_s), 0);
     {
-      DynamicSparsityPattern dsp(n_s, n_v);
-      std::vector<types::global_dof_index> is(fe->n_dofs_per_cell()), iv(vector_fe.n_dofs_per_cell());
+      std::vector<types::global_dof_index> is(ns), iv(nv);
       auto cs = scalar_dofs.begin_active();
       for (const auto &cv : vector_dofs.active_cell_iterators())
         {
           cs->get_dof_indices(is);
           cv->get_dof_indices(iv);
-          for (const auto i : is)
-            dsp.add_entries(i, iv.begin(), iv.end());
+          for (unsigned int i = 0; i < ns; ++i)
+            for (unsigned int k = 0; k < 3; ++k)
+              node_dof[3 * is[i] + k] = unsigned(iv[vector_fe.component_to_system_index(k, i)]);
           ++cs;
         }
-      coupling_pattern.copy_from(dsp);
     }
-    mass.reinit(mass_pattern);
-    for (auto &B : stress_operator)
-      B.reinit(coupling_pattern);
+    (void)n_v;
+    // (C : grad u)_ab = sum_kl C_abkl du_k/dx_l (C has the minor symmetries, so C : sym(grad u)
+    // = C : grad u)
+    for (unsigned int c = 0; c < 6; ++c)
+      for (unsigned int k = 0; k < 3; ++k)
+        for (unsigned int l = 0; l < 3; ++l)
+          stiffness[c][3 * k + l] = C[component_index[c][0]][component_index[c][1]][k][l];
 
+    mass.reinit(mass_pattern);
+    for (auto &G : gradient)
+      G.reinit(mass_pattern);
     const QGauss<3> quadrature(vector_fe.degree + 1);
-    FEValues<3>     fv(mapping, vector_fe, quadrature, update_gradients | update_JxW_values);
-    FEValues<3>     fs(mapping, *fe, quadrature, update_values);
-    const FEValuesExtractors::Vector u(0);
-    const unsigned int ns = fe->n_dofs_per_cell(), nv = vector_fe.n_dofs_per_cell();
+    FEValues<3>     fs(mapping, *fe, quadrature, update_values | update_gradients | update_JxW_values);
     FullMatrix<double> cell_mass(ns, ns);
-    std::array<FullMatrix<double>, 6> cell_B;
-    for (auto &m : cell_B)
-      m.reinit(ns, nv);
-    std::vector<types::global_dof_index> is(ns), iv(nv);
-    std::vector<SymmetricTensor<2, 3>>   sigma(nv);
-    auto cs = scalar_dofs.begin_active();
-    for (const auto &cv : vector_dofs.active_cell_iterators())
+    std::array<FullMatrix<double>, 3> cell_G;
+    for (auto &m : cell_G)
+      m.reinit(ns, ns);
+    std::vector<types::global_dof_index> is(ns);
+    for (const auto &cs : scalar_dofs.active_cell_iterators())
       {
-        fv.reinit(cv);
         fs.reinit(cs);
         cell_mass = 0.0;
-        for (auto &m : cell_B)
+        for (auto &m : cell_G)
           m = 0.0;
-        for (const unsigned int q : fv.quadrature_point_indices())
+        for (const unsigned int q : fs.quadrature_point_indices())
           {
-            const double JxW = fv.JxW(q);
-            for (unsigned int j = 0; j < nv; ++j)
-              sigma[j] = C * fv[u].symmetric_gradient(j, q);
+            const double JxW = fs.JxW(q);
             for (unsigned int i = 0; i < ns; ++i)
               {
                 const double phi_i = fs.shape_value(i, q) * JxW;
-                for (unsigned int k = 0; k < ns; ++k)
-                  cell_mass(i, k) += phi_i * fs.shape_value(k, q);
-                for (unsigned int j = 0; j < nv; ++j)
-                  for (unsigned int c = 0; c < 6; ++c)
-                    cell_B[c](i, j) += phi_i * sigma[j][component_index[c][0]][component_index[c][1]];
+                for (unsigned int j = 0; j < ns; ++j)
+                  {
+                    cell_mass(i, j) += phi_i * fs.shape_value(j, q);
+                    const Tensor<1, 3> grad_j = fs.shape_grad(j, q);
+                    for (unsigned int l = 0; l < 3; ++l)
+                      cell_G[l](i, j) += phi_i * grad_j[l];
+                  }
               }
           }
         cs->get_dof_indices(is);
-        cv->get_dof_indices(iv);
         mass.add(is, cell_mass);
-        for (unsigned int c = 0; c < 6; ++c)
-          stress_operator[c].add(is, iv, cell_B[c]);
-        ++cs;
+        for (unsigned int l = 0; l < 3; ++l)
+          gradient[l].add(is, cell_G[l]);
       }
     // simplicial: recover() solves the six components on several threads at once
     mass_solver.factorize(mass, "mass matrix of the stress recovery", SpdMethod::simplicial);
-    stress_operators.set({&stress_operator[0], &stress_operator[1], &stress_operator[2],
-                          &stress_operator[3], &stress_operator[4], &stress_operator[5]});
+    gradient_operators.set({&gradient[0], &gradient[1], &gradient[2]});
 
     // hot-spot read-outs: upstream face (x = x_front), then downstream (x_front + t), n_across
     // points from one side to the other, at 0.4 t and 1.0 t above the clamp (unrotated box)
@@ -163,13 +167,37 @@ namespace structure
   {
     // the six components are independent (each its own product and solve, the same arithmetic
     // on any thread): split over the OpenMP threads unless the caller is already parallel
+    // the displacement by component on the scalar nodes, the nine moments g_kl = G_l u_k in one
+    // pass over the scalar pattern, then B_c u = sum_kl C_c,kl g_kl
+    const unsigned int n_s = scalar_dofs.n_dofs();
+    std::array<std::vector<double>, 3> uk;
+    std::array<std::vector<double>, 9> g;
+    for (unsigned int k = 0; k < 3; ++k)
+      {
+        uk[k].resize(n_s);
+        for (unsigned int j = 0; j < n_s; ++j)
+          uk[k][j] = u[node_dof[3 * j + k]];
+      }
     std::vector<SharedPatternMatrices::Product> products;
+    for (unsigned int k = 0; k < 3; ++k)
+      for (unsigned int l = 0; l < 3; ++l)
+        {
+          g[3 * k + l].resize(n_s);
+          products.push_back({l, uk[k].data(), g[3 * k + l].data()});
+        }
+    gradient_operators.vmult(products);
     for (unsigned int c = 0; c < 6; ++c)
       {
-        out.s[c].reinit(scalar_dofs.n_dofs(), true);
-        products.push_back({c, u.begin(), out.s[c].begin()});
+        out.s[c].reinit(n_s, true);
+        const double *a = stiffness[c].data();
+        for (unsigned int i = 0; i < n_s; ++i)
+          {
+            double v = 0.0;
+            for (unsigned int m = 0; m < 9; ++m)
+              v += a[m] * g[m][i];
+            out.s[c][i] = v;
+          }
       }
-    stress_operators.vmult(products);
     if (omp_in_parallel())
       {
         // shared: a task's variables are otherwise firstprivate copies
@@ -259,7 +287,7 @@ namespace structure
       {
         const SymmetricTensor<2, 3> sigma = stress.at(i);
         const double vm = von_mises_stress(sigma);
-        const double s1 = principal_stresses(sigma)[0];
+        const double s1 = largest_principal_stress(sigma);
         max_von_mises[i] = first ? vm : std::max(max_von_mises[i], vm);
         max_principal[i] = first ? s1 : std::max(max_principal[i], s1);
         min_principal[i] = first ? s1 : std::min(min_principal[i], s1);

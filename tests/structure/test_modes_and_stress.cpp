@@ -31,11 +31,15 @@
 #include <deal.II/fe/fe_q.h>
 #include <deal.II/lac/dynamic_sparsity_pattern.h>
 #include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/base/quadrature_lib.h>
 #include <deal.II/numerics/vector_tools.h>
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 #include <cstdio>
 #include <sstream>
 #include <string>
@@ -267,6 +271,135 @@ namespace
     EXPECT_THROW(recovery.probe(Point<3>(0.0, 0.02, 0.5)), std::invalid_argument);
   }
 
+  // A displacement outside every polynomial space (sines): the recovered field is the Galerkin
+  // projection of C : eps(u_h), i.e. int phi_i (s_c - (C : eps(u_h))_c) = 0 for every scalar
+  // basis function phi_i and component c, to round-off (1e-10 of the largest moment). This is
+  // the projection's definition evaluated cell by cell with FEValues, independently of the
+  // operators the recovery assembles (its gradient operators and C's coefficients).
+  TEST(StressRecovery, GalerkinProjectionOfASmoothDisplacement)
+  {
+    Parameters prm           = plate(0);
+    prm.geometry.yaw_degrees = 20.0;
+    dealii::Triangulation<3> tria;
+    make_obstacle_mesh(prm.geometry, 1, tria);
+    dealii::FESystem<3>   fe(dealii::FE_Q<3>(2), 3);
+    dealii::DoFHandler<3> dofs(tria);
+    dofs.distribute_dofs(fe);
+    dealii::MappingQ1<3> mapping;
+    const double         E = prm.material.youngs_modulus, nu = prm.material.poisson_ratio;
+    const auto           C = stress_strain_tensor(lame_lambda(E, nu), shear_modulus(E, nu));
+    StressRecovery       recovery;
+    recovery.setup(dofs, mapping, C, prm.geometry);
+    class Smooth : public dealii::Function<3>
+    {
+    public:
+      Smooth()
+        : dealii::Function<3>(3)
+      {}
+      double
+      value(const Point<3> &x, unsigned int c) const override
+      {
+        return 1e-5 * std::sin(150.0 * x[0] + 40.0 * c) * std::cos(90.0 * x[1] - 70.0 * x[2] + c);
+      }
+    } smooth;
+    dealii::Vector<double> u(dofs.n_dofs());
+    dealii::VectorTools::interpolate(mapping, dofs, smooth, u);
+    NodalStress s;
+    recovery.recover(u, s);
+
+    const dealii::DoFHandler<3> &sdofs = recovery.dof_handler();
+    const dealii::QGauss<3>      quadrature(3);
+    dealii::FEValues<3> fv(mapping, fe, quadrature, dealii::update_gradients | dealii::update_JxW_values);
+    dealii::FEValues<3> fs(mapping, sdofs.get_fe(), quadrature, dealii::update_values);
+    const dealii::FEValuesExtractors::Vector     disp(0);
+    std::vector<dealii::SymmetricTensor<2, 3>>   eps(quadrature.size());
+    std::vector<dealii::types::global_dof_index> is(sdofs.get_fe().n_dofs_per_cell());
+    std::array<std::vector<double>, 6> residual, moment;
+    for (unsigned int c = 0; c < 6; ++c)
+      residual[c].assign(sdofs.n_dofs(), 0.0), moment[c].assign(sdofs.n_dofs(), 0.0);
+    const unsigned int index[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
+    auto cs = sdofs.begin_active();
+    for (const auto &cv : dofs.active_cell_iterators())
+      {
+        fv.reinit(cv);
+        fs.reinit(cs);
+        fv[disp].get_function_symmetric_gradients(u, eps);
+        cs->get_dof_indices(is);
+        for (unsigned int q = 0; q < quadrature.size(); ++q)
+          {
+            const dealii::SymmetricTensor<2, 3> sigma = C * eps[q];
+            for (unsigned int c = 0; c < 6; ++c)
+              {
+                double sh = 0.0;
+                for (unsigned int j = 0; j < is.size(); ++j)
+                  sh += s.s[c][is[j]] * fs.shape_value(j, q);
+                const double target = sigma[index[c][0]][index[c][1]];
+                for (unsigned int i = 0; i < is.size(); ++i)
+                  {
+                    const double w = fs.shape_value(i, q) * fv.JxW(q);
+                    residual[c][is[i]] += w * (sh - target);
+                    moment[c][is[i]] += w * target;
+                  }
+              }
+          }
+        ++cs;
+      }
+    double worst = 0.0, scale = 0.0;
+    for (unsigned int c = 0; c < 6; ++c)
+      for (unsigned int i = 0; i < sdofs.n_dofs(); ++i)
+        worst = std::max(worst, std::abs(residual[c][i])), scale = std::max(scale, std::abs(moment[c][i]));
+    std::printf("smooth displacement: largest Galerkin residual %.2e of the largest moment %.2e\n",
+                worst, scale);
+    EXPECT_GT(scale, 0.0);
+    EXPECT_LT(worst, 1e-10 * scale);
+  }
+
+  // The closed-form largest principal stress (material.h) against tensors built from known
+  // eigenvalues and a random rotation: to 1e-12 of |sigma| where the roots are apart, to 1e-7
+  // where two or three coincide (acos near +-1 keeps half the digits: about 1e-8 measured);
+  // and it is deal.II's eigenvalues()[0] on general tensors.
+  TEST(StressEnvelope, LargestPrincipalStressInClosedForm)
+  {
+    std::mt19937                           gen(7);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    double worst_apart = 0.0, worst_repeated = 0.0, worst_dealii = 0.0;
+    for (int k = 0; k < 20000; ++k)
+      {
+        Tensor<1, 3> a({u(gen), u(gen), u(gen)}), b({u(gen), u(gen), u(gen)});
+        a /= a.norm();
+        b -= (b * a) * a;
+        b /= b.norm();
+        const Tensor<1, 3> axes[3] = {a, b, dealii::cross_product_3d(a, b)};
+        double             l[3]    = {1e7 * u(gen), 1e7 * u(gen), 1e7 * u(gen)};
+        const int          mode    = k % 4; // 0: apart; 1-3: repeated roots
+        if (mode == 1)
+          l[1] = l[0];
+        if (mode == 2)
+          l[1] = l[0], l[2] = l[0] * (1 + 1e-9);
+        if (mode == 3)
+          l[2] = l[1] * (1 + 1e-12);
+        dealii::SymmetricTensor<2, 3> sigma;
+        for (unsigned int i = 0; i < 3; ++i)
+          for (unsigned int j = i; j < 3; ++j)
+            for (unsigned int m = 0; m < 3; ++m)
+              sigma[i][j] += l[m] * axes[m][i] * axes[m][j];
+        const double exact = std::max({l[0], l[1], l[2]});
+        const double err   = std::abs(largest_principal_stress(sigma) - exact) / sigma.norm();
+        const double gap   = std::min({std::abs(l[0] - l[1]), std::abs(l[1] - l[2]), std::abs(l[0] - l[2])}) /
+                           sigma.norm();
+        (mode == 0 && gap > 1e-3 ? worst_apart : worst_repeated) =
+          std::max(mode == 0 && gap > 1e-3 ? worst_apart : worst_repeated, err);
+        worst_dealii = std::max(worst_dealii, std::abs(largest_principal_stress(sigma) -
+                                                       principal_stresses(sigma)[0]) / sigma.norm());
+      }
+    std::printf("largest principal stress: %.1e (roots apart), %.1e (repeated), %.1e from "
+                "deal.II's eigenvalues, of |sigma|\n", worst_apart, worst_repeated, worst_dealii);
+    EXPECT_LT(worst_apart, 1e-12);
+    EXPECT_LT(worst_repeated, 1e-7);
+    EXPECT_LT(worst_dealii, 1e-7);
+    EXPECT_EQ(largest_principal_stress(dealii::SymmetricTensor<2, 3>(dealii::unit_symmetric_tensor<3>()) * 5.0), 5.0);
+  }
+
   TEST(StressEnvelope, ExtremesRangeAndRoundTrip)
   {
     const Parameters prm = plate(0);
@@ -289,7 +422,7 @@ namespace
     double vm_peak = 0.0;
     for (unsigned int i = 0; i < env.max_von_mises.size(); ++i)
       {
-        const double a = principal_stresses(s1.at(i))[0], b = principal_stresses(s2.at(i))[0];
+        const double a = largest_principal_stress(s1.at(i)), b = largest_principal_stress(s2.at(i));
         ASSERT_DOUBLE_EQ(env.max_principal[i], std::max(a, b));
         ASSERT_DOUBLE_EQ(env.min_principal[i], std::min(a, b));
         ASSERT_DOUBLE_EQ(env.max_von_mises[i],
@@ -466,6 +599,6 @@ TEST(SharedPatternMatrices, FusedProductsAreVmultBitForBit)
   fused.set({&a.A});
   dealii::Vector<double> x(50), y(50);
   EXPECT_THROW(fused.vmult({{1, x.begin(), y.begin()}}), std::invalid_argument);  // no matrix 1
-  EXPECT_THROW(fused.vmult(std::vector<SharedPatternMatrices::Product>(9, {0, x.begin(), y.begin()})),
+  EXPECT_THROW(fused.vmult(std::vector<SharedPatternMatrices::Product>(13, {0, x.begin(), y.begin()})),
                std::invalid_argument);
 }

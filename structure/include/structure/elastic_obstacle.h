@@ -204,7 +204,8 @@ namespace structure
     /// along the plate's width direction (tension > 0 for a load downstream; Pa).
     double nominal_root_stress() const;
     /// Folds the current recovered stress into the envelope (every coupling interval; a
-    /// recovery costs six products and six back-substitutions) and returns the clamp stress.
+    /// recovery costs one pass of nine scalar products and six back-substitutions) and returns
+    /// the clamp stress.
     ClampStress update_stress_envelope();
     /// The same for a displacement u of this obstacle's DoFs at time t (s) instead of the
     /// current state: reads nothing of the state but its size and writes only the envelope, so
@@ -305,6 +306,9 @@ namespace structure
     mutable std::uint64_t          load_free_version = ~std::uint64_t(0);
     mutable double                 load_free_dt      = 0.0;
     std::uint64_t                  state_version     = 0;
+    // compute_load_free_rhs' work vectors (y, x and the products), kept to spare an allocation
+    // and a zero fill of each every step
+    mutable std::array<dealii::Vector<double>, 6> rhs_work;
 
     double               current_time  = 0.0;
     double               last_dt       = 0.0;

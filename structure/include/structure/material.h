@@ -8,6 +8,7 @@
 
 #include <deal.II/base/symmetric_tensor.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -51,5 +52,26 @@ namespace structure
   principal_stresses(const dealii::SymmetricTensor<2, 3> &sigma)
   {
     return dealii::eigenvalues(sigma);
+  }
+
+  /// The largest principal stress alone, in closed form (the trigonometric solution of the
+  /// characteristic cubic, Smith 1961): with q = tr(sigma)/3, p = sqrt(|sigma - q I|^2 / 6) and
+  /// r = det((sigma - q I)/p)/2,  sigma_1 = q + 2 p cos(acos(r)/3). About a third of
+  /// principal_stresses()' cost; near a repeated root acos loses half the digits, so it agrees
+  /// with the eigenvalue to about 1e-8 |sigma| there (to round-off elsewhere).
+  inline double
+  largest_principal_stress(const dealii::SymmetricTensor<2, 3> &s)
+  {
+    const double q  = (s[0][0] + s[1][1] + s[2][2]) / 3.0;
+    const double a  = s[0][0] - q, b = s[1][1] - q, c = s[2][2] - q;
+    const double p2 = a * a + b * b + c * c +
+                      2.0 * (s[0][1] * s[0][1] + s[0][2] * s[0][2] + s[1][2] * s[1][2]);
+    if (!(p2 > 0.0))
+      return q; // isotropic
+    const double p   = std::sqrt(p2 / 6.0);
+    const double det = a * (b * c - s[1][2] * s[1][2]) - s[0][1] * (s[0][1] * c - s[1][2] * s[0][2]) +
+                       s[0][2] * (s[0][1] * s[1][2] - b * s[0][2]);
+    const double r = std::max(-1.0, std::min(1.0, det / (2.0 * p * p * p)));
+    return q + 2.0 * p * std::cos(std::acos(r) / 3.0);
   }
 } // namespace structure

@@ -3,8 +3,11 @@
 // Recovery by L2 projection onto the displacement's own scalar Lagrange space V_h (FE_Q(p)):
 //   find s_c in V_h:  int phi_i s_c = int phi_i (C : sym(grad u_h))_c   for every phi_i,
 // i.e. M_s s_c = B_c u for the six components c of the symmetric tensor. M_s (the scalar mass
-// matrix, symmetric positive definite) is factorized once; B_c is assembled once, so a
-// recovery costs six sparse products and six back-substitutions. The projection reproduces
+// matrix, symmetric positive definite) is factorized once. With one material tensor C,
+//   (B_c u)_i = sum_kl C_c,kl (G_l u_k)_i,   (G_l)_ij = int phi_i dphi_j/dx_l,
+// u_k the displacement's component k on the scalar nodes: three scalar operators on M_s's
+// pattern (a sixth of the bytes of the six vector-valued B_c), so a recovery costs one pass of
+// nine scalar products, the combination with C, and six back-substitutions. The projection reproduces
 // any stress field in V_h exactly (constant and linear stresses: the patch tests), is
 // continuous, and is evaluated anywhere (nodes, the VTU, a point), unlike the Gauss-point
 // values, which lie inside the cells (with one Q2 element through a plate's thickness, the
@@ -83,8 +86,8 @@ namespace structure
     void setup(const dealii::DoFHandler<3> &vector_dofs, const dealii::MappingQ1<3> &mapping,
                const dealii::SymmetricTensor<4, 3> &C, const Geometry &geometry);
 
-    /// Nodal stress of the displacement u (vector DoFs): the six products B_c u in one pass,
-    /// then the six solves; on the OpenMP threads (rows, then components) when called outside
+    /// Nodal stress of the displacement u (vector DoFs): the nine products G_l u_k in one pass,
+    /// B_c u from them, then the six solves; on the OpenMP threads (rows, then components) when called outside
     /// a parallel region, as tasks of the enclosing team inside one.
     void recover(const dealii::Vector<double> &u, NodalStress &out) const;
     /// Probe of the recovered field at p (reference configuration); std::invalid_argument when
@@ -101,10 +104,12 @@ namespace structure
     std::unique_ptr<dealii::FE_Q<3>> fe;
     dealii::DoFHandler<3>        scalar_dofs;
     const dealii::MappingQ1<3>  *mapping_ = nullptr;
-    dealii::SparsityPattern      mass_pattern, coupling_pattern;
+    dealii::SparsityPattern      mass_pattern;
     dealii::SparseMatrix<double> mass;
-    std::array<dealii::SparseMatrix<double>, 6> stress_operator; // B_c
-    SharedPatternMatrices        stress_operators;                // B_c's entries, one pass for all six
+    std::array<dealii::SparseMatrix<double>, 3> gradient; // G_l
+    SharedPatternMatrices        gradient_operators;       // G_l's entries, one pass for all nine
+    std::vector<unsigned int>    node_dof;                 // [3 j + k]: vector DoF of component k at node j
+    std::array<std::array<double, 9>, 6> stiffness{};      // C_c,kl at [c][3 k + l]
     SpdFactorization             mass_solver;
     std::vector<StressProbe>     probe_04t, probe_10t; // upstream face, then downstream
     std::vector<dealii::Point<3>> clamp_line_points;
