@@ -75,8 +75,8 @@ Record load(const std::string& path) {
   return rec;
 }
 
-InflowSource::InflowSource(Record rec, double time_shift, double max_overlap)
-    : rec_(std::move(rec)), shift_(time_shift), max_overlap_(max_overlap) {
+InflowSource::InflowSource(Record rec, double time_shift, double max_overlap, double max_shift)
+    : rec_(std::move(rec)), shift_(time_shift), max_overlap_(max_overlap), max_shift_(max_shift) {
   was_delayed_.assign(rec_.grains.size(), 0);
 }
 
@@ -90,7 +90,7 @@ std::size_t InflowSource::inject(dem::Simulation& sim) {
   double lo = std::numeric_limits<double>::infinity(), hi = -lo, rmax = 0;
   for (std::size_t k : waiting_) {
     const Grain& g = rec_.grains[k];
-    lo = std::min(lo, g.x[0] - g.r);
+    lo = std::min(lo, g.x[0] - g.r * (1 + max_shift_));
     hi = std::max(hi, g.x[0] + g.r);
   }
   for (std::size_t i = 0; i < p.size(); ++i) rmax = std::max(rmax, p.r[i]);
@@ -101,17 +101,33 @@ std::size_t InflowSource::inject(dem::Simulation& sim) {
       near_x.push_back(p.x[i]);
       near_r.push_back(p.r[i]);
     }
+  // the least shift s >= 0 along -x that leaves g at x - s e_x overlapping no near grain by more
+  // than the tolerance (each blocking grain passed to touching on its upstream side); negative
+  // when it would exceed the allowed shift
+  const auto place = [&](const Grain& g) {
+    double s = 0;
+    for (int pass = 0; pass < 64; ++pass) {
+      double need = s;
+      for (std::size_t q = 0; q < near_x.size(); ++q) {
+        const dem::Vec3 d = g.x - s * dem::Vec3::UnitX() - near_x[q];
+        const double R = near_r[q] + g.r;
+        if (d.norm() - R > -max_overlap_ * std::min(near_r[q], g.r)) continue;
+        const double rho2 = d[1] * d[1] + d[2] * d[2];
+        need = std::max(need, s + d[0] + std::sqrt(std::max(0.0, R * R - rho2)));
+      }
+      if (need == s) return s;
+      s = need;
+      if (s > max_shift_ * g.r) return -1.0;
+    }
+    return -1.0;
+  };
   std::size_t n = 0;
   std::vector<std::size_t> still;
   for (std::size_t k : waiting_) {
     const Grain& g = rec_.grains[k];
-    bool free = true;
-    for (std::size_t q = 0; q < near_x.size() && free; ++q) {
-      const double gap = (near_x[q] - g.x).norm() - near_r[q] - g.r;
-      free = gap > -max_overlap_ * std::min(near_r[q], g.r);
-    }
-    // a grain waits while its own place is taken; the others enter
-    if (!free) {
+    const double s = place(g);
+    // a grain waits while no place near its own is free; the others enter
+    if (s < 0) {
       still.push_back(k);
       if (!was_delayed_[k]) {
         was_delayed_[k] = 1;
@@ -119,12 +135,14 @@ std::size_t InflowSource::inject(dem::Simulation& sim) {
       }
       continue;
     }
-    sim.add_particle(g.x, g.v, g.r, g.material);
+    const dem::Vec3 x = g.x - s * dem::Vec3::UnitX();
+    sim.add_particle(x, g.v, g.r, g.material);
     auto& w = sim.particles_mutable().w;  // the new grain is the last stored
     w[w.size() - 1] = g.w;
-    near_x.push_back(g.x);
+    near_x.push_back(x);
     near_r.push_back(g.r);
     if (was_delayed_[k]) total_delay_ += now - (g.t + shift_);
+    if (s > 0) ++shifted_, total_shift_ += s;
     entries_.emplace_back(k, sim.time());
     ++n;
   }
@@ -144,6 +162,7 @@ void InflowSource::save_state(dem::io::Writer& w) const {
   w.vec(ek);
   w.vec(et);
   w.pod(std::uint64_t(entered_)), w.pod(std::uint64_t(delayed_)), w.pod(total_delay_);
+  w.pod(std::uint64_t(shifted_)), w.pod(total_shift_);
 }
 
 void InflowSource::load_state(dem::io::Reader& r) {
@@ -156,6 +175,8 @@ void InflowSource::load_state(dem::io::Reader& r) {
   r.vec(ek);
   r.vec(et);
   r.pod(entered), r.pod(delayed), r.pod(total_delay_);
+  std::uint64_t shifted = 0;
+  r.pod(shifted), r.pod(total_shift_);
   const std::size_t n = rec_.grains.size();
   if (next > n || was_delayed_.size() != n || ek.size() != et.size() || entered != ek.size() ||
       entered + waiting.size() > next)
@@ -164,7 +185,9 @@ void InflowSource::load_state(dem::io::Reader& r) {
     if (k >= next) r.corrupt();
   for (auto k : ek)
     if (k >= next) r.corrupt();
+  if (shifted > entered) r.corrupt();
   next_ = std::size_t(next), entered_ = std::size_t(entered), delayed_ = std::size_t(delayed);
+  shifted_ = std::size_t(shifted);
   waiting_.assign(waiting.begin(), waiting.end());
   entries_.clear();
   for (std::size_t q = 0; q < ek.size(); ++q) entries_.emplace_back(std::size_t(ek[q]), et[q]);

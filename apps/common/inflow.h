@@ -10,7 +10,8 @@
 // at that time. The record is therefore the grain's state at the first observation after
 // it crossed, up to one observation interval late (at 3 m/s and every 1 ms, 3 mm past the section).
 // Replay: InflowSource::inject, called at the replay's steps, adds each recorded grain whose time
-// (shifted by the source's offset) has come, at its recorded state. Called on the same schedule as
+// (shifted by the source's offset) has come, at its recorded state (a grain whose place is taken
+// enters just upstream of it, touching the grains in its way, or waits). Called on the same schedule as
 // the recording, every grain enters the replay at the state and the moment it had in the recorded
 // run. What the replay cannot hold is the contact across the section: a grain past it no longer
 // feels the grains behind it (dilute, rapid flows: little).
@@ -69,8 +70,12 @@ class InflowSource {
   /// Replays rec, a grain recorded at time t entering at simulation time t + time_shift. A grain
   /// whose place is taken (it would overlap a grain of the replay by more than max_overlap times
   /// the smaller radius: the replay's grains near the section need not be where the recorded
-  /// run's were) waits for a later call; the others enter meanwhile.
-  InflowSource(Record rec, double time_shift, double max_overlap = 0.05);
+  /// run's were) enters at the nearest place upstream along -x where it only touches the grains
+  /// in its way: x - s e_x, s the least shift, s = d_x + sqrt((r + r_q)^2 - d_y^2 - d_z^2) for
+  /// each blocking grain q at d = x - x_q, repeated until no overlap beyond max_overlap remains;
+  /// when s exceeds max_shift times its radius it waits for a later call instead; the others
+  /// enter meanwhile. max_shift = 0: every blocked grain waits.
+  InflowSource(Record rec, double time_shift, double max_overlap = 0.05, double max_shift = 0);
   /// Adds the grains whose entry time has come (<= sim.time() + half a step) and whose place is
   /// free; returns how many.
   std::size_t inject(dem::Simulation& sim);
@@ -79,6 +84,9 @@ class InflowSource {
   /// The grains that had to wait, and their total wait (s).
   std::size_t delayed() const { return delayed_; }
   double total_delay() const { return total_delay_; }
+  /// The grains that entered upstream of their recorded place, and the sum of their shifts (m).
+  std::size_t shifted() const { return shifted_; }
+  double total_shift() const { return total_shift_; }
   /// Every grain that entered: its index in the record and the simulation time it entered at.
   const std::vector<std::pair<std::size_t, double>>& entries() const { return entries_; }
   const Record& record() const { return rec_; }
@@ -88,13 +96,13 @@ class InflowSource {
 
  private:
   Record rec_;
-  double shift_ = 0, max_overlap_ = 0.05;
+  double shift_ = 0, max_overlap_ = 0.05, max_shift_ = 0;
   std::size_t next_ = 0;              ///< the next grain not yet due
   std::vector<std::size_t> waiting_;  ///< due grains whose place was taken, in order
   std::vector<char> was_delayed_;
   std::vector<std::pair<std::size_t, double>> entries_;
-  std::size_t entered_ = 0, delayed_ = 0;
-  double total_delay_ = 0;
+  std::size_t entered_ = 0, delayed_ = 0, shifted_ = 0;
+  double total_delay_ = 0, total_shift_ = 0;
 };
 
 }  // namespace inflow

@@ -229,6 +229,13 @@ void declare_run(Declarer& d) {
         "state (the flow time counted from the recorded run's gate opening, the recorded run's "
         "time step). The obstacle, the windows and the measurements are this run's. Empty: the "
         "whole canal from its tank.");
+  d.entry("Inflow shift", "2", Patterns::Double(0, 10),
+        "A replayed grain whose recorded place is taken (an overlap above 5 % of the smaller "
+        "radius with a grain of the replay) enters at the nearest place upstream along the "
+        "canal where it only touches the grains in its way, when that place is at most this "
+        "many of its radii from the recorded one; otherwise it waits for a later sample. 0: "
+        "every such grain waits. The replay's base and side walls start this many radii, plus "
+        "two, upstream of the section.");
   d.leave();
 
   d.enter("Measurements");
@@ -439,6 +446,7 @@ StudyParams StudyParameters::get() const {
   s.flow_time = P.get_double("Flow time");
   s.deposit_file = P.get("Deposit file");
   s.inflow_file = P.get("Inflow file");
+  s.inflow_shift = P.get_double("Inflow shift");
   P.leave_subsection();
   P.enter_subsection("Measurements");
   s.inflow_record_distance = P.get_double("Inflow record distance");

@@ -24,6 +24,7 @@ struct StudyParams {
   double flow_time = 3.0;              ///< s after the gate opens
   std::string deposit_file;            ///< engine checkpoint of a settled deposit; empty: settle
   std::string inflow_file;             ///< a recorded inflow (inflow.bin) replayed into a short canal
+  double inflow_shift = 2;             ///< radii a blocked replayed grain may enter upstream; 0: wait
   double inflow_record_distance = 0;   ///< m upstream of the obstacle's face; 0: no recording
   // measurements
   double sample_interval = 1e-3;       ///< force and thickness samples (s)

@@ -24,7 +24,8 @@ int main(int argc, char** argv) {
         "continue from the checkpoint in the results folder");
     opts.add_options()(
         "sweep", "the obstacle sweep of the paper's fig. 9: one study per shape and height, all "
-                 "from one deposit, into <output>/<shape>_r<ratio>/ and <output>/summary.csv")(
+                 "from one deposit (or each replaying one recorded inflow, Time/Inflow file), into "
+                 "<output>/<shape>_r<ratio>/ and <output>/summary.csv")(
         "ratios", apps_cli::po::value<std::string>()->default_value("0.5,1,1.5,2,2.5,3,3.5"),
         "the sweep's target h_o / h_top, comma separated")(
         "flow-depth", apps_cli::po::value<double>()->default_value(0.031),

@@ -146,6 +146,7 @@ class DragStudy {
   std::unique_ptr<inflow::InflowRecorder> recorder_;
   /// Time/Inflow file: the replayed inflow of the short canal
   std::unique_ptr<inflow::InflowSource> source_;
+  double section_x_ = 0;  ///< a replay's recorded section (m)
   StudyState st_;
   dem::Box box_;
   double d_mean_ = 0;

@@ -275,6 +275,9 @@ void DragStudy::write_summary(const Reduction& r) const {
     sum.set("inflow_delayed_grains", double(source_->delayed()));
     sum.set("inflow_mean_delay_s",
             source_->delayed() > 0 ? source_->total_delay() / double(source_->delayed()) : 0.0);
+    sum.set("inflow_shifted_grains", double(source_->shifted()));
+    sum.set("inflow_mean_shift_m",
+            source_->shifted() > 0 ? source_->total_shift() / double(source_->shifted()) : 0.0);
   }
   atomic_write(out_ + "/summary.json", [&](const std::string& p) { drag::write_summary_json(p, sum); });
   summary_ = sum;

@@ -19,7 +19,12 @@ void DragStudy::setup_scene() {
     rec = inflow::load(prm_.inflow_file);
     if (!(rec.dt > 0))
       throw dem::Error("Time/Inflow file '" + prm_.inflow_file + "' gives no time step");
-    prm_.scene.domain_start = rec.section_x;
+    // the walls start upstream of the section by the largest shift of a blocked grain and two
+    // radii more (InflowSource)
+    double r_max = 0;
+    for (const auto& gr : rec.grains) r_max = std::max(r_max, gr.r);
+    section_x_ = rec.section_x;
+    prm_.scene.domain_start = std::max(1e-9, rec.section_x - (prm_.inflow_shift + 2) * r_max);
   }
   scene_ = canal::build_canal(prm_.scene);
   auto& sim = *scene_.sim;
@@ -29,7 +34,7 @@ void DragStudy::setup_scene() {
     sim.set_dt(rec.dt);
     // the replay's time 0 is the recorded run's gate opening (its flow time 0)
     const double shift = -rec.t_origin;
-    source_ = std::make_unique<inflow::InflowSource>(std::move(rec), shift);
+    source_ = std::make_unique<inflow::InflowSource>(std::move(rec), shift, 0.05, prm_.inflow_shift);
   }
   if (prm_.inflow_record_distance > 0)
     recorder_ = std::make_unique<inflow::InflowRecorder>(g.face_x - prm_.inflow_record_distance);
@@ -49,16 +54,16 @@ void DragStudy::setup_scene() {
   dc_w_.clear();
   for (double len : prm_.influence_lengths)  // only x_min, x_max matter (basal profiles span W)
     dc_w_.push_back(drag::measurement_windows(dc_ds, c.l_o, g.face_x, g.z_centre, len * d_mean_));
-  if (c.domain_start > 0) {  // a replay's windows must lie downstream of its section
+  if (source_) {  // a replay's windows must lie downstream of its section
     double lo = g.face_x;
     for (const auto* ws : {&paper_w_, &fine_w_})
       for (const auto& w : *ws) lo = std::min(lo, w.window.x_min);
     for (const auto& ws : dc_w_)
       for (const auto& w : ws) lo = std::min(lo, w.window.x_min);
-    if (lo < c.domain_start)
+    if (lo < section_x_)
       throw dem::Error("Time/Inflow file: the farthest measurement window starts at x = " +
                        std::to_string(lo) + " m, upstream of the replayed section x = " +
-                       std::to_string(c.domain_start) + " m; record the inflow farther upstream "
+                       std::to_string(section_x_) + " m; record the inflow farther upstream "
                        "(Measurements/Inflow record distance) or bring the windows nearer");
   }
   const double dt = sim.params().dt;

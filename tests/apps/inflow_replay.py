@@ -8,7 +8,7 @@ Checks: the recording run writes inflow.bin and names its section and grain coun
 (a short canal from that section, no tank) lets every recorded grain enter (none pending), closes
 its mass balance (the run completes: the engine's balance check stops it otherwise), and gives the
 recorded run's steady load within 15 % and h_top within 25 % (the tiny scene's contact across the
-section is what differs; measured: +1.7 % and +1 %); a replay interrupted (SIGKILL after its
+section is what differs; measured: +3 % and -4 %); a replay interrupted (SIGKILL after its
 first checkpoints) and resumed ends with the uninterrupted replay's summary, every entry but the
 wall time; a replay with Time/Deposit file, or with windows upstream of the section, is refused
 naming the entries; a sweep on the replay (--sweep with Time/Inflow file, 2 heights) replays every
@@ -62,9 +62,11 @@ def main(exe, scratch):
 
     run(exe, ["--set", "Time/Inflow file=" + inflow, "--output", rep])
     b = summary(rep)
-    print("recorded %d grains; replay: %d entered, %d pending, %d delayed (mean %.2g s)" %
+    print("recorded %d grains; replay: %d entered, %d pending, %d delayed (mean %.2g s), %d "
+          "entered upstream of their place (mean %.2g m)" %
           (a["inflow_recorded_grains"], b["inflow_replayed_grains"], b["inflow_pending_grains"],
-           b["inflow_delayed_grains"], b["inflow_mean_delay_s"]))
+           b["inflow_delayed_grains"], b["inflow_mean_delay_s"], b["inflow_shifted_grains"],
+           b["inflow_mean_shift_m"]))
     print("steady load %.4f N recorded, %.4f N replayed; h_top %.4g m, %.4g m; U %.3f, %.3f m/s" %
           (a["steady_force_N"], b["steady_force_N"], a["h_top_m"], b["h_top_m"],
            a["U_mean_m_s"], b["U_mean_m_s"]))

@@ -180,3 +180,53 @@ TEST(InflowReplay, BadFilesAreNamed) {
   EXPECT_THROW(inflow::load(path), dem::Error);
   std::remove(path.c_str());
 }
+
+// A replayed grain whose recorded place is taken: with a shift allowed it enters upstream along
+// -x at the analytic least shift, s = d_x + sqrt((2r)^2 - d_y^2) for a grain of the same radius r
+// at d = x - x_q from the blocker q, touching it; one whose least shift exceeds the allowed one
+// (a grain overlapping the blocker from downstream, which would have to pass it) waits; a free
+// place is taken unshifted; with no shift allowed the blocked grain waits as well.
+TEST(InflowReplay, BlockedGrainEntersUpstreamTouching) {
+  const dem::Vec3 B(0.05, 2 * kR, 0.02);  // the blocker, a grain of the replay
+  inflow::Record rec;
+  rec.section_x = 0.04;
+  rec.dt = 5e-6;
+  auto grain = [&](const dem::Vec3& x) {
+    inflow::Grain g;
+    g.t = 0;
+    g.r = kR;
+    g.x = x;
+    g.v = dem::Vec3(1, 0, 0);
+    g.w = dem::Vec3(0, 0, -50);
+    return g;
+  };
+  const dem::Vec3 d1(-0.5 * kR, 0.3 * kR, 0);  // upstream of the blocker, overlapping it
+  rec.grains = {grain(B + d1), grain(B + dem::Vec3(1.2 * kR, 0, 0)),
+                grain(B + dem::Vec3(0, 0, 0.01))};
+  const double s1 = d1[0] + std::sqrt(4 * kR * kR - d1[1] * d1[1]);  // 1.48 r
+  for (const double max_shift : {2.0, 0.0}) {
+    dem::Simulation sim = chute();
+    sim.add_particle(B, dem::Vec3::Zero(), kR, 0);
+    sim.setup();
+    inflow::InflowSource source(rec, 0.0, 0.05, max_shift);
+    const std::size_t n = source.inject(sim);
+    const auto& p = sim.particles();
+    if (max_shift > 0) {
+      ASSERT_EQ(n, 2u);
+      ASSERT_EQ(source.pending(), 1u);  // the grain downstream of the blocker waits
+      EXPECT_EQ(source.delayed(), 1u);
+      EXPECT_EQ(source.shifted(), 1u);
+      EXPECT_NEAR(source.total_shift(), s1, 1e-15);
+      const dem::Vec3 x1 = p.x[1];  // the blocked grain, entered first
+      EXPECT_NEAR((x1 - (B + d1 - s1 * dem::Vec3::UnitX())).norm(), 0.0, 1e-15);
+      EXPECT_NEAR((x1 - B).norm(), 2 * kR, 1e-15) << "touching the blocker";
+      EXPECT_EQ(p.v[1], rec.grains[0].v);
+      EXPECT_EQ(p.w[1], rec.grains[0].w);
+      EXPECT_EQ(p.x[2], rec.grains[2].x) << "a free place is taken unshifted";
+    } else {
+      ASSERT_EQ(n, 1u);  // only the free one
+      EXPECT_EQ(source.pending(), 2u);
+      EXPECT_EQ(source.shifted(), 0u);
+    }
+  }
+}
