@@ -242,8 +242,14 @@ void declare_run(Declarer& d) {
   d.entry("Inflow record distance", "0", Patterns::Double(0, 10),
         "Record every grain that crosses the section this far upstream of the obstacle's "
         "upstream face (m) during the flow, once, with its time, radius, position, velocity and "
-        "spin at the first sample after the crossing, into inflow.bin (the input of Time/Inflow "
-        "file); 0: no recording.");
+        "spin at the first observation (every Inflow interval) after the crossing, into "
+        "inflow.bin (the input of Time/Inflow file); 0: no recording.");
+  d.entry("Inflow interval", "1e-4", Patterns::Double(1e-6, 1),
+        "The interval of the inflow's recording and of its replay (s): every grain is recorded "
+        "at the first observation after its crossing, and enters the replay at the first call "
+        "at or after that time. Between two calls the replay's grains near the section drift "
+        "from the recorded ones (the flow's fluctuations, some 0.1 m/s), so a new grain's place "
+        "is the freer the shorter this is; a replay should use its recording's value.");
   d.entry("Sample interval", "1e-3", Patterns::Double(1e-6, 1),
         "Interval of the obstacle-load and thickness samples (s).");
   d.entry("Profile interval", "1e-2", Patterns::Double(1e-6, 1),
@@ -451,6 +457,7 @@ StudyParams StudyParameters::get() const {
   P.enter_subsection("Measurements");
   s.inflow_record_distance = P.get_double("Inflow record distance");
   s.sample_interval = P.get_double("Sample interval");
+  s.inflow_interval = P.get_double("Inflow interval");
   s.profile_interval = P.get_double("Profile interval");
   s.moving_average = P.get_double("Moving average window");
   s.ds_over_lo.clear();

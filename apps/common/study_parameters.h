@@ -28,6 +28,7 @@ struct StudyParams {
   double inflow_record_distance = 0;   ///< m upstream of the obstacle's face; 0: no recording
   // measurements
   double sample_interval = 1e-3;       ///< force and thickness samples (s)
+  double inflow_interval = 1e-4;       ///< the inflow's recording and replay calls (s)
   double profile_interval = 1e-2;      ///< velocity and solid-fraction profile samples (s)
   double moving_average = 0.05;        ///< moving-average window of the load (s)
   std::vector<double> ds_over_lo{2.5, 5, 7.5, 10, 12.5};

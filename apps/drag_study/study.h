@@ -154,6 +154,7 @@ class DragStudy {
   /// D_c windows: [length][influence windows, then reference windows]
   std::vector<std::vector<drag::MeasurementWindow>> dc_w_;
   long k_sample_ = 1, k_profile_ = 1, k_vtk_ = 0;
+  long k_inflow_ = 1;  ///< steps between the inflow's recording or replay calls
   std::chrono::steady_clock::time_point start_, last_progress_, last_checkpoint_;
   long steps_at_start_ = 0;
   double potential_scale_ = 0;

@@ -56,20 +56,18 @@ std::string DragStudy::run(bool resume) {
   steps_at_start_ = sim.step_count();
   progress(true);
   while (st_.phase < 2) {
-    // the replayed grains due at this sample: entered just before the engine runs on (the lists
-    // are rebuilt there), after this sample's measurements and checkpoint (a resumed run enters
-    // them here again; a second call at the same step adds none)
-    if (source_ && st_.phase == 1 && (sim.step_count() - st_.gate_step) % k_sample_ == 0)
+    // the replayed grains due at this call (every Inflow interval): entered just before the
+    // engine runs on (the lists are rebuilt there), after this step's measurements and checkpoint
+    // (a resumed run enters them here again; a second call at the same step adds none)
+    if (source_ && st_.phase == 1 && (sim.step_count() - st_.gate_step) % k_inflow_ == 0)
       balance_.insert_last(sim, source_->inject(sim));
     sim.run(steps_to_next_event());
     const long s = sim.step_count();
     if (st_.phase == 0 && s % k_sample_ == 0) deposition_check();
     if (st_.phase == 1) {
       const long sf = s - st_.gate_step;
-      if (sf % k_sample_ == 0) {
-        if (recorder_) recorder_->observe(sim);
-        sample_load_and_thickness();
-      }
+      if (recorder_ && sf % k_inflow_ == 0) recorder_->observe(sim);
+      if (sf % k_sample_ == 0) sample_load_and_thickness();
       if (sf % k_profile_ == 0) sample_profiles();
       if (flow_time_now() >= prm_.flow_time - 0.5 * sim.params().dt) st_.phase = 2;
     }
@@ -122,6 +120,7 @@ long DragStudy::steps_to_next_event() const {
   if (st_.phase == 1) {
     const long sf = s - st_.gate_step;
     k = std::min(k_sample_ - sf % k_sample_, k_profile_ - sf % k_profile_);
+    if (recorder_ || source_) k = std::min(k, k_inflow_ - sf % k_inflow_);
     // the flow phase ends once flow_time_now() >= flow_time - dt/2; floor never passes that step
     // (rounding may stop one step short, and the next call then runs one step)
     const double dt = sim.params().dt;

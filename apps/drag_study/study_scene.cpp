@@ -68,6 +68,7 @@ void DragStudy::setup_scene() {
   }
   const double dt = sim.params().dt;
   k_sample_ = std::max(1L, std::lround(prm_.sample_interval / dt));
+  k_inflow_ = std::max(1L, std::lround(prm_.inflow_interval / dt));
   k_profile_ = std::max(1L, std::lround(prm_.profile_interval / dt / double(k_sample_))) * k_sample_;
   k_vtk_ = prm_.vtk_interval > 0 ? std::max(1L, std::lround(prm_.vtk_interval / dt)) : 0;
   double m = 0;
