@@ -220,22 +220,39 @@ namespace
     bool quadratic;
   };
 
+  // The plate of prm meshed with one Q2 element through its thickness, its displacement space
+  // and the stress recovery on it (aluminium).
+  struct RecoveryScene
+  {
+    explicit RecoveryScene(const Parameters &prm)
+      : fe(dealii::FE_Q<3>(2), 3)
+      , C(stress_strain_tensor(lame_lambda(prm.material.youngs_modulus, prm.material.poisson_ratio),
+                               shear_modulus(prm.material.youngs_modulus, prm.material.poisson_ratio)))
+    {
+      make_obstacle_mesh(prm.geometry, 1, tria);
+      dofs.reinit(tria);
+      dofs.distribute_dofs(fe);
+      recovery.setup(dofs, mapping, C, prm.geometry);
+    }
+    dealii::Triangulation<3>      tria;
+    dealii::FESystem<3>           fe;
+    dealii::DoFHandler<3>         dofs;
+    dealii::MappingQ1<3>          mapping;
+    dealii::SymmetricTensor<4, 3> C;
+    StressRecovery                recovery;
+  };
+
   TEST(StressRecovery, PatchTestsConstantAndLinearStress)
   {
     Parameters prm           = plate(0);
     prm.geometry.yaw_degrees = 30.0;
     prm.geometry.x_front     = 0.1;
     prm.geometry.z_centre    = -0.02;
-    dealii::Triangulation<3> tria;
-    make_obstacle_mesh(prm.geometry, 1, tria);
-    dealii::FESystem<3>   fe(dealii::FE_Q<3>(2), 3);
-    dealii::DoFHandler<3> dofs(tria);
-    dofs.distribute_dofs(fe);
-    dealii::MappingQ1<3> mapping;
-    const double         E = prm.material.youngs_modulus, nu = prm.material.poisson_ratio;
-    const auto           C = stress_strain_tensor(lame_lambda(E, nu), shear_modulus(E, nu));
-    StressRecovery       recovery;
-    recovery.setup(dofs, mapping, C, prm.geometry);
+    const RecoveryScene scene(prm);
+    const auto &dofs = scene.dofs;
+    const auto &mapping = scene.mapping;
+    const auto &C = scene.C;
+    const StressRecovery &recovery = scene.recovery;
 
     for (const bool quadratic : {false, true})
       {
@@ -280,16 +297,12 @@ namespace
   {
     Parameters prm           = plate(0);
     prm.geometry.yaw_degrees = 20.0;
-    dealii::Triangulation<3> tria;
-    make_obstacle_mesh(prm.geometry, 1, tria);
-    dealii::FESystem<3>   fe(dealii::FE_Q<3>(2), 3);
-    dealii::DoFHandler<3> dofs(tria);
-    dofs.distribute_dofs(fe);
-    dealii::MappingQ1<3> mapping;
-    const double         E = prm.material.youngs_modulus, nu = prm.material.poisson_ratio;
-    const auto           C = stress_strain_tensor(lame_lambda(E, nu), shear_modulus(E, nu));
-    StressRecovery       recovery;
-    recovery.setup(dofs, mapping, C, prm.geometry);
+    const RecoveryScene scene(prm);
+    const auto &fe = scene.fe;
+    const auto &dofs = scene.dofs;
+    const auto &mapping = scene.mapping;
+    const auto &C = scene.C;
+    const StressRecovery &recovery = scene.recovery;
     class Smooth : public dealii::Function<3>
     {
     public:
