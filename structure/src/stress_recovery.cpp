@@ -70,7 +70,7 @@ namespace structure
     fe = std::make_unique<FE_Q<3>>(vector_fe.degree);
     scalar_dofs.reinit(vector_dofs.get_triangulation());
     scalar_dofs.distribute_dofs(*fe);
-    const unsigned int n_s = scalar_dofs.n_dofs(), n_v = vector_dofs.n_dofs();
+    const unsigned int n_s = scalar_dofs.n_dofs();
     support.resize(n_s);
     DoFTools::map_dofs_to_support_points(mapping, scalar_dofs, support);
 
@@ -99,7 +99,6 @@ namespace structure
           ++cs;
         }
     }
-    (void)n_v;
     // (C : grad u)_ab = sum_kl C_abkl du_k/dx_l (C has the minor symmetries, so C : sym(grad u)
     // = C : grad u)
     for (unsigned int c = 0; c < 6; ++c)
@@ -165,8 +164,6 @@ namespace structure
   void
   StressRecovery::recover(const Vector<double> &u, NodalStress &out) const
   {
-    // the six components are independent (each its own product and solve, the same arithmetic
-    // on any thread): split over the OpenMP threads unless the caller is already parallel
     // the displacement by component on the scalar nodes, the nine moments g_kl = G_l u_k in one
     // pass over the scalar pattern, then B_c u = sum_kl C_c,kl g_kl
     const unsigned int n_s = scalar_dofs.n_dofs();
@@ -198,6 +195,8 @@ namespace structure
             out.s[c][i] = v;
           }
       }
+    // the six solves are independent (the same arithmetic on any thread): split over the OpenMP
+    // threads unless the caller is already parallel
     if (omp_in_parallel())
       {
         // shared: a task's variables are otherwise firstprivate copies
