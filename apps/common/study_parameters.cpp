@@ -224,32 +224,47 @@ void declare_run(Declarer& d) {
         "at once. Empty: settle here.");
   d.entry("Inflow file", "", Patterns::Anything(),
         "Replay a recorded inflow (the inflow.bin of a run with Measurements/Inflow record "
-        "distance > 0) into a short canal: base and side walls from the recorded section to the "
-        "canal's end, no tank, no gate; every recorded grain enters at its recorded time and "
-        "state (the flow time counted from the recorded run's gate opening, the recorded run's "
-        "time step). The obstacle, the windows and the measurements are this run's. Empty: the "
-        "whole canal from its tank.");
+        "distance > 0) into a short canal: base and side walls from upstream of the recorded "
+        "section to the canal's end, no tank, no gate (the flow time counted from the recorded "
+        "run's gate opening, the recorded run's time step); how the record enters: Inflow mode. "
+        "The obstacle, the windows and the measurements are this run's. Empty: the whole canal "
+        "from its tank.");
+  d.entry("Inflow mode", "slab", Patterns::Selection("slab|crossings"),
+        "slab: every Inflow interval the grains of the recorded slab just upstream of the "
+        "section (Measurements/Inflow slab length) take their recorded states, a grain new to "
+        "the slab entering there; between two calls, and once past the section, they move "
+        "freely: the flow past the section is pushed by the recorded grains behind it. "
+        "crossings: every grain that crossed the section enters at its recorded time and state "
+        "(Inflow shift); nothing pushes the replayed flow from behind, and a dense flow's grains "
+        "then wait for their places (the flux falls behind the record). The walls start the "
+        "slab's length (slab) or Inflow shift radii (crossings), plus two radii, upstream of "
+        "the section.");
   d.entry("Inflow shift", "2", Patterns::Double(0, 10),
-        "A replayed grain whose recorded place is taken (an overlap above 5 % of the smaller "
-        "radius with a grain of the replay) enters at the nearest place upstream along the "
-        "canal where it only touches the grains in its way, when that place is at most this "
-        "many of its radii from the recorded one; otherwise it waits for a later sample. 0: "
-        "every such grain waits. The replay's base and side walls start this many radii, plus "
-        "two, upstream of the section.");
+        "Inflow mode = crossings: a replayed grain whose recorded place is taken (an overlap "
+        "above 5 % of the smaller radius with a grain of the replay) enters at the nearest "
+        "place upstream along the canal where it only touches the grains in its way, when that "
+        "place is at most this many of its radii from the recorded one; otherwise it waits for "
+        "a later call. 0: every such grain waits.");
   d.leave();
 
   d.enter("Measurements");
   d.entry("Inflow record distance", "0", Patterns::Double(0, 10),
-        "Record every grain that crosses the section this far upstream of the obstacle's "
-        "upstream face (m) during the flow, once, with its time, radius, position, velocity and "
-        "spin at the first observation (every Inflow interval) after the crossing, into "
-        "inflow.bin (the input of Time/Inflow file); 0: no recording.");
+        "Record the inflow through the section this far upstream of the obstacle's upstream "
+        "face (m) during the flow, into inflow.bin (the input of Time/Inflow file): every grain "
+        "that crosses it, once, with its time, radius, position, velocity and spin at the first "
+        "observation (every Inflow interval) after the crossing, and at every observation the "
+        "states of the grains in the slab upstream of it (Inflow slab length); 0: no recording.");
+  d.entry("Inflow slab length", "2", Patterns::Double(0, 20),
+        "Length along the canal of the recorded slab just upstream of the inflow's section, in "
+        "mean diameters (its frames drive a replay with Time/Inflow mode = slab; about 90 bytes "
+        "per grain in the slab per observation); 0: crossings only.");
   d.entry("Inflow interval", "1e-4", Patterns::Double(1e-6, 1),
-        "The interval of the inflow's recording and of its replay (s): every grain is recorded "
-        "at the first observation after its crossing, and enters the replay at the first call "
-        "at or after that time. Between two calls the replay's grains near the section drift "
-        "from the recorded ones (the flow's fluctuations, some 0.1 m/s), so a new grain's place "
-        "is the freer the shorter this is; a replay should use its recording's value.");
+        "The interval of the inflow's recording and of its replay (s): every crossing grain is "
+        "recorded at the first observation after its crossing, and the slab at every "
+        "observation; a replay applies each frame at the call at its time (frames without one "
+        "are skipped, and counted), so a replay should use its recording's value. Between two "
+        "calls the slab's grains move freely; the shorter this is, the closer they stay to the "
+        "recorded ones.");
   d.entry("Sample interval", "1e-3", Patterns::Double(1e-6, 1),
         "Interval of the obstacle-load and thickness samples (s).");
   d.entry("Profile interval", "1e-2", Patterns::Double(1e-6, 1),
@@ -453,9 +468,11 @@ StudyParams StudyParameters::get() const {
   s.deposit_file = P.get("Deposit file");
   s.inflow_file = P.get("Inflow file");
   s.inflow_shift = P.get_double("Inflow shift");
+  s.inflow_mode = P.get("Inflow mode");
   P.leave_subsection();
   P.enter_subsection("Measurements");
   s.inflow_record_distance = P.get_double("Inflow record distance");
+  s.inflow_slab_grains = P.get_double("Inflow slab length");
   s.sample_interval = P.get_double("Sample interval");
   s.inflow_interval = P.get_double("Inflow interval");
   s.profile_interval = P.get_double("Profile interval");

@@ -25,7 +25,9 @@ struct StudyParams {
   std::string deposit_file;            ///< engine checkpoint of a settled deposit; empty: settle
   std::string inflow_file;             ///< a recorded inflow (inflow.bin) replayed into a short canal
   double inflow_shift = 2;             ///< radii a blocked replayed grain may enter upstream; 0: wait
+  std::string inflow_mode = "slab";    ///< the replay: slab (the frames drive the slab) | crossings
   double inflow_record_distance = 0;   ///< m upstream of the obstacle's face; 0: no recording
+  double inflow_slab_grains = 2;       ///< the recorded slab's length in mean diameters; 0: none
   // measurements
   double sample_interval = 1e-3;       ///< force and thickness samples (s)
   double inflow_interval = 1e-4;       ///< the inflow's recording and replay calls (s)

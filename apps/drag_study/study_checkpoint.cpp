@@ -20,7 +20,7 @@ namespace drag_study {
 
 namespace {
 
-constexpr char kMagic[8] = {'D', 'R', 'A', 'G', 'S', 'T', 'D', '4'};  // 4: the inflow
+constexpr char kMagic[8] = {'D', 'R', 'A', 'G', 'S', 'T', 'D', '5'};  // 5: the inflow's slab
 
 // a profile in the dem/binary_io.h format, both directions (IO is dem::io::Writer or Reader)
 template <class IO, class P>
@@ -80,8 +80,7 @@ void DragStudy::save_checkpoint() {
     // the inflow: the recorder's grains and last positions, the source's progress
     w.pod(std::uint8_t(recorder_ ? 1 : 0));
     if (recorder_) {
-      w.pod(recorder_->record().section_x);
-      w.vec(recorder_->record().grains);
+      inflow::write_record(w, recorder_->record());
       w.vec(recorder_->last_positions());
     }
     w.pod(std::uint8_t(source_ ? 1 : 0));
@@ -141,12 +140,12 @@ void DragStudy::load_checkpoint() {
   r.pod(has_recorder);
   if (bool(has_recorder) != bool(recorder_) || has_recorder > 1) r.corrupt();  // (parameters checked)
   if (recorder_) {
-    inflow::Record rec;
+    inflow::Record rec = inflow::read_record(r);
     std::vector<double> last;
-    r.pod(rec.section_x);
-    r.vec(rec.grains);
     r.vec(last);
-    if (rec.section_x != recorder_->record().section_x) r.corrupt();
+    if (rec.section_x != recorder_->record().section_x ||
+        rec.slab_length != recorder_->record().slab_length)
+      r.corrupt();
     recorder_->restore(std::move(rec), std::move(last));
   }
   r.pod(has_source);

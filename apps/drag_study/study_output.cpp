@@ -266,11 +266,17 @@ void DragStudy::write_summary(const Reduction& r) const {
   if (recorder_) {
     sum.set("inflow_record_section_x_m", recorder_->record().section_x);
     sum.set("inflow_recorded_grains", double(recorder_->record().grains.size()));
+    sum.set("inflow_slab_length_m", recorder_->record().slab_length);
+    sum.set("inflow_slab_frames", double(recorder_->record().frames.size()));
   }
   if (source_) {
     sum.set("inflow_file", std::filesystem::path(prm_.inflow_file).filename().string());
     sum.set("inflow_section_x_m", source_->record().section_x);
+    sum.set("inflow_mode", prm_.inflow_mode);
     sum.set("inflow_replayed_grains", double(source_->entries().size()));
+    sum.set("inflow_frames_applied", double(source_->frames_applied()));
+    sum.set("inflow_frames_skipped", double(source_->frames_skipped()));
+    sum.set("inflow_lost_grains", double(source_->lost()));
     sum.set("inflow_pending_grains", double(source_->pending()));
     sum.set("inflow_delayed_grains", double(source_->delayed()));
     sum.set("inflow_mean_delay_s",

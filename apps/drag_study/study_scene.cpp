@@ -19,12 +19,19 @@ void DragStudy::setup_scene() {
     rec = inflow::load(prm_.inflow_file);
     if (!(rec.dt > 0))
       throw dem::Error("Time/Inflow file '" + prm_.inflow_file + "' gives no time step");
-    // the walls start upstream of the section by the largest shift of a blocked grain and two
-    // radii more (InflowSource)
+    // the walls start upstream of the section by the slab's length (slab) or the largest shift
+    // of a blocked grain (crossings), and two radii more (InflowSource)
     double r_max = 0;
     for (const auto& gr : rec.grains) r_max = std::max(r_max, gr.r);
+    for (const auto& gr : rec.slab) r_max = std::max(r_max, gr.r);
     section_x_ = rec.section_x;
-    prm_.scene.domain_start = std::max(1e-9, rec.section_x - (prm_.inflow_shift + 2) * r_max);
+    const bool slab = prm_.inflow_mode == "slab";
+    if (slab && rec.frames.empty())
+      throw dem::Error("Time/Inflow mode = slab, but Time/Inflow file '" + prm_.inflow_file +
+                       "' holds no slab frames (recorded with Measurements/Inflow slab length = "
+                       "0); allowed: crossings, or a record with slab frames");
+    const double upstream = slab ? rec.slab_length : prm_.inflow_shift * r_max;
+    prm_.scene.domain_start = std::max(1e-9, rec.section_x - upstream - 2 * r_max);
   }
   scene_ = canal::build_canal(prm_.scene);
   auto& sim = *scene_.sim;
@@ -34,10 +41,13 @@ void DragStudy::setup_scene() {
     sim.set_dt(rec.dt);
     // the replay's time 0 is the recorded run's gate opening (its flow time 0)
     const double shift = -rec.t_origin;
-    source_ = std::make_unique<inflow::InflowSource>(std::move(rec), shift, 0.05, prm_.inflow_shift);
+    source_ = std::make_unique<inflow::InflowSource>(
+        std::move(rec), shift, 0.05, prm_.inflow_shift,
+        prm_.inflow_mode == "slab" ? inflow::ReplayMode::kSlab : inflow::ReplayMode::kCrossings);
   }
   if (prm_.inflow_record_distance > 0)
-    recorder_ = std::make_unique<inflow::InflowRecorder>(g.face_x - prm_.inflow_record_distance);
+    recorder_ = std::make_unique<inflow::InflowRecorder>(g.face_x - prm_.inflow_record_distance,
+                                                         prm_.inflow_slab_grains * 2 * c.radius);
   d_mean_ = 2 * c.radius;
   if (g.wall_obstacle >= 0) {
     box_ = sim.walls().boxes[sim.walls().walls[g.wall_obstacle].index];

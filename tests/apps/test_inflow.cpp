@@ -230,3 +230,95 @@ TEST(InflowReplay, BlockedGrainEntersUpstreamTouching) {
     }
   }
 }
+
+// The slab replay: the full run records, besides the crossings, a slab of 2 diameters upstream
+// of the section at every observation; the replay (Inflow mode slab) sets the slab's grains to
+// each frame's states and lets them, and the grains past the section, move freely in between.
+// Checked: every frame is applied at its own call (none skipped), each frame's grains then hold
+// the recorded states exactly, every slab grain enters once; and downstream, at x = 0.1 m, the
+// replay gives the full run's flux, mean velocity and spin (unlike the crossings replay, the
+// flow past the section is pushed by the recorded grains behind it): the mass crossed by every
+// observation within 1 % of the full run's total (measured 0.73 %; the crossings replay of the
+// same record lags by 1.44 %), the mean v_x within 0.5 % (0.006 %; crossings -0.57 %) and the
+// mean spin w_z within 1 % (+0.06 %; crossings -4.2 %). The crossings replay is printed beside.
+TEST(InflowReplay, SlabReplayGivesTheFullRunDownstream) {
+  const double slab = 4 * kR;
+  dem::Simulation a = chute();
+  add_beads(a);
+  a.setup();
+  inflow::InflowRecorder at_section(0.0, slab), downstream_a(0.1);
+  std::vector<double> t_obs, m_a;  // the mass past x = 0.1 m at each observation
+  const auto mass_past = [](const inflow::InflowRecorder& d) {
+    double m = 0;
+    for (const auto& g : d.record().grains) m += kRho * 4.0 / 3.0 * M_PI * g.r * g.r * g.r;
+    return m;
+  };
+  while (a.time() < kEnd) {
+    a.run(kObserve);
+    at_section.observe(a);
+    downstream_a.observe(a);
+    t_obs.push_back(a.time());
+    m_a.push_back(mass_past(downstream_a));
+  }
+  const inflow::Record& rec = at_section.record();
+  ASSERT_EQ(rec.frames.size(), t_obs.size());
+  ASSERT_GT(rec.slab.size(), 10 * rec.grains.size() / 4) << "each grain is seen in several frames";
+  const std::string path = ::testing::TempDir() + "inflow_slab.rec";
+  inflow::save(path, rec);
+  const inflow::Record back = inflow::load(path);
+  ASSERT_EQ(back.slab.size(), rec.slab.size());
+  ASSERT_EQ(back.frames.size(), rec.frames.size());
+  EXPECT_EQ(back.slab_length, slab);
+  for (std::size_t k = 0; k < rec.slab.size(); ++k) {
+    const auto &p = back.slab[k], &q = rec.slab[k];
+    ASSERT_TRUE(p.id == q.id && p.r == q.r && p.x == q.x && p.v == q.v && p.w == q.w) << k;
+  }
+  std::remove(path.c_str());
+  for (const auto mode : {inflow::ReplayMode::kSlab, inflow::ReplayMode::kCrossings}) {
+    const bool is_slab = mode == inflow::ReplayMode::kSlab;
+    dem::Simulation b = chute();
+    b.setup();
+    inflow::InflowSource source(rec, 0.0, 0.05, is_slab ? 0.0 : 2.0, mode);
+    inflow::InflowRecorder downstream_b(0.1);
+    std::vector<double> m_b;
+    std::size_t f = 0;
+    bool states_hold = true;
+    while (b.time() < kEnd) {
+      b.run(kObserve);
+      source.inject(b);
+      if (is_slab && f < rec.frames.size()) {  // the frame's grains hold its states
+        const auto [g0, g1] = rec.frame(f++);
+        const auto& p = b.particles();
+        for (const auto* g = g0; g != g1; ++g) {
+          bool found = false;
+          for (std::size_t i = 0; i < p.size(); ++i)
+            if (p.x[i] == g->x) found = p.v[i] == g->v && p.w[i] == g->w && p.r[i] == g->r;
+          states_hold = states_hold && found;
+        }
+      }
+      downstream_b.observe(b);
+      m_b.push_back(mass_past(downstream_b));
+    }
+    const Crossing full = summarise(downstream_a.record()), rep = summarise(downstream_b.record());
+    double worst = 0;
+    for (std::size_t k = 0; k < std::min(m_a.size(), m_b.size()); ++k)
+      worst = std::max(worst, std::abs(m_b[k] - m_a[k]) / full.mass);
+    std::cout << "[inflow] " << (is_slab ? "slab" : "crossings") << " replay at x = 0.1 m: mass "
+              << rep.mass / full.mass << ", largest lag of the crossed mass " << worst
+              << " of the total, <v_x> " << rep.mean_vx / full.mean_vx << ", <w_z> "
+              << rep.mean_wz / full.mean_wz << " of the full run's";
+    if (is_slab)
+      std::cout << "; " << source.entries().size() << " slab grains added, "
+                << source.frames_applied() << " frames applied";
+    std::cout << std::endl;
+    if (!is_slab) continue;
+    EXPECT_TRUE(states_hold) << "a frame's grains hold its recorded states";
+    EXPECT_EQ(source.frames_skipped(), 0u);
+    EXPECT_EQ(source.frames_applied(), rec.frames.size());
+    EXPECT_EQ(source.pending(), 0u) << "every slab grain entered";
+    EXPECT_EQ(source.lost(), 0u);
+    EXPECT_LE(worst, 0.01);
+    EXPECT_NEAR(rep.mean_vx / full.mean_vx, 1.0, 0.005);
+    EXPECT_NEAR(rep.mean_wz / full.mean_wz, 1.0, 0.01);
+  }
+}
