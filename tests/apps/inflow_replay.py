@@ -4,16 +4,18 @@ file) on a reduced quick scene (2 000 beads, 0.6 s of flow, windows within 7.5 l
 
 usage: inflow_replay.py DRAG_STUDY_EXECUTABLE SCRATCH_FOLDER
 
-Checks: the recording run writes inflow.bin and names its section and grain count; the replay
-(a short canal from that section, no tank) lets every recorded grain enter (none pending), closes
-its mass balance (the run completes: the engine's balance check stops it otherwise), and gives the
-recorded run's steady load within 15 % and h_top within 25 % (the tiny scene's contact across the
-section is what differs; measured: +3 % and -4 %); a replay interrupted (SIGKILL after its
-first checkpoints) and resumed ends with the uninterrupted replay's summary, every entry but the
-wall time; a replay with Time/Deposit file, or with windows upstream of the section, is refused
-naming the entries; a sweep on the replay (--sweep with Time/Inflow file, 2 heights) replays every
-recorded grain into each case, with no deposit, each case with its own obstacle and a larger load
-for the taller one.
+Checks: the recording run writes inflow.bin and names its section, grain count and slab frames;
+the replay (Time/Inflow mode = slab, the default: a short canal from upstream of that section, no
+tank, the recorded slab driving the flow) applies every frame at its time (none skipped), adds
+every grain (none pending or lost), closes its mass balance (the run completes: the engine's
+balance check stops it otherwise), and gives the recorded run's steady load and h_top within 6 %
+(measured: +1.9 % and +1.4 %; the crossings replay of the same record: -6 % and +6 %); a replay
+interrupted (SIGKILL after its first checkpoints) and resumed ends with the uninterrupted
+replay's summary, every entry but the wall time; a replay with Time/Deposit file, or with
+windows upstream of the section, is refused naming the entries; a sweep on the replay (--sweep
+with Time/Inflow file, an obstacle half the flow's depth and one twice it) replays every grain
+into each case, with no deposit, each case with its own obstacle, the immersed one taking the
+smaller load.
 """
 import json
 import os
@@ -62,18 +64,22 @@ def main(exe, scratch):
 
     run(exe, ["--set", "Time/Inflow file=" + inflow, "--output", rep])
     b = summary(rep)
-    print("recorded %d grains; replay: %d entered, %d pending, %d delayed (mean %.2g s), %d "
-          "entered upstream of their place (mean %.2g m)" %
-          (a["inflow_recorded_grains"], b["inflow_replayed_grains"], b["inflow_pending_grains"],
-           b["inflow_delayed_grains"], b["inflow_mean_delay_s"], b["inflow_shifted_grains"],
-           b["inflow_mean_shift_m"]))
+    assert a["inflow_slab_frames"] > 1000, a["inflow_slab_frames"]
+    print("recorded %d grains and %d slab frames; replay: %d grains added, %d pending, %d lost, "
+          "%d frames applied, %d skipped" %
+          (a["inflow_recorded_grains"], a["inflow_slab_frames"], b["inflow_replayed_grains"],
+           b["inflow_pending_grains"], b["inflow_lost_grains"], b["inflow_frames_applied"],
+           b["inflow_frames_skipped"]))
     print("steady load %.4f N recorded, %.4f N replayed; h_top %.4g m, %.4g m; U %.3f, %.3f m/s" %
           (a["steady_force_N"], b["steady_force_N"], a["h_top_m"], b["h_top_m"],
            a["U_mean_m_s"], b["U_mean_m_s"]))
-    assert b["inflow_replayed_grains"] == a["inflow_recorded_grains"], "grains lost"
-    assert b["inflow_pending_grains"] == 0
-    assert abs(b["steady_force_N"] / a["steady_force_N"] - 1) < 0.15, "load"
-    assert abs(b["h_top_m"] / a["h_top_m"] - 1) < 0.25, "h_top"
+    assert b["inflow_mode"] == "slab"
+    assert b["inflow_replayed_grains"] >= a["inflow_recorded_grains"], "grains lost"
+    assert b["inflow_pending_grains"] == 0 and b["inflow_lost_grains"] == 0
+    assert b["inflow_frames_applied"] == a["inflow_slab_frames"], "frames"
+    assert b["inflow_frames_skipped"] == 0
+    assert abs(b["steady_force_N"] / a["steady_force_N"] - 1) < 0.06, "load"
+    assert abs(b["h_top_m"] / a["h_top_m"] - 1) < 0.06, "h_top"
 
     # interrupted after its first checkpoints (every 0.6 s of wall time), then resumed
     p = subprocess.Popen([exe] + COMMON + ["--set", "Time/Inflow file=" + inflow,
@@ -106,13 +112,13 @@ def main(exe, scratch):
 
     # the obstacle sweep on the replay: every case replays the one record into its own canal
     sw = os.path.join(scratch, "sweep")
-    run(exe, ["--set", "Time/Inflow file=" + inflow, "--sweep", "--ratios", "0.5,1",
-              "--flow-depth", "0.03", "--shapes", "frontal", "--output", sw])
+    run(exe, ["--set", "Time/Inflow file=" + inflow, "--sweep", "--ratios", "0.5,2",
+              "--flow-depth", "0.007", "--shapes", "frontal", "--output", sw])
     loads = []
-    for r in (0.5, 1):
+    for r in (0.5, 2):
         s = summary(os.path.join(sw, "frontal_r%g" % r))
-        assert s["inflow_replayed_grains"] == a["inflow_recorded_grains"], "sweep case lost grains"
-        assert abs(s["h_o_m"] - 0.03 * r) < 1e-12, s["h_o_m"]
+        assert s["inflow_replayed_grains"] == b["inflow_replayed_grains"], "sweep case lost grains"
+        assert abs(s["h_o_m"] - 0.007 * r) < 1e-12, s["h_o_m"]
         prm = open(os.path.join(sw, "frontal_r%g" % r, "parameters.prm")).read().splitlines()
         dep = [l.split("=", 1)[1].strip() for l in prm if l.strip().startswith("set Deposit file")]
         assert dep == [""], "sweep case on the replay given a deposit: %s" % dep
