@@ -42,25 +42,22 @@ void InflowRecorder::observe(const dem::Simulation& sim) {
   }
 }
 
-void write_record(dem::io::Writer& w, const Record& rec) {
-  w.pod(rec.section_x);
-  w.pod(rec.t_origin);
-  w.pod(rec.dt);
-  w.vec(rec.grains);
-  w.pod(rec.slab_length);
-  w.vec(rec.frames);
-  w.vec(rec.slab);
+namespace {
+// the record's fields in the dem/binary_io.h format, both directions (IO: Writer or Reader)
+template <class IO, class R>
+void record_fields(IO& io, R& rec) {
+  io.pod(rec.section_x), io.pod(rec.t_origin), io.pod(rec.dt);
+  io.vec(rec.grains);
+  io.pod(rec.slab_length);
+  io.vec(rec.frames), io.vec(rec.slab);
 }
+}  // namespace
+
+void write_record(dem::io::Writer& w, const Record& rec) { record_fields(w, rec); }
 
 Record read_record(dem::io::Reader& r) {
   Record rec;
-  r.pod(rec.section_x);
-  r.pod(rec.t_origin);
-  r.pod(rec.dt);
-  r.vec(rec.grains);
-  r.pod(rec.slab_length);
-  r.vec(rec.frames);
-  r.vec(rec.slab);
+  record_fields(r, rec);
   if (!std::isfinite(rec.section_x) || !std::isfinite(rec.t_origin) || !(rec.dt >= 0) ||
       !(rec.slab_length >= 0) || !std::isfinite(rec.slab_length))
     r.corrupt();
