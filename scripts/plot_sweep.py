@@ -5,10 +5,23 @@ fig. 9: C_d in 1.5-2.5 at Fr about 5.5, the full-scale law C_d = 10.8 Fr^-1.3 (1
 immersed obstacles' C_d rising as h_o / h_top falls, emerged ones rising from h_o / h_top = 1 to 2
 and flat beyond, the frontal obstacle about 1.3 times the 45 deg one.
 
-Usage: scripts/plot_sweep.py SWEEP_DIR   (reads SWEEP_DIR/summary.csv, writes
-SWEEP_DIR/cd_vs_ho_htop.png)
+Usage: scripts/plot_sweep.py SWEEP_DIR   (reads SWEEP_DIR/summary.csv and each case's
+centreline.csv, writes SWEEP_DIR/cd_vs_ho_htop.png and SWEEP_DIR/sweep_report.json)
+
+sweep_report.json holds what the paper's claims are read against:
+  frontal_over_45deg   per target ratio present for both shapes: C_d frontal / C_d 45 deg, its
+                       95 % half width from the two cases' C_d intervals (first order:
+                       ratio x sqrt((e_f / C_f)^2 + (e_45 / C_45)^2)), and the mean over the heights
+  tallest_over_unity   per shape: C_d of the tallest case over C_d of the case whose measured
+                       h_o / h_top is nearest 1 (the paper: about 1.3)
+  far_field            per case: the centre line's bulk velocity at the farthest windows
+                       (D_s / l_o >= 10, from its centreline.csv) and its relative difference from
+                       the mean over the cases: an obstacle whose influence reached that far
+                       would slow it there (the sweep's replayed inflow lies farther upstream)
 """
 import csv
+import json
+import math
 import os
 import sys
 
@@ -59,6 +72,62 @@ def main():
     fig.savefig(tmp, dpi=130)
     os.replace(tmp, os.path.join(d, "cd_vs_ho_htop.png"))
     print("[plot_sweep] wrote", os.path.join(d, "cd_vs_ho_htop.png"))
+    report(d, rows)
+
+
+def report(d, rows):
+    """sweep_report.json (module docstring)."""
+    by = {}
+    for r in rows:
+        by[(r["shape"], number(r["target_ratio"]))] = r
+    out = {"frontal_over_45deg": [], "tallest_over_unity": {}, "far_field": []}
+    ratios = []
+    for (shape, t), r in sorted(by.items()):
+        if shape != "frontal" or ("45deg", t) not in by:
+            continue
+        q = by[("45deg", t)]
+        cf, ef, c4, e4 = (number(r["Cd"]), number(r["Cd_ci95"]), number(q["Cd"]),
+                          number(q["Cd_ci95"]))
+        ratio = cf / c4
+        ratios.append(ratio)
+        out["frontal_over_45deg"].append({
+            "target_ratio": t, "h_o_over_h_top_frontal": number(r["h_o_over_h_top"]),
+            "h_o_over_h_top_45deg": number(q["h_o_over_h_top"]), "ratio": ratio,
+            "ci95": ratio * math.hypot(ef / cf, e4 / c4)})
+    if ratios:
+        out["frontal_over_45deg_mean"] = sum(ratios) / len(ratios)
+        out["frontal_over_45deg_range"] = [min(ratios), max(ratios)]
+    for shape in STYLE:
+        pts = [r for r in rows if r["shape"] == shape]
+        if len(pts) < 2:
+            continue
+        tallest = max(pts, key=lambda r: number(r["h_o_m"]))
+        unity = min(pts, key=lambda r: abs(number(r["h_o_over_h_top"]) - 1))
+        out["tallest_over_unity"][shape] = {
+            "tallest_case": tallest["case"], "unity_case": unity["case"],
+            "ratio": number(tallest["Cd"]) / number(unity["Cd"])}
+    far = []
+    for r in rows:
+        path = os.path.join(d, r["case"], "centreline.csv")
+        if not os.path.exists(path):
+            continue
+        cl = [c for c in csv.DictReader(open(path)) if number(c["ds_over_lo"]) >= 10]
+        if cl:
+            u = sum(number(c["ux_bulk_m_s"]) for c in cl) / len(cl)
+            ds = [number(c["ds_over_lo"]) for c in cl]
+            far.append({"case": r["case"], "ds_over_lo_range": [min(ds), max(ds)],
+                        "ux_bulk_m_s": u})
+    if far:
+        mean = sum(f["ux_bulk_m_s"] for f in far) / len(far)
+        for f in far:
+            f["rel_diff_from_mean"] = f["ux_bulk_m_s"] / mean - 1
+        out["far_field"] = far
+        out["far_field_max_abs_rel_diff"] = max(abs(f["rel_diff_from_mean"]) for f in far)
+    path = os.path.join(d, "sweep_report.json")
+    with open(path + ".tmp", "w") as f:
+        json.dump(out, f, indent=1)
+    os.replace(path + ".tmp", path)
+    print("[plot_sweep] wrote", path)
 
 
 if __name__ == "__main__":
