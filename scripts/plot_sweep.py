@@ -14,6 +14,11 @@ sweep_report.json holds what the paper's claims are read against:
                        ratio x sqrt((e_f / C_f)^2 + (e_45 / C_45)^2)), and the mean over the heights
   tallest_over_unity   per shape: C_d of the tallest case over C_d of the case whose measured
                        h_o / h_top is nearest 1 (the paper: about 1.3)
+  common_flow          per case: C_d with the flow at D_c (Phi U^2 h_top) replaced by its mean
+                       over the cases, C_d x (Phi U^2 h_top) / mean(Phi U^2 h_top): all cases share
+                       one inflow, and each reads the flow in its own steady phase (the central
+                       three fifths of its own load history), so this is the answer's sensitivity
+                       to that choice
   far_field            per case: the centre line's bulk velocity at the farthest windows
                        (D_s / l_o >= 10, from its centreline.csv) and its relative difference from
                        the mean over the cases: an obstacle whose influence reached that far
@@ -106,6 +111,12 @@ def report(d, rows):
         out["tallest_over_unity"][shape] = {
             "tallest_case": tallest["case"], "unity_case": unity["case"],
             "ratio": number(tallest["Cd"]) / number(unity["Cd"])}
+    q = [number(r["phi_mean"]) * number(r["U_mean_m_s"]) ** 2 * number(r["h_top_m"]) for r in rows]
+    if q:
+        qm = sum(q) / len(q)
+        out["common_flow"] = [{"case": r["case"], "Cd": number(r["Cd"]),
+                               "Cd_common_flow": number(r["Cd"]) * qi / qm,
+                               "flow_over_mean": qi / qm} for r, qi in zip(rows, q)]
     far = []
     for r in rows:
         path = os.path.join(d, r["case"], "centreline.csv")
