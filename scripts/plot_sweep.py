@@ -57,6 +57,7 @@ def main():
     ax.axvline(1.0, color="0.5", ls=":", lw=1)
     ax.text(1.02, 0.02, "$h_o = h_{top}$", transform=ax.get_xaxis_transform(), fontsize=8,
             color="0.4")
+    curves = {}
     for shape, (marker, colour, label) in STYLE.items():
         pts = [(number(r["h_o_over_h_top"]), number(r["Cd"]), number(r["Cd_ci95"]))
                for r in rows if r["shape"] == shape]
@@ -66,6 +67,21 @@ def main():
         x, y, e = zip(*pts)
         e = [v if v == v else 0 for v in e]
         ax.errorbar(x, y, yerr=e, fmt=marker + "-", color=colour, capsize=3, label=label)
+        curves[shape] = (x, y)
+    # the paper's statements on the curve's shape, drawn from this sweep's own points: the tallest
+    # about 30 % above the point at h_o = h_top, and the frontal obstacle about 1.3 x the 45 deg one
+    for shape, (marker, colour, label) in STYLE.items():
+        if shape not in curves:
+            continue
+        x, y = curves[shape]
+        k = min(range(len(x)), key=lambda i: abs(x[i] - 1))
+        if x[-1] > 1.5:
+            ax.plot([x[-1]], [1.3 * y[k]], marker="_", ms=18, mew=2, color=colour, ls="none",
+                    label="paper: tallest about 1.3 x $C_d$ at $h_o = h_{top}$ (%s)" % label)
+    if "45deg" in curves:
+        x, y = curves["45deg"]
+        ax.plot(x, [1.3 * v for v in y], ls="--", lw=1, color="C0", alpha=0.6,
+                label="paper: frontal about 1.3 x 45 deg (1.3 x this 45 deg curve)")
     ax.set_xlabel("$h_o / h_{top}$ (measured in each case)")
     ax.set_ylabel("$C_d$ (eq. 8)")
     ax.set_xlim(left=0)
