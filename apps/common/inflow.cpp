@@ -61,11 +61,14 @@ Record read_record(dem::io::Reader& r) {
   if (!std::isfinite(rec.section_x) || !std::isfinite(rec.t_origin) || !(rec.dt >= 0) ||
       !(rec.slab_length >= 0) || !std::isfinite(rec.slab_length))
     r.corrupt();
+  // a grain's radius, material and state, as a Grain and a SlabGrain hold them
+  const auto bad = [](const auto& g) {
+    return !(g.r > 0) || !std::isfinite(g.r) || g.material < 0 || !g.x.allFinite() ||
+           !g.v.allFinite() || !g.w.allFinite();
+  };
   double t = -std::numeric_limits<double>::infinity();
   for (const Grain& g : rec.grains) {
-    if (!(g.t >= t) || !(g.r > 0) || !std::isfinite(g.r) || g.material < 0 ||
-        !g.x.allFinite() || !g.v.allFinite() || !g.w.allFinite())
-      r.corrupt();
+    if (!(g.t >= t) || bad(g)) r.corrupt();
     t = g.t;
   }
   if (rec.slab_length == 0 && (!rec.frames.empty() || !rec.slab.empty())) r.corrupt();
@@ -76,9 +79,7 @@ Record read_record(dem::io::Reader& r) {
     t = f.t, begin = f.begin;
   }
   for (const SlabGrain& g : rec.slab)
-    if (!(g.r > 0) || !std::isfinite(g.r) || g.material < 0 || !g.x.allFinite() ||
-        !g.v.allFinite() || !g.w.allFinite())
-      r.corrupt();
+    if (bad(g)) r.corrupt();
   return rec;
 }
 

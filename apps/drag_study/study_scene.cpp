@@ -14,6 +14,8 @@ DragStudy::DragStudy(const StudyParams& prm, const std::string& output_dir,
 
 void DragStudy::setup_scene() {
   inflow::Record rec;
+  const inflow::ReplayMode mode =
+      prm_.inflow_mode == "slab" ? inflow::ReplayMode::kSlab : inflow::ReplayMode::kCrossings;
   if (!prm_.inflow_file.empty()) {
     // the short canal from the recorded section, at the recorded run's step
     rec = inflow::load(prm_.inflow_file);
@@ -25,7 +27,7 @@ void DragStudy::setup_scene() {
     for (const auto& gr : rec.grains) r_max = std::max(r_max, gr.r);
     for (const auto& gr : rec.slab) r_max = std::max(r_max, gr.r);
     section_x_ = rec.section_x;
-    const bool slab = prm_.inflow_mode == "slab";
+    const bool slab = mode == inflow::ReplayMode::kSlab;
     if (slab && rec.frames.empty())
       throw dem::Error("Time/Inflow mode = slab, but Time/Inflow file '" + prm_.inflow_file +
                        "' holds no slab frames (recorded with Measurements/Inflow slab length = "
@@ -41,9 +43,8 @@ void DragStudy::setup_scene() {
     sim.set_dt(rec.dt);
     // the replay's time 0 is the recorded run's gate opening (its flow time 0)
     const double shift = -rec.t_origin;
-    source_ = std::make_unique<inflow::InflowSource>(
-        std::move(rec), shift, 0.05, prm_.inflow_shift,
-        prm_.inflow_mode == "slab" ? inflow::ReplayMode::kSlab : inflow::ReplayMode::kCrossings);
+    source_ = std::make_unique<inflow::InflowSource>(std::move(rec), shift, 0.05,
+                                                     prm_.inflow_shift, mode);
   }
   if (prm_.inflow_record_distance > 0)
     recorder_ = std::make_unique<inflow::InflowRecorder>(g.face_x - prm_.inflow_record_distance,
