@@ -26,6 +26,7 @@ find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 # OpenMP: the stress recovery's components and the coupled interval's concurrent tasks
 target_link_libraries(structure PRIVATE Eigen3::Eigen ${CHOLMOD_LIBRARY} PUBLIC OpenMP::OpenMP_CXX)
 set_target_properties(structure PROPERTIES POSITION_INDEPENDENT_CODE ON)
-# the fused products equal deal.II's vmult bit for bit only without fused multiply-adds
-set_source_files_properties(src/shared_pattern_products.cpp PROPERTIES COMPILE_OPTIONS
-                            -ffp-contract=off)
+# the fused products equal deal.II's vmult, and the interleaved solves Eigen's one-at-a-time
+# solve, bit for bit only without fused multiply-adds
+set_source_files_properties(src/shared_pattern_products.cpp src/spd_factorization.cpp
+                            PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

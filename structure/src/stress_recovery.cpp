@@ -195,20 +195,23 @@ namespace structure
             out.s[c][i] = v;
           }
       }
-    // the six solves are independent (the same arithmetic on any thread): split over the OpenMP
+    // the six solves in two independent halves of three interleaved right-hand sides (one pass
+    // over the factor serves three; the same arithmetic on either thread): split over the OpenMP
     // threads unless the caller is already parallel
+    dealii::Vector<double> *half[2][3] = {{&out.s[0], &out.s[1], &out.s[2]},
+                                          {&out.s[3], &out.s[4], &out.s[5]}};
     if (omp_in_parallel())
       {
         // shared: a task's variables are otherwise firstprivate copies
-#pragma omp taskloop grainsize(1) shared(out)
-        for (int c = 0; c < 6; ++c)
-          mass_solver.solve(out.s[c]);
+#pragma omp taskloop grainsize(1) shared(half)
+        for (int h = 0; h < 2; ++h)
+          mass_solver.solve(half[h], 3);
       }
     else
       {
 #pragma omp parallel for schedule(static) if (omp_get_max_threads() > 1)
-        for (int c = 0; c < 6; ++c)
-          mass_solver.solve(out.s[c]);
+        for (int h = 0; h < 2; ++h)
+          mass_solver.solve(half[h], 3);
       }
   }
 

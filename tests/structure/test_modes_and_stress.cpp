@@ -522,6 +522,60 @@ TEST(SpdFactorization, BothMethodsSolveAndRefuseIndefiniteMatrices)
     }
 }
 
+TEST(SpdFactorization, InterleavedSolveEqualsOneSolveEachBitForBit)
+{
+  // a 2D five-point Laplacian (shifted): the ordering permutes it and L fills in
+  const unsigned int     k = 16, n = k * k;
+  dealii::SparsityPattern pattern(n, n, 5);
+  for (unsigned int i = 0; i < n; ++i)
+    for (const int d : {-int(k), -1, 0, 1, int(k)})
+      {
+        const int j = int(i) + d;
+        if (j >= 0 && j < int(n) && (std::abs(d) != 1 || j / int(k) == int(i / k)))
+          pattern.add(i, unsigned(j));
+      }
+  pattern.compress();
+  dealii::SparseMatrix<double> A(pattern);
+  for (unsigned int i = 0; i < n; ++i)
+    for (auto it = pattern.begin(i); it != pattern.end(i); ++it)
+      A.set(i, it->column(), it->column() == i ? 4.0 + 1e-3 * i : -1.0 - 1e-4 * (i + it->column()));
+  SpdFactorization f;
+  f.factorize(A, "test matrix", SpdMethod::simplicial);
+  for (const unsigned int m : {1u, 3u, 6u, 8u})
+    {
+      std::vector<dealii::Vector<double>> b(m, dealii::Vector<double>(n)), one;
+      for (unsigned int r = 0; r < m; ++r)
+        for (unsigned int i = 0; i < n; ++i)
+          b[r][i] = std::sin(0.37 * i + r) * std::pow(10.0, double(r % 4) - 2.0);
+      one = b;
+      std::vector<dealii::Vector<double> *> ptr;
+      for (auto &v : b)
+        ptr.push_back(&v);
+      f.solve(ptr.data(), m);
+      for (unsigned int r = 0; r < m; ++r)
+        {
+          f.solve(one[r]);
+          for (unsigned int i = 0; i < n; ++i)
+            ASSERT_EQ(b[r][i], one[r][i]) << "m = " << m << ", right-hand side " << r << ", row " << i;
+        }
+      // and it solves A x = b
+      dealii::Vector<double> rhs(n), check(n);
+      for (unsigned int i = 0; i < n; ++i)
+        rhs[i] = std::sin(0.37 * i + (m - 1)) * std::pow(10.0, double((m - 1) % 4) - 2.0);
+      A.vmult(check, b[m - 1]);
+      check -= rhs;
+      EXPECT_LT(check.linfty_norm(), 1e-12 * rhs.linfty_norm()) << "m = " << m;
+    }
+  std::vector<dealii::Vector<double>> nine(9, dealii::Vector<double>(n));
+  std::vector<dealii::Vector<double> *> ptr;
+  for (auto &v : nine)
+    ptr.push_back(&v);
+  EXPECT_THROW(f.solve(ptr.data(), 9), std::invalid_argument);
+  SpdFactorization g;
+  g.factorize(A, "test matrix", SpdMethod::supernodal);
+  EXPECT_THROW(g.solve(ptr.data(), 3), std::logic_error);
+}
+
 namespace
 {
   // two matrices of one random pattern (rows x cols, about per_row entries a row), entries and

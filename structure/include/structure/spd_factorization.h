@@ -38,6 +38,10 @@ namespace structure
                    SpdMethod method = SpdMethod::supernodal);
     /// b <- A^{-1} b.
     void solve(dealii::Vector<double> &b) const;
+    /// b[r] <- A^{-1} b[r] for r < m (1 <= m <= 8): the m right-hand sides interleaved, so that
+    /// one pass over the factor serves all of them (the same arithmetic as m calls of solve()
+    /// for each right-hand side). Simplicial only; safe from several threads at once.
+    void solve(dealii::Vector<double> *const *b, unsigned int m) const;
     bool ready() const;
 
   private:

@@ -7,7 +7,8 @@
 //   (B_c u)_i = sum_kl C_c,kl (G_l u_k)_i,   (G_l)_ij = int phi_i dphi_j/dx_l,
 // u_k the displacement's component k on the scalar nodes: three scalar operators on M_s's
 // pattern (a sixth of the bytes of the six vector-valued B_c), so a recovery costs one pass of
-// nine scalar products, the combination with C, and six back-substitutions. The projection reproduces
+// nine scalar products, the combination with C, and six back-substitutions (two passes over
+// M_s's factor, three right-hand sides interleaved in each). The projection reproduces
 // any stress field in V_h exactly (constant and linear stresses: the patch tests), is
 // continuous, and is evaluated anywhere (nodes, the VTU, a point), unlike the Gauss-point
 // values, which lie inside the cells (with one Q2 element through a plate's thickness, the
