@@ -18,6 +18,7 @@
 #include <utility>
 #include <vector>
 
+#include "background_job.h"
 #include "canal_scene.h"
 #include "coupling/coupled_solver.h"
 #include "coupling/load_recording.h"
@@ -181,14 +182,17 @@ class ResponseCase {
   canal::MassBalance mass_;
   const dem::Wall* obstacle_wall_ = nullptr;
   // the stress envelope (every coupled interval's new state, once): the state an interval starts
-  // from is folded in beside that interval's structure step, from a copy of its displacement;
-  // envelope_pending_: the current state is not in the envelope yet (flush_envelope folds it in
-  // before anything reads or saves the envelope: a snapshot, a checkpoint, the reduction)
+  // from is folded in on the background thread (background_job.h) while that interval runs, from
+  // a copy of its displacement; envelope_pending_: the current state is not in the envelope yet
+  // (flush_envelope waits for the background job and folds it in before anything reads or saves
+  // the envelope: a snapshot, a checkpoint, the reduction)
   bool envelope_pending_ = false;
   dealii::Vector<double> envelope_u_;
   void flush_envelope();
   std::chrono::steady_clock::time_point last_checkpoint_, last_progress_;
   long steps_at_start_ = 0;
+  // last: joined before the plate it works on is destroyed
+  apps_bg::BackgroundJob envelope_job_;
 };
 
 }  // namespace structural_response

@@ -70,13 +70,13 @@ void ResponseCase::advance() {
   if (coupler_) {
     const double t0 = plate_->time();
     // the recovered stress's envelope of the state this interval starts from (the previous
-    // interval's result), every interval, beside this interval's structure step
-    std::function<void()> envelope;
+    // interval's result), every interval, on the background thread while this interval runs
     if (envelope_pending_) {
+      envelope_job_.wait();  // the previous one is folded in: its copy is free
       envelope_u_ = plate_->displacement();
-      envelope = [this, t0] { plate_->update_stress_envelope(envelope_u_, t0); };
+      envelope_job_.start([this, t0] { plate_->update_stress_envelope(envelope_u_, t0); });
     }
-    const coupling::IntervalResult r = coupler_->advance(envelope);
+    const coupling::IntervalResult r = coupler_->advance();
     envelope_pending_ = true;
     if (recorder_.is_open()) recorder_.append(t0, coupler_->last_impulse());
     bins_.add(coupler_->last_impulse(), H_, flow_t());
@@ -107,7 +107,9 @@ void ResponseCase::advance() {
 }
 
 void ResponseCase::flush_envelope() {
-  if (!plate_ || !envelope_pending_) return;
+  if (!plate_) return;
+  envelope_job_.wait();
+  if (!envelope_pending_) return;
   plate_->update_stress_envelope();
   envelope_pending_ = false;
 }
