@@ -25,14 +25,6 @@ LINE = re.compile(r"^\[drag_study\] t = ([0-9.]+) s\s+(deposition|flow)\S*.*?in 
 DT = re.compile(r"^\[drag_study\] dt = ([0-9.eE+-]+) s")
 
 
-def git_commit():
-    try:
-        return subprocess.run(["git", "-C", ROOT, "rev-parse", "--short=12", "HEAD"], capture_output=True,
-                              text=True, check=True).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-
-
 def chute(a, env, state, repeats):
     cmd = ["taskset", "-c", a.cpus, os.path.join(a.build, "bench", "bench_chute"), "--read-state", state,
            "--tile", "4", "--steps", str(a.chute_steps), "--warmup", "200"]
@@ -127,7 +119,8 @@ def main():
     run = paper(a, env)
     after = chute(a, env, state, a.chute_repeats)
     med = statistics.median(before + after)
-    res = {"build_commit": git_commit(), "machine": os.uname().nodename, "cpu": cpu_model(),
+    # the build: the commit the drag_study binary names (bench_chute is of the same build folder)
+    res = {"build_commit": run["summary_build_commit"], "machine": os.uname().nodename, "cpu": cpu_model(),
            "cores": os.cpu_count(), "cpus": a.cpus, "threads": a.threads, "started": started,
            "omp_wait_policy": a.omp_wait_policy or "unset (OpenMP's default)",
            "compiler": "g++ 12 -O3 -march=native (CMake Release)",

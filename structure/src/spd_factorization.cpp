@@ -1,4 +1,7 @@
-// Sparse Cholesky through Eigen's CHOLMOD wrapper (spd_factorization.h).
+// Sparse Cholesky through Eigen's CHOLMOD wrapper and its simplicial LDL^T, whose factor is
+// also kept in plain compressed columns for the solve of several interleaved right-hand sides
+// (spd_factorization.h). Built with -ffp-contract=off (structure/CMakeLists.txt): the interleaved
+// solve then equals Eigen's one-at-a-time solve bit for bit.
 #include <structure/spd_factorization.h>
 
 #include <Eigen/CholmodSupport>

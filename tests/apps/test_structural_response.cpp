@@ -8,6 +8,7 @@
 #include <deal.II/base/multithread_info.h>
 #include <structure/elastic_obstacle.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -15,8 +16,14 @@
 #include <fstream>
 #include <regex>
 #include <sstream>
+#include <stdexcept>
+#include <thread>
 #include <variant>
+#include <vector>
 
+#include <omp.h>
+
+#include "background_job.h"
 #include "coupling/surface_wall.h"
 #include "response_analysis.h"
 #include "response_parameters.h"
@@ -34,6 +41,42 @@ std::string error_of(const std::function<void()>& f) {
     return e.what();
   }
   return "";
+}
+
+// The background job that folds the coupled plate's stress envelope in: one job at a time, in
+// the order started, on a thread of its own with one OpenMP thread; wait() returns after the job
+// and rethrows its exception once; the destructor joins a running job.
+TEST(BackgroundJob, OneJobAtATimeInOrderOnItsOwnThread) {
+  std::vector<int> order;
+  std::thread::id where;
+  int omp_threads = 0;
+  {
+    apps_bg::BackgroundJob job;
+    job.start([&] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      order.push_back(1);
+      where = std::this_thread::get_id();
+      omp_threads = omp_get_max_threads();
+    });
+    job.start([&] { order.push_back(2); });  // waits for the first
+    job.wait();
+    EXPECT_EQ(order, (std::vector<int>{1, 2}));
+    EXPECT_NE(where, std::this_thread::get_id());
+    EXPECT_EQ(omp_threads, 1);
+    job.start([] { throw std::runtime_error("envelope failed"); });
+    try {
+      job.wait();
+      ADD_FAILURE() << "the job's exception was not rethrown";
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "envelope failed");
+    }
+    EXPECT_NO_THROW(job.wait());  // once
+    job.start([&] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      order.push_back(3);
+    });
+  }  // the destructor waits for the running job
+  EXPECT_EQ(order, (std::vector<int>{1, 2, 3}));
 }
 
 TEST(StructuralResponseParameters, DefaultsArePlateAndDragStudyCanal) {
