@@ -156,7 +156,7 @@ class DragStudy {
   long k_sample_ = 1, k_profile_ = 1, k_vtk_ = 0;
   long k_inflow_ = 1;  ///< steps between the inflow's recording or replay calls
   std::chrono::steady_clock::time_point start_, last_progress_, last_checkpoint_;
-  long steps_at_start_ = 0;
+  long steps_at_last_progress_ = 0;  // the step of the last progress line (its rate)
   double potential_scale_ = 0;
   mutable drag::Summary summary_;  ///< what write_summary wrote
 };

@@ -53,7 +53,7 @@ std::string DragStudy::run(bool resume) {
     }
   }
   start_ = last_progress_ = last_checkpoint_ = std::chrono::steady_clock::now();
-  steps_at_start_ = sim.step_count();
+  steps_at_last_progress_ = sim.step_count();
   progress(true);
   while (st_.phase < 2) {
     // the replayed grains due at this call (every Inflow interval): entered just before the
@@ -135,8 +135,12 @@ void DragStudy::progress(bool force) {
   const double since = std::chrono::duration<double>(now - last_progress_).count();
   if (!force && since < prm_.progress_seconds) return;
   const auto& sim = *scene_.sim;
-  const double wall = std::chrono::duration<double>(now - start_).count();
-  const double rate = wall > 0 ? double(sim.step_count() - steps_at_start_) / wall : 0;
+  // the rate since the previous line, not since the start: a step's cost changes as the canal
+  // fills and empties, and the ETA follows the current one
+  const long steps = sim.step_count();
+  const double rate = since > 0 && steps > steps_at_last_progress_
+                          ? double(steps - steps_at_last_progress_) / since : 0;
+  steps_at_last_progress_ = steps;
   const double dt = sim.params().dt;
   double remaining;  // simulated seconds left (deposition: up to its maximum time)
   if (st_.phase == 0)

@@ -190,7 +190,7 @@ class ResponseCase {
   dealii::Vector<double> envelope_u_;
   void flush_envelope();
   std::chrono::steady_clock::time_point last_checkpoint_, last_progress_;
-  long steps_at_start_ = 0;
+  long steps_at_last_progress_ = 0;  // the step of the last progress line (its rate)
   // last: joined before the plate it works on is destroyed
   apps_bg::BackgroundJob envelope_job_;
 };

@@ -29,7 +29,7 @@ CaseResult ResponseCase::run() {
   last_checkpoint_ = std::chrono::steady_clock::now();
   start();
   last_progress_ = std::chrono::steady_clock::now();
-  steps_at_start_ = sim.step_count();
+  steps_at_last_progress_ = sim.step_count();
   if (!resume_ && k_vtk_ > 0) snapshot();
   progress(true);
   while (true) {
@@ -175,12 +175,16 @@ void ResponseCase::flow_events(long s) {
 
 void ResponseCase::progress(bool force) {
   const auto now = std::chrono::steady_clock::now();
-  if (!force && std::chrono::duration<double>(now - last_progress_).count() < p_.progress_seconds)
-    return;
+  const double since = std::chrono::duration<double>(now - last_progress_).count();
+  if (!force && since < p_.progress_seconds) return;
   last_progress_ = now;
   const dem::Simulation& sim = *scene_.sim;
-  const double wall = std::chrono::duration<double>(now - wall_start_).count();
-  const double rate = wall > 0 ? double(sim.step_count() - steps_at_start_) / wall : 0;
+  // the rate since the previous line, not since the start: a step's cost changes as the canal
+  // fills and empties and when the coupling starts, and the ETA follows the current one
+  const long steps = sim.step_count();
+  const double rate = since > 0 && steps > steps_at_last_progress_
+                          ? double(steps - steps_at_last_progress_) / since : 0;
+  steps_at_last_progress_ = steps;
   const double remaining = st_.phase == 0
       ? std::max(0.0, p_.deposition_max_time - sim.time()) + p_.flow_time
       : std::max(0.0, p_.flow_time - flow_t());
