@@ -32,6 +32,12 @@ endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED)
 find_package(GTest REQUIRED)
+# MPI (Debian's OpenMPI) for the engine over several processes (dem/mpi/): on where it is found
+find_package(MPI COMPONENTS CXX QUIET)
+option(AVAL_WITH_MPI "Build the DEM engine's MPI domain decomposition (dem/mpi/)" ${MPI_CXX_FOUND})
+if(AVAL_WITH_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "AVAL_WITH_MPI=ON but no MPI was found (Debian: apt-get install libopenmpi-dev openmpi-bin)")
+endif()
 include(GoogleTest)
 enable_testing()
 

@@ -9,6 +9,11 @@ foreach(src ${BENCH_SOURCES})
   add_executable(bench_${name} ${src})
   target_link_libraries(bench_${name} PRIVATE dem Boost::program_options)
 endforeach()
+# the chute over MPI ranks (--mpi-slabs)
+if(AVAL_WITH_MPI)
+  target_link_libraries(bench_chute PRIVATE dem_mpi)
+  target_compile_definitions(bench_chute PRIVATE AVAL_WITH_MPI)
+endif()
 
 # The structure's step (deal.II): bench/structure/, built with the deal.II part of the project.
 if(AVAL_WITH_DEALII)

@@ -7,7 +7,9 @@
 // file), optionally tiled --tile k times along x and y (a periodic steady state tiled is a steady
 // state of the larger box). Prints one JSON line: particle-steps per second of the timed steps,
 // list builds, and the flow's mean velocity and bulk packing fraction (averaged over samples taken
-// every --sample-every steps of the timed run, with their standard deviation).
+// every --sample-every steps of the timed run, with their standard deviation). Built with MPI
+// (AVAL_WITH_MPI), --mpi-slabs runs it over the ranks of mpirun, in slabs along the slope
+// (dem/mpi/slab_domain.h): the figures are then those of all ranks, printed by rank 0.
 #include <omp.h>
 
 #include <boost/program_options.hpp>
@@ -22,6 +24,9 @@
 #include <string>
 
 #include "dem/simulation.h"
+#ifdef AVAL_WITH_MPI
+#include "dem/mpi/slab_domain.h"
+#endif
 
 using namespace dem;
 namespace po = boost::program_options;
@@ -162,20 +167,37 @@ long rss_kb() { return proc_kb("/proc/self/status", "VmRSS:"); }
 /// Resident memory on transparent huge pages (kB).
 long huge_kb() { return proc_kb("/proc/self/smaps_rollup", "AnonHugePages:"); }
 
+/// Sums v[0..n) over the ranks of a run over several (--mpi-slabs); nothing alone.
+bool g_mpi = false;
+void sum_ranks(double* v, int n) {
+#ifdef AVAL_WITH_MPI
+  if (g_mpi) MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+#endif
+}
+double max_ranks(double v) {
+#ifdef AVAL_WITH_MPI
+  if (g_mpi) MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+#endif
+  return v;
+}
+bool g_root = true;  // prints (rank 0)
+
 /// Mean x velocity of the flowing beads (the fixed base excluded), and the packing fraction of the slab zlo < z < zhi of the box
 /// (volume of the grains whose centre lies in it over the slab's volume).
 struct Sample { double vx, packing; };
-Sample sample(const ParticleStore& p, double L, double zlo, double zhi) {
-  double vx = 0, vol = 0;
-  std::size_t moving = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
+/// (Over ranks: of the particles every rank owns, summed.)
+Sample sample(const Simulation& sim, double L, double zlo, double zhi) {
+  const ParticleStore& p = sim.particles();
+  double sum[3] = {0, 0, 0};  // vx, moving, volume
+  for (std::size_t i = 0; i < sim.owned_count(); ++i) {
     if (p.motion[i] != kFixed) {
-      vx += p.v[i][0];
-      ++moving;
+      sum[0] += p.v[i][0];
+      sum[1] += 1;
     }
-    if (p.x[i][2] > zlo && p.x[i][2] < zhi) vol += 4.0 / 3.0 * M_PI * std::pow(p.r[i], 3);
+    if (p.x[i][2] > zlo && p.x[i][2] < zhi) sum[2] += 4.0 / 3.0 * M_PI * std::pow(p.r[i], 3);
   }
-  return {vx / double(std::max<std::size_t>(moving, 1)), vol / (L * L * (zhi - zlo))};
+  sum_ranks(sum, 3);
+  return {sum[0] / std::max(sum[1], 1.0), sum[2] / (L * L * (zhi - zlo))};
 }
 }  // namespace
 
@@ -223,6 +245,21 @@ int main(int argc, char** argv) {
     die(std::string(e.what()) + " (see --help)");
   }
   if (vm.count("help")) { std::cout << od << "\n"; return 0; }
+  if (vm.count("mpi-slabs")) {
+#ifdef AVAL_WITH_MPI
+    MPI_Init(&argc, &argv);
+    g_mpi = true;
+    int rank = 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    g_root = rank == 0;
+    std::atexit([] { MPI_Finalize(); });
+    if (vm.count("write-state") || vm.count("write-initial") || vm["compare-step-loop"].as<long>() > 0 ||
+        vm["sleep-speed"].as<double>() > 0 || vm.count("energy"))
+      die("--mpi-slabs: not with --write-state, --write-initial, --compare-step-loop, --sleep-speed or --energy");
+#else
+    die("--mpi-slabs: this build has no MPI (configure with AVAL_WITH_MPI=ON)");
+#endif
+  }
   const std::string law = vm["law"].as<std::string>();
   if (law != "hooke" && law != "walton") die("--law = '" + law + "'; allowed: hooke, walton");
   const int k_tile = vm["tile"].as<int>();
@@ -282,6 +319,13 @@ int main(int argc, char** argv) {
   for (std::size_t i = 0; i < s.x.size(); ++i) sim.particles_mutable().w[i] = s.w[i];
   s.x = s.v = s.w = {};
   s.type = {};  // the engine holds the state now (and the peak memory is the engine's)
+#ifdef AVAL_WITH_MPI
+  std::shared_ptr<mpi::SlabDomain> slabs;
+  if (g_mpi) {
+    slabs = mpi::make_slabs(MPI_COMM_WORLD, prm, 0);
+    sim.set_domain(slabs);
+  }
+#endif
   if (vm.count("write-initial"))
     write_state(vm["write-initial"].as<std::string>(), sim.particles(), s.L, s.zlo, s.zhi);
 
@@ -294,7 +338,8 @@ int main(int argc, char** argv) {
   auto report = [&](long done, long total) {
     if (progress <= 0 || done % progress != 0) return;
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - tstart).count();
-    const Sample q = sample(sim.particles(), s.L, zlo, zhi);
+    const Sample q = sample(sim, s.L, zlo, zhi);
+    if (!g_root) return;
     std::fprintf(stderr, "t = %.4f s  step %ld/%ld  %.0f steps/s  ETA %.0f s  mean vx %.4f m/s  packing %.4f  asleep %zu\n",
                  sim.time(), done, total, done / el, (total - done) * el / std::max(done, 1L), q.vx, q.packing,
                  sim.sleeping_count());
@@ -353,10 +398,10 @@ int main(int argc, char** argv) {
     if ((every > 0 && k % every == 0) || (every <= 0 && k == steps) || (progress > 0 && (warm + k) % progress == 0)) {
       timed += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if ((every > 0 && k % every == 0) || (every <= 0 && k == steps)) {
-        const Sample q = sample(sim.particles(), s.L, zlo, zhi);
+        const Sample q = sample(sim, s.L, zlo, zhi);
         sv += q.vx; sv2 += q.vx * q.vx; sp += q.packing; sp2 += q.packing * q.packing;
         ++ns;
-        if (series)
+        if (series && g_root)
           std::printf("{\"sample\": %ld, \"t\": %.6f, \"vx\": %.8g, \"packing\": %.8g}\n", ns, sim.time(), q.vx,
                       q.packing);
       }
@@ -367,17 +412,26 @@ int main(int argc, char** argv) {
   timed += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (vm.count("write-state")) write_state(vm["write-state"].as<std::string>(), sim.particles(), s.L, s.zlo, s.zhi);
   sim.update_contact_counts();
-  double contacts = 0;
-  for (int c : sim.particles().contacts) contacts += c;
-  const double per_bead = 1.0 / double(sim.particles().size());
+  // (over ranks: the owned particles' contacts and list rows, summed; the slowest rank's time)
+  double counts[3] = {0, double(sim.owned_count()), double(sim.pair_list().j.size())};
+  for (std::size_t i = 0; i < sim.owned_count(); ++i) counts[0] += sim.particles().contacts[i];
+  sum_ranks(counts, 3);
+  const double contacts = counts[0], beads = counts[1];
+  timed = max_ranks(timed);
+  const double per_bead = 1.0 / beads;
+  int ranks = 1;
+#ifdef AVAL_WITH_MPI
+  if (g_mpi) MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+#endif
+  if (!g_root) return 0;
   const double mv = sv / ns, mp = sp / ns;
   const double sdv = std::sqrt(std::max(0.0, sv2 / ns - mv * mv)), sdp = std::sqrt(std::max(0.0, sp2 / ns - mp * mp));
-  std::printf("{\"code\": \"ours\", \"law\": \"%s\", \"threads\": %d, \"particles\": %zu, \"steps\": %ld, "
+  std::printf("{\"code\": \"ours\", \"law\": \"%s\", \"ranks\": %d, \"threads\": %d, \"particles\": %.0f, \"steps\": %ld, "
               "\"wall_s\": %.4f, \"particle_steps_per_s\": %.4e, \"list_builds\": %ld, \"samples\": %ld, "
               "\"mean_vx_m_s\": %.6f, \"sd_vx_m_s\": %.6f, \"packing\": %.5f, \"sd_packing\": %.5f, "
               "\"slab_d\": [%g, %g], \"box_L_m\": %.6f, \"rss_end_kB\": %ld, \"huge_pages_end_kB\": %ld, \"asleep_end\": %zu, \"list_entries_per_bead\": %.3f, \"contacts_per_bead\": %.3f}\n",
-              law.c_str(), omp_get_max_threads(), sim.particles().size(), steps, timed,
-              double(sim.particles().size()) * steps / timed, sim.list_builds() - builds0, ns, mv, sdv, mp,
-              sdp, zs_lo, zs_hi, s.L, rss_kb(), huge_kb(), sim.sleeping_count(), double(sim.pair_list().j.size()) * per_bead,
+              law.c_str(), ranks, omp_get_max_threads(), beads, steps, timed,
+              beads * steps / timed, sim.list_builds() - builds0, ns, mv, sdv, mp,
+              sdp, zs_lo, zs_hi, s.L, rss_kb(), huge_kb(), sim.sleeping_count(), counts[2] * per_bead,
               0.5 * contacts * per_bead);
 }

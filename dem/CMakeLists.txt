@@ -5,3 +5,6 @@ target_include_directories(dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
 # sqrt without errno (the engine never reads errno): lets the batched contact loop run over SIMD lanes
 target_compile_options(dem PRIVATE -fno-math-errno)
+if(AVAL_WITH_MPI)
+  add_subdirectory(mpi)
+endif()

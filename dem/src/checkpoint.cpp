@@ -94,6 +94,9 @@ void check_rows(const io::Reader& r, const V& start, std::size_t entries, std::s
 }  // namespace
 
 void Simulation::save_checkpoint(const std::string& path) const {
+  if (distributed())
+    throw Error("save_checkpoint('" + path + "'): a simulation over " +
+                std::to_string(domain_->size()) + " processes has no checkpoint; allowed: one process");
   const std::string tmp = path + ".tmp";
   std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
   if (!out) throw Error("cannot write checkpoint '" + tmp + "'");
@@ -148,6 +151,9 @@ void Simulation::save_checkpoint(const std::string& path) const {
 
 void Simulation::load_checkpoint(const std::string& path,
                                  const std::vector<std::string>& replace_walls) {
+  if (distributed())
+    throw Error("load_checkpoint('" + path + "'): a simulation over " +
+                std::to_string(domain_->size()) + " processes cannot load a checkpoint; allowed: one process");
   for (const std::string& name : replace_walls)
     if (walls_.find(name) < 0)
       throw Error("load_checkpoint: replace_walls names '" + name +

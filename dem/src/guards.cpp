@@ -113,15 +113,29 @@ void Simulation::after_first_kick(const detail::KickSums& k) {
   // Galilean bound alone could keep departed beads, moving on with their neighbours of the
   // last build (only other leaving beads can be there: the domain ends past every wall), for
   // as long as the flow translates.
-  const double d = std::sqrt(k.disp2);
+  // Over several processes the bounds are those of all of them (dem/domain.h): every process
+  // then rebuilds at the same step.
+  double disp2 = k.disp2, dmin[3] = {k.dmin[0], k.dmin[1], k.dmin[2]},
+         dmax[3] = {k.dmax[0], k.dmax[1], k.dmax[2]};
+  bool any_out = out >= 0;
+  if (distributed()) {
+    double v[9] = {disp2, -dmin[0], -dmin[1], -dmin[2], dmax[0], dmax[1], dmax[2],
+                   any_out ? 1.0 : 0.0, need_rebuild_ ? 1.0 : 0.0};
+    domain_->max_all(v, 9);
+    disp2 = v[0];
+    for (int a = 0; a < 3; ++a) dmin[a] = -v[1 + a], dmax[a] = v[4 + a];
+    any_out = v[7] > 0;
+    need_rebuild_ = v[8] > 0;
+  }
+  const double d = std::sqrt(disp2);
   double span2 = 0;
   for (int a = 0; a < 3; ++a) {
-    const double s = std::max(k.dmax[a] - k.dmin[a], 0.0);
+    const double s = std::max(dmax[a] - dmin[a], 0.0);
     span2 += s * s;
   }
-  const double pair_bound = out >= 0 ? 2 * d : std::min(2 * d, std::sqrt(span2));
+  const double pair_bound = any_out ? 2 * d : std::min(2 * d, std::sqrt(span2));
   // with no particle the bounds are +-inf (and inf * 0 in the plane's bound would be NaN)
-  const bool any = k.dmin[0] <= k.dmax[0];
+  const bool any = dmin[0] <= dmax[0];
   double wall_bound = 0;
   for (const Wall& w : walls_.walls) {
     if (!w.active) continue;
@@ -129,7 +143,7 @@ void Simulation::after_first_kick(const detail::KickSums& k) {
     if (w.kind == WallKind::Plane && any) {
       const Vec3& nrm = walls_.planes[std::size_t(w.index)].normal;
       double a_n = 0;
-      for (int a = 0; a < 3; ++a) a_n += std::max(-k.dmin[a] * nrm[a], -k.dmax[a] * nrm[a]);
+      for (int a = 0; a < 3; ++a) a_n += std::max(-dmin[a] * nrm[a], -dmax[a] * nrm[a]);
       b = std::min(b, std::max(a_n, 0.0));
     }
     wall_bound = std::max(wall_bound, b);

@@ -130,7 +130,10 @@ void kick_lanes(const KickArgs& a, std::size_t b, std::size_t e, KickSums& s) {
       half_kick();
       const double vv = v0 * v0 + v1 * v1 + v2 * v2;
       flag_v = vv < inf ? flag_v : long(i);
-      kt += 0.5 * m[i] * vv;
+      if constexpr (Masked)  // a halo copy's energy is its owner's (dem/domain.h)
+        kt += 0.5 * m[i] * vv * double(motion[i] != kHalo);
+      else
+        kt += 0.5 * m[i] * vv;
       if constexpr (Energy) {
         kr += 0.5 / inv_I[i] * (w0 * w0 + w1 * w1 + w2 * w2);
         pg -= m[i] * (g0 * x[k] + g1 * x[k + 1] + g2 * x[k + 2]);

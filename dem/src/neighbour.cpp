@@ -148,7 +148,8 @@ thread_local Candidates tl_candidates;
 thread_local std::vector<std::uint32_t> tl_entries;
 }  // namespace
 
-void build_pair_list(const ParticleStore& p, const GhostLayer& gh, double skin, PairList& list) {
+void build_pair_list(const ParticleStore& p, const GhostLayer& gh, double skin, PairList& list,
+                     std::size_t rows_end) {
   const std::size_t n = p.size(), total = n + gh.size();
   if (total >= PairList::kHistory) {
     std::ostringstream m;
@@ -200,6 +201,10 @@ void build_pair_list(const ParticleStore& p, const GhostLayer& gh, double skin, 
     std::vector<std::uint32_t>& out = tl_entries;  // this thread's
     std::size_t len = 0;
     for (std::size_t i = b; i < e; ++i) {
+      if (i >= rows_end) {  // a halo copy's row: empty
+        list.start[i + 1] = len;
+        continue;
+      }
       const Vec3& xi = p.x[i];
       const double ri = p.r[i] + skin;
       const std::uint8_t fixed_i = p.motion[i] == kFixed;
@@ -272,7 +277,8 @@ bool is_ascending(const PairList& l, const GhostLayer& g) {
 // kSpanCells cells (the canal's long walls) are candidates of every grain. A grain tests its
 // cell's primitives and those, merged in primitive order: each row lists its walls in the order
 // of the full scan, so the list is the same as testing every primitive.
-void build_wall_list(const ParticleStore& p, const WallSet& walls, double skin, WallList& list) {
+void build_wall_list(const ParticleStore& p, const WallSet& walls, double skin, WallList& list,
+                     std::size_t rows_end) {
   const std::size_t n = p.size();
   list.start.assign(n + 1, 0);
   list.wall.clear();
@@ -374,7 +380,7 @@ void build_wall_list(const ParticleStore& p, const WallSet& walls, double skin, 
         ++count[i];
       }
     };
-    for (std::size_t i = b; i < e; ++i) {
+    for (std::size_t i = b; i < std::min(e, rows_end); ++i) {
       const Vec3& x = p.x[i];
       const std::size_t c =
           (std::size_t(coord(x[2], 2)) * dims[1] + coord(x[1], 1)) * dims[0] + coord(x[0], 0);
@@ -555,7 +561,7 @@ void snapshot(const WallList& l, const ParticleStore& p, ParticleId id_bound, Hi
 }
 
 std::size_t transfer(const HistorySnapshot& s, const ParticleStore& p, const GhostLayer& g,
-                     PairList& l, int parts) {
+                     PairList& l, int parts, const HistorySnapshot* more) {
   return fill_store(l, parts, [&](std::size_t i, std::size_t q, ContactState& h) {
     const ParticleId a = p.id[i], b = pair_key(l, p, g, q);
     // The old list kept the pair in the row of the particle stored first then (by_index), or, a
@@ -572,6 +578,13 @@ std::size_t transfer(const HistorySnapshot& s, const ParticleStore& p, const Gho
       old = find_history(s, b, a);
       swapped = true;
     }
+    if (!old && more) {
+      swapped = false;
+      if (!(old = find_history(*more, a, b))) {
+        old = find_history(*more, b, a);
+        swapped = true;
+      }
+    }
     if (!old) return false;
     h = *old;
     if (swapped) h.ft = -h.ft;
@@ -579,15 +592,43 @@ std::size_t transfer(const HistorySnapshot& s, const ParticleStore& p, const Gho
   });
 }
 
-std::size_t transfer(const HistorySnapshot& s, const ParticleStore& p, WallList& l) {
+std::size_t transfer(const HistorySnapshot& s, const ParticleStore& p, WallList& l,
+                     const HistorySnapshot* more) {
   std::size_t moved = 0;
   for (std::size_t i = 0; i + 1 < l.start.size(); ++i)
-    for (std::size_t e = l.start[i]; e < l.start[i + 1]; ++e)
-      if (const ContactState* h = find_history(s, p.id[i], wall_key(l, e))) {
+    for (std::size_t e = l.start[i]; e < l.start[i + 1]; ++e) {
+      const ContactState* h = find_history(s, p.id[i], wall_key(l, e));
+      if (!h && more) h = find_history(*more, p.id[i], wall_key(l, e));
+      if (h) {
         l.state[e] = *h;
         ++moved;
       }
+    }
   return moved;
+}
+
+void snapshot_of(const std::vector<ParticleId>& id, const std::vector<ParticleId>& partner,
+                 const std::vector<ContactState>& state, ParticleId id_bound, HistorySnapshot& s) {
+  // rows: the distinct ids in order of first appearance; entries grouped by row (stable)
+  s.index_of_id.assign(id_bound, std::uint32_t(-1));
+  std::vector<std::size_t> count;
+  for (ParticleId a : id)
+    if (s.index_of_id[a] == std::uint32_t(-1)) {
+      s.index_of_id[a] = std::uint32_t(count.size());
+      count.push_back(0);
+    }
+  for (ParticleId a : id) ++count[s.index_of_id[a]];
+  s.start.assign(count.size() + 1, 0);
+  for (std::size_t r = 0; r < count.size(); ++r) s.start[r + 1] = s.start[r] + count[r];
+  s.partner.resize(id.size());
+  s.state.resize(id.size());
+  std::vector<std::size_t> next(s.start.begin(), s.start.end() - 1);
+  for (std::size_t e = 0; e < id.size(); ++e) {
+    const std::size_t k = next[s.index_of_id[id[e]]]++;
+    s.partner[k] = partner[e];
+    s.state[k] = state[e];
+  }
+  s.by_index = false;
 }
 
 }  // namespace dem

@@ -138,6 +138,11 @@ ParticleId Simulation::add_particle(const Vec3& x, const Vec3& v, double radius,
   remove_mark_.push_back(0);
   outflow_mark_.push_back(0);
   x_at_build_.push_back(x);
+  need_rebuild_ = true;
+  if (setup_done_) kernels_stale_ = true, check_time_step();
+  // over several processes, every one adds the particle; the one whose region holds it books
+  // it at the next list build (drop_halo_and_foreign)
+  if (distributed()) return pid;
   ++inserted_total_;
   if (setup_done_) {
     momentum_.inserted += p_.m[i] * v;
@@ -147,8 +152,6 @@ ParticleId Simulation::add_particle(const Vec3& x, const Vec3& v, double radius,
   }
   if (prm_.track_energy && setup_done_)
     ledger_.inserted += 0.5 * p_.m[i] * v.squaredNorm() - p_.m[i] * prm_.gravity.dot(x);
-  need_rebuild_ = true;
-  if (setup_done_) kernels_stale_ = true, check_time_step();
   return pid;
 }
 
@@ -158,9 +161,27 @@ ParticleId Simulation::add_fixed_particle(const Vec3& x, double radius, int mate
                 "(the ledger would miss the skipped contacts between them)");
   const ParticleId pid = add_particle(x, Vec3::Zero(), radius, material);
   p_.motion.back() = kFixed;
-  if (setup_done_) free_mass_ -= p_.m.back();
+  if (setup_done_ && !distributed()) free_mass_ -= p_.m.back();
   any_fixed_ = true;
   return pid;
+}
+
+void Simulation::set_domain(std::shared_ptr<Domain> domain) {
+  std::ostringstream s;
+  if (setup_done_) s << "set_domain: the simulation is already set up; attach the domain before setup()";
+  else if (prm_.sleep_speed > 0)
+    s << "set_domain: sleep_speed = " << prm_.sleep_speed << " m/s (sleeping grains) cannot be "
+      << "combined with a domain over several processes; allowed: sleep_speed = 0";
+  else if (prm_.track_energy)
+    s << "set_domain: track_energy = true cannot be combined with a domain over several "
+      << "processes (a pair across a boundary is evaluated on both sides); allowed: false";
+  else if (domain && (domain->axis() < 0 || domain->axis() > 2))
+    s << "set_domain: axis = " << domain->axis() << "; allowed: 0, 1, 2";
+  if (!s.str().empty()) throw Error(s.str());
+  domain_ = std::move(domain);
+  n_owned_ = n_halo_ = 0;  // every particle so far counts as added alike
+  // the particles already added are booked by the process that keeps them
+  if (distributed()) inserted_total_ = 0;
 }
 
 void Simulation::remove_particles(const std::vector<std::size_t>& indices) {
@@ -237,7 +258,8 @@ void Simulation::setup() {
   momentum_.initial = total_momentum();
   free_mass_ = integrated_mass();
   last_kinetic_ = 0;
-  for (std::size_t i = 0; i < p_.size(); ++i) last_kinetic_ += 0.5 * p_.m[i] * p_.v[i].squaredNorm();
+  for (std::size_t i = 0; i < owned_count(); ++i)
+    last_kinetic_ += 0.5 * p_.m[i] * p_.v[i].squaredNorm();
   last_elastic_bound_ = elastic_bound_;
   setup_done_ = true;
 }
@@ -323,14 +345,113 @@ void Simulation::book_half_kick() {
 double Simulation::integrated_mass() const {
   double m = 0;
   for (std::size_t i = 0; i < p_.size(); ++i)
-    if (p_.motion[i] != kFixed) m += p_.m[i];
+    if (p_.motion[i] != kFixed && p_.motion[i] != kHalo) m += p_.m[i];
   return m;
 }
 
 Vec3 Simulation::total_momentum() const {
   Vec3 s = Vec3::Zero();
-  for (std::size_t i = 0; i < p_.size(); ++i) s += p_.m[i] * p_.v[i];
+  for (std::size_t i = 0; i < owned_count(); ++i) s += p_.m[i] * p_.v[i];
   return s;
+}
+
+namespace {
+template <class T>
+void compact_marks(std::vector<T>& a, const std::vector<char>& keep) {
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (keep[i]) a[k++] = a[i];
+  a.resize(k);
+}
+}  // namespace
+
+void Simulation::drop_halo_and_foreign() {
+  const std::size_t n = p_.size(), added = n_owned_ + n_halo_;
+  std::vector<char> keep(n, 1);
+  for (std::size_t i = n_owned_; i < n; ++i) {
+    keep[i] = i >= added && domain_->owns(p_.x[i]);
+    if (!keep[i]) continue;
+    ++inserted_total_;  // added alike on every process: booked here, where it stays
+    if (setup_done_) {
+      momentum_.inserted += p_.m[i] * p_.v[i];
+      last_kinetic_ += 0.5 * p_.m[i] * p_.v[i].squaredNorm();
+    }
+  }
+  p_.compact(keep);
+  compact_marks(remove_mark_, keep);
+  compact_marks(outflow_mark_, keep);
+  n_owned_ = p_.size();
+  n_halo_ = 0;
+}
+
+void Simulation::migrate(const HistorySnapshot& sp, const HistorySnapshot& sw,
+                         const std::vector<ParticleId>& id_at_snapshot,
+                         HistorySnapshot& arrived_pairs, HistorySnapshot& arrived_walls) {
+  const ParticleId bound = next_id_;
+  const std::size_t n = p_.size();
+  std::vector<char> keep(n, 1), leaves(bound, 0);
+  std::vector<Domain::Particle> leaving;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!domain_->owns(p_.x[i])) {
+      keep[i] = 0;
+      leaves[p_.id[i]] = 1;
+      leaving.push_back(pack_particle(p_, i));
+      momentum_.removed += p_.m[i] * p_.v[i];  // (inserted where it arrives)
+    }
+  // the leaving particles' histories, each as seen from the particle (its spring force on it)
+  std::vector<Domain::History> ph, wh;
+  for (std::size_t r = 0; r + 1 < sp.start.size(); ++r) {
+    const ParticleId a = id_at_snapshot[r];
+    for (std::size_t e = sp.start[r]; e < sp.start[r + 1]; ++e) {
+      const ParticleId b = sp.partner[e];
+      if (leaves[a]) ph.push_back({a, b, sp.state[e]});
+      if (leaves[b]) {
+        ContactState h = sp.state[e];
+        h.ft = -h.ft;
+        ph.push_back({b, a, h});
+      }
+    }
+  }
+  for (std::size_t r = 0; r + 1 < sw.start.size(); ++r)
+    if (leaves[id_at_snapshot[r]])
+      for (std::size_t e = sw.start[r]; e < sw.start[r + 1]; ++e)
+        wh.push_back({id_at_snapshot[r], sw.partner[e], sw.state[e]});
+  p_.compact(keep);
+  compact_marks(remove_mark_, keep);
+  compact_marks(outflow_mark_, keep);
+  std::vector<Domain::Particle> arrived;
+  std::vector<Domain::History> aph, awh;
+  domain_->migrate(leaving, ph, wh, arrived, aph, awh);
+  for (const Domain::Particle& q : arrived) {
+    const std::size_t i = unpack_particle(q, p_);
+    momentum_.inserted += p_.m[i] * p_.v[i];
+    remove_mark_.push_back(0);
+    outflow_mark_.push_back(0);
+  }
+  n_owned_ = p_.size();
+  auto to_snapshot = [&](const std::vector<Domain::History>& h, HistorySnapshot& s) {
+    std::vector<ParticleId> id(h.size()), partner(h.size());
+    std::vector<ContactState> state(h.size());
+    for (std::size_t e = 0; e < h.size(); ++e) id[e] = h[e].id, partner[e] = h[e].partner, state[e] = h[e].state;
+    snapshot_of(id, partner, state, bound, s);
+  };
+  to_snapshot(aph, arrived_pairs);
+  to_snapshot(awh, arrived_walls);
+}
+
+void Simulation::append_halo(double cutoff) {
+  std::vector<Domain::Particle> halo;
+  domain_->exchange_halo(p_, n_owned_, cutoff, halo);
+  for (const Domain::Particle& q : halo) {
+    const std::size_t i = unpack_particle(q, p_);
+    if (p_.motion[i] != kFixed) p_.motion[i] = kHalo;
+  }
+  n_halo_ = halo.size();
+  remove_mark_.assign(p_.size(), 0);
+  outflow_mark_.assign(p_.size(), 0);
+  any_fixed_ = p_.any_fixed();
+  free_mass_ = integrated_mass();
+  halo_fresh_ = true;
 }
 
 void Simulation::rebuild() {
@@ -339,6 +460,11 @@ void Simulation::rebuild() {
   HistorySnapshot& sw = snapshot_walls_;
   snapshot(pairs_list_, p_, ghosts_, bound, sp);
   snapshot(wall_list_, p_, bound, sw);
+  std::vector<ParticleId> id_at_snapshot;
+  if (distributed()) {
+    id_at_snapshot.assign(p_.id.begin(), p_.id.end());
+    drop_halo_and_foreign();
+  }
   // removal (outflow or requested)
   bool any = false;
   for (char c : remove_mark_) any = any || c;
@@ -381,9 +507,19 @@ void Simulation::rebuild() {
     remove_mark_.assign(p_.size(), 0);
     outflow_mark_.assign(p_.size(), 0);
   }
-  if (skin_ <= 0) skin_ = default_skin();  // set up empty: the first grains fix it, once
+  HistorySnapshot arrived_pairs, arrived_walls;  // histories that came with migrants
+  if (distributed()) migrate(sp, sw, id_at_snapshot, arrived_pairs, arrived_walls);
+  if (skin_ <= 0 && distributed()) {  // set up empty: the first grains fix it, once, for all
+    double sum[2] = {0, double(p_.size())};
+    for (double r : p_.r) sum[0] += r;
+    domain_->sum_all(sum, 2);
+    skin_ = sum[1] > 0 ? 0.2 * 2 * sum[0] / sum[1] : 0.0;
+  } else if (skin_ <= 0) {
+    skin_ = default_skin();  // set up empty: the first grains fix it, once
+  }
   double rmax = 0;
   for (double r : p_.r) rmax = std::max(rmax, r);
+  if (distributed()) domain_->max_all(&rmax, 1);  // one halo width and cutoff for all
   const double cutoff = 2 * rmax + skin_;
   update_uniform_pair();
   if (kernels_stale_) choose_kernels(), kernels_stale_ = false;
@@ -394,11 +530,19 @@ void Simulation::rebuild() {
   ns.lo = prm_.domain_lo;
   ns.hi = prm_.domain_hi;
   ns.periodic = prm_.periodic;
+  const HistorySnapshot* more_pairs = nullptr;
+  const HistorySnapshot* more_walls = nullptr;
+  if (distributed()) {
+    append_halo(cutoff);
+    ns.periodic[domain_->axis()] = false;  // the domain's halo holds the images across its seam
+    more_pairs = &arrived_pairs;
+    more_walls = &arrived_walls;
+  }
   build_ghosts(p_, ns, cutoff, ghosts_);
-  build_pair_list(p_, ghosts_, skin_, pairs_list_);
-  build_wall_list(p_, walls_, skin_, wall_list_);
-  transfer(sp, p_, ghosts_, pairs_list_, detail::threads_for(p_.size()));
-  transfer(sw, p_, wall_list_);
+  build_pair_list(p_, ghosts_, skin_, pairs_list_, owned_count());
+  build_wall_list(p_, walls_, skin_, wall_list_, owned_count());
+  transfer(sp, p_, ghosts_, pairs_list_, detail::threads_for(p_.size()), more_pairs);
+  transfer(sw, p_, wall_list_, more_walls);
   x_at_build_ = p_.x;
   energy_floor_ = 0;
   for (std::size_t i = 0; i < p_.size(); ++i)
@@ -412,6 +556,8 @@ void Simulation::rebuild() {
 }
 
 bool Simulation::compute_forces(bool kick) {
+  if (distributed() && !halo_fresh_) domain_->refresh_halo(p_, n_owned_);
+  halo_fresh_ = false;
   for (std::size_t q = 0; q < ghosts_.size(); ++q)
     ghosts_.x[q] = p_.x[ghosts_.owner[q]] + ghosts_.shift[q];
   buf_->resize(omp_get_max_threads(), walls_.size());  // sized for the most threads

@@ -9,7 +9,11 @@
 // kicks of dt/2 M g with M the mass integrated. Pair forces cancel in pairs (Newton's third law):
 // the residual measures that and the rounding. Sleeping grains and fixed spheres are not
 // integrated (their weight and loads are skipped), so the audit closes only in a run without
-// them; Simulation::momentum_audit_exact() says whether that holds.
+// them; Simulation::momentum_audit_exact() says whether that holds. Over several processes
+// (dem/domain.h) each books what its own particles receive, and a particle that migrates counts
+// as removed where it leaves and inserted where it arrives: the balance closes for the sum over
+// the processes (the pairs across a boundary are booked once on each side, and the migrations
+// cancel), not for one process alone.
 #include "dem/types.h"
 
 namespace dem {

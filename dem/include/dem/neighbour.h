@@ -139,14 +139,18 @@ std::vector<std::size_t> cell_order(const ParticleStore& p, double cell);
 /// Wraps periodic coordinates into [lo, hi) and builds the ghost layer for the cutoff.
 void build_ghosts(ParticleStore& p, const NeighbourSettings& s, double cutoff, GhostLayer& g);
 
-/// Builds the half pair list, no entry with a history (they are moved over by transfer).
-void build_pair_list(const ParticleStore& p, const GhostLayer& g, double skin, PairList& list);
+/// Builds the half pair list, no entry with a history (they are moved over by transfer). Rows
+/// from rows_end on (a domain's halo copies, dem/domain.h) hold no entry: a pair of two of them
+/// is their owners' to evaluate.
+void build_pair_list(const ParticleStore& p, const GhostLayer& g, double skin, PairList& list,
+                     std::size_t rows_end = std::size_t(-1));
 
 /// Whether every entry's partner (a ghost's owner) has a larger storage index than its row.
 bool is_ascending(const PairList& l, const GhostLayer& g);
 
-/// Builds the wall candidate lists.
-void build_wall_list(const ParticleStore& p, const WallSet& walls, double skin, WallList& list);
+/// Builds the wall candidate lists; rows from rows_end on (halo copies) hold none.
+void build_wall_list(const ParticleStore& p, const WallSet& walls, double skin, WallList& list,
+                     std::size_t rows_end = std::size_t(-1));
 
 /// Active contact histories of a list, keyed by global ids, for transfer across a rebuild.
 struct HistorySnapshot {
@@ -164,9 +168,15 @@ void snapshot(const PairList& l, const ParticleStore& p, const GhostLayer& g, Pa
 void snapshot(const WallList& l, const ParticleStore& p, ParticleId id_bound, HistorySnapshot& s);
 /// Copies the snapshot's states into matching entries of the new list (the pair list's store laid
 /// out in `parts` parts; a pair kept the other way round in the snapshot gets its tangential
-/// spring turned round); returns how many.
+/// spring turned round); returns how many. An entry not in s is looked up in `more` (the
+/// histories of particles that arrived from other processes, dem/domain.h), when given.
 std::size_t transfer(const HistorySnapshot& s, const ParticleStore& p, const GhostLayer& g,
-                     PairList& l, int parts);
-std::size_t transfer(const HistorySnapshot& s, const ParticleStore& p, WallList& l);
+                     PairList& l, int parts, const HistorySnapshot* more = nullptr);
+std::size_t transfer(const HistorySnapshot& s, const ParticleStore& p, WallList& l,
+                     const HistorySnapshot* more = nullptr);
+/// A snapshot of histories given as (particle id, partner key, history), keyed by the particle
+/// id (by_index false: a pair may be under either particle).
+void snapshot_of(const std::vector<ParticleId>& id, const std::vector<ParticleId>& partner,
+                 const std::vector<ContactState>& state, ParticleId id_bound, HistorySnapshot& s);
 
 }  // namespace dem

@@ -17,6 +17,8 @@ enum MotionState : std::uint8_t {
   kAsleep = 1,  ///< frozen until woken (SimulationParams::sleep_speed)
   kFixed = 2,   ///< fixed for good (Simulation::add_fixed_particle): never integrated, never
                 ///< woken, infinitely heavy in contacts
+  kHalo = 3,    ///< a copy of another process's particle (dem/domain.h): never integrated here,
+                ///< its state refreshed from its owner each step
 };
 
 struct ParticleStore {

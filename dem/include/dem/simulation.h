@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "dem/contact_laws.h"
+#include "dem/domain.h"
 #include "dem/energy.h"
 #include "dem/materials.h"
 #include "dem/momentum.h"
@@ -105,6 +106,17 @@ class Simulation {
   /// Marks particles for removal (by storage index) at the next step.
   void remove_particles(const std::vector<std::size_t>& indices);
 
+  /// Advances this scene together with other processes (dem/domain.h): called on every process
+  /// alike before setup, with the same scene (walls, and particles added alike: each process
+  /// keeps those in its region at the list builds). Not with sleeping grains, the energy ledger
+  /// or checkpoints (refused with the setting named). A domain of one process changes nothing.
+  void set_domain(std::shared_ptr<Domain> domain);
+  const Domain* domain() const { return domain_.get(); }
+  /// The particles this process owns: [0, owned_count()) of particles(); past them (a domain of
+  /// several processes) the halo copies of other processes' particles, then any added since the
+  /// last list build. Without a domain: all of them.
+  std::size_t owned_count() const { return distributed() ? n_owned_ : p_.size(); }
+
   // --- running
   /// Validates the time step, builds the lists and computes the initial forces.
   void setup();
@@ -151,6 +163,9 @@ class Simulation {
   /// The half pair list and its contact histories; the wall candidate lists.
   const PairList& pair_list() const { return pairs_list_; }
   const WallList& wall_list() const { return wall_list_; }
+  /// The periodic ghosts of the last build (a pair list partner j >= particles().size() is ghost
+  /// j - size()).
+  const GhostLayer& ghosts() const { return ghosts_; }
   /// Requests a list rebuild at the next step (e.g. after moving particles by hand).
   void invalidate_lists() { need_rebuild_ = true; }
   void set_dt(double dt);
@@ -198,6 +213,17 @@ class Simulation {
   void check_step_lengths() const;
   void check_time_step() const;
   [[noreturn]] void fail(const std::string& what, std::size_t i) const;
+  /// A domain of several processes is attached.
+  bool distributed() const { return domain_ && domain_->size() > 1; }
+  /// rebuild()'s domain work (dem/domain.h): drops the halo copies and the particles added alike
+  /// outside this region; then (migrate) sends the owned particles outside the region with their
+  /// histories and takes in those arriving, whose histories go to `arrived`.
+  void drop_halo_and_foreign();
+  void migrate(const HistorySnapshot& sp, const HistorySnapshot& sw,
+               const std::vector<ParticleId>& id_at_snapshot, HistorySnapshot& arrived_pairs,
+               HistorySnapshot& arrived_walls);
+  /// Appends the halo copies for a list cutoff (the halo width).
+  void append_halo(double cutoff);
 
   SimulationParams prm_;
   PairTable pairs_;
@@ -245,9 +271,14 @@ class Simulation {
   /// the fused kick pass zeroed f and t after its last use of them: the next force evaluation
   /// adds to them without clearing them first (one pass over the loads fewer per step)
   bool loads_cleared_ = false;
-  bool masks() const { return prm_.sleep_speed > 0 || any_fixed_; }
+  bool masks() const { return prm_.sleep_speed > 0 || any_fixed_ || n_halo_ > 0; }
   /// Every sleep_steps steps all contacts are evaluated and grains may fall asleep.
   bool full_sleep_check() const { return step_ % prm_.sleep_steps == 0; }
+
+  std::shared_ptr<Domain> domain_;
+  std::size_t n_owned_ = 0;  ///< owned particles [0, n_owned_) (distributed())
+  std::size_t n_halo_ = 0;   ///< halo copies [n_owned_, n_owned_ + n_halo_); added ones past them
+  bool halo_fresh_ = false;  ///< the halo was exchanged at this step's build: no refresh needed
 
   struct Kernels;  // the instantiated pair and wall loops, chosen at setup
   std::unique_ptr<Kernels> kernels_;

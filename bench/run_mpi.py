@@ -1,0 +1,138 @@
+#!/usr/bin/python3
+"""Strong scaling of the engine over MPI ranks (dem/mpi/: slabs along the slope), side by side
+with LAMMPS at the same rank counts, on bench/chute's developed state tiled k x k (default 2:
+34 992 beads; the state is made by bench/run_chute.py's first step if it is missing).
+
+Each repeat runs, back to back: ours on 1 rank (the engine alone, 1 OpenMP thread, pinned to
+--cpu), ours on 2 ranks (mpirun -np 2 --bind-to core, 1 OpenMP thread each, --mpi-slabs), LAMMPS
+on 1 rank (pinned to --cpu) and on 2 ranks (mpirun -np 2, its own spatial decomposition), and
+ours on 1 thread pinned to each CPU (whether the two CPUs run alike: a 2-rank run goes at the
+pace of the slower). speedup_2ranks is the median over the repeats of each repeat's own
+2-rank / 1-rank ratio; the same for LAMMPS. Agreement: the mean v_x and the packing fraction
+(5 d < z < 12 d) of ours on 1 and 2 ranks, sampled every --sample-every steps of each timed run,
+their difference against the runs' spread. Writes docs/results/bench/mpi.json.
+
+usage: bench/run_mpi.py [--repeats 5] [--steps 2000] [--warm 200] [--tile 2]
+"""
+import argparse, json, math, os, statistics, subprocess, tempfile, time
+
+import run_chute
+from benchlib import ROOT, cpu_model, peer_command, peer_speed, sh
+
+
+def git_head():
+    try:
+        return subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"], capture_output=True,
+                              text=True).stdout.strip()
+    except OSError:
+        return "unknown"
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--tile", type=int, default=2)
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--steps", type=int, default=2000)
+    ap.add_argument("--warm", type=int, default=200)
+    ap.add_argument("--sample-every", type=int, default=100)
+    ap.add_argument("--angle", type=float, default=26.0)
+    ap.add_argument("--cpu", type=int, default=max(os.sched_getaffinity(0)))
+    ap.add_argument("--no-peers", action="store_true")
+    ap.add_argument("--build", default=os.path.join(ROOT, "build"))
+    ap.add_argument("--out", default=os.path.join(ROOT, "docs", "results", "bench", "mpi.json"))
+    a = ap.parse_args()
+    bench = os.path.join(a.build, "bench", "bench_chute")
+    work = tempfile.mkdtemp(prefix="mpi_bench_")
+    run_chute.BENCH, run_chute.WORK = bench, work
+    a.state_dir = os.path.join(a.build, "bench")
+    state = run_chute.make_state(a)
+    data = run_chute.peer_data(state, a.tile)
+    mpirun = ["mpirun", "--allow-run-as-root", "--oversubscribe", "--bind-to", "core", "-np", "2"]
+    env1 = dict(os.environ, OMP_NUM_THREADS="1", OMP_PROC_BIND="false")
+    common = ["--read-state", state, "--tile", str(a.tile), "--steps", str(a.steps), "--warmup", str(a.warm),
+              "--angle", str(a.angle), "--sample-every", str(a.sample_every)]
+
+    def ours(ranks, cpu=None):
+        if ranks == 1:
+            cmd = ["taskset", "-c", str(a.cpu if cpu is None else cpu), bench] + common
+        else:
+            cmd = mpirun + ["-x", "OMP_NUM_THREADS=1", bench, "--mpi-slabs"] + common
+        out, _ = sh(cmd, env1, work)
+        return json.loads(out.strip().splitlines()[-1])
+
+    def lammps(ranks):
+        cmd = peer_command("lmp", data, a.angle, a.warm, a.steps, ranks=ranks)
+        if ranks == 1:
+            cmd = ["taskset", "-c", str(a.cpu)] + cmd
+        out, _ = sh(cmd, env1, work)
+        return peer_speed(out)
+
+    cpus = sorted(os.sched_getaffinity(0))
+    runs = {"ours_1rank": [], "ours_2ranks": [], "lammps_1rank": [], "lammps_2ranks": []}
+    for c in cpus:
+        runs[f"ours_cpu{c}"] = []
+    records = {"ours_1rank": [], "ours_2ranks": []}
+    for r in range(a.repeats):
+        for name, ranks in (("ours_1rank", 1), ("ours_2ranks", 2)):
+            rec = ours(ranks)
+            runs[name].append(rec["particle_steps_per_s"])
+            records[name].append(rec)
+        if not a.no_peers:
+            runs["lammps_1rank"].append(lammps(1))
+            runs["lammps_2ranks"].append(lammps(2))
+        for c in cpus:
+            runs[f"ours_cpu{c}"].append(ours(1, c)["particle_steps_per_s"])
+        print(f"repeat {r + 1}/{a.repeats}: " + ", ".join(f"{k} {v[-1]:.3e}" for k, v in runs.items() if v),
+              flush=True)
+
+    def stats(v):
+        return {"median": statistics.median(v), "min": min(v), "max": max(v), "runs": v} if v else None
+
+    def paired(num, den):
+        return statistics.median(x / y for x, y in zip(runs[num], runs[den])) if runs[num] else None
+
+    def agreement(key, sd_key):
+        # each run: the mean over its samples; the spread: sd of the samples / sqrt(samples) and
+        # the spread of the run means over the repeats
+        one = [rec[key] for rec in records["ours_1rank"]]
+        two = [rec[key] for rec in records["ours_2ranks"]]
+        n = len(one)
+        diff = statistics.mean(two) - statistics.mean(one)
+        sd = math.sqrt(statistics.pvariance(one) / n + statistics.pvariance(two) / n) if n > 1 else float("nan")
+        return {"1rank_mean": statistics.mean(one), "2ranks_mean": statistics.mean(two), "difference": diff,
+                "difference_sd_over_repeats": sd,
+                "within_sample_sd_1rank": statistics.mean(rec[sd_key] for rec in records["ours_1rank"]),
+                "note": "each run starts from the same state; the runs' means differ by the flow's chaos "
+                        "(the rounding of the force sums differs between 1 and 2 ranks)"}
+
+    c_speeds = [statistics.median(runs[f"ours_cpu{c}"]) for c in cpus]
+    result = {
+        "scene": f"bench/chute developed state tiled {a.tile} x {a.tile} ({records['ours_1rank'][0]['particles']:.0f} beads), "
+                 f"hooke, dt 5e-6 s, incline {a.angle} deg",
+        "machine": os.uname().nodename, "cpu": cpu_model(), "cores": os.cpu_count(), "started": time.ctime(),
+        "build_commit": git_head(),  # (bench_chute does not name its build: run on a clean, built tree)
+        "steps_timed": a.steps, "warmup_steps": a.warm, "repeats": a.repeats,
+        "ranks_1": f"ours: bench_chute alone (no MPI), 1 OpenMP thread, pinned to CPU {a.cpu}; LAMMPS: 1 rank pinned there",
+        "ranks_2": "mpirun -np 2 --bind-to core, 1 OpenMP thread a rank; ours in slabs along x (--mpi-slabs), "
+                   "LAMMPS its own spatial decomposition",
+        "compilers": {"ours": "g++ 12 -O3 -march=native (CMake Release), Debian OpenMPI 4.1",
+                      "lammps": "Debian lammps 20220106 package (generic x86-64 build), Debian OpenMPI 4.1"},
+        "runs": {k: stats(v) for k, v in runs.items()},
+        "speedup_2ranks": paired("ours_2ranks", "ours_1rank"),
+        "lammps_speedup_2ranks": paired("lammps_2ranks", "lammps_1rank"),
+        "ratio_vs_lammps_2ranks": paired("ours_2ranks", "lammps_2ranks"),
+        "cpus_1thread_median": dict(zip([f"cpu{c}" for c in cpus], c_speeds)),
+        "cpus_alike_within": max(c_speeds) / min(c_speeds) - 1,
+        "agreement": {"mean_vx_m_s": agreement("mean_vx_m_s", "sd_vx_m_s"),
+                      "packing": agreement("packing", "sd_packing")},
+        "halo": {"list_entries_per_bead_1rank": statistics.mean(r["list_entries_per_bead"] for r in records["ours_1rank"]),
+                 "list_entries_per_bead_2ranks": statistics.mean(r["list_entries_per_bead"] for r in records["ours_2ranks"])},
+    }
+    os.makedirs(os.path.dirname(a.out), exist_ok=True)
+    with open(a.out, "w") as f:
+        json.dump(result, f, indent=1)
+    print(json.dumps({k: result[k] for k in ("speedup_2ranks", "lammps_speedup_2ranks", "cpus_alike_within")}))
+
+
+if __name__ == "__main__":
+    main()

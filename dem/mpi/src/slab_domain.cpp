@@ -1,0 +1,228 @@
+// MPI slabs (dem/mpi/slab_domain.h).
+#include "dem/mpi/slab_domain.h"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <sstream>
+#include <unordered_map>
+
+#include "dem/types.h"
+
+namespace dem::mpi {
+
+namespace {
+constexpr int kTagUp = 101, kTagDown = 102, kTagRefreshUp = 103, kTagRefreshDown = 104;
+
+void check(int rc, const char* what) {
+  if (rc != MPI_SUCCESS) throw Error(std::string("MPI: ") + what + " failed");
+}
+
+/// Alltoallv of POD records: send[d] goes to rank d; returns what every rank sent here.
+template <class T>
+std::vector<T> exchange_all(MPI_Comm comm, const std::vector<std::vector<T>>& send, double& bytes) {
+  const int p = int(send.size());
+  std::vector<int> scount(p), rcount(p), sdisp(p + 1, 0), rdisp(p + 1, 0);
+  for (int d = 0; d < p; ++d) scount[d] = int(send[d].size() * sizeof(T));
+  check(MPI_Alltoall(scount.data(), 1, MPI_INT, rcount.data(), 1, MPI_INT, comm), "Alltoall");
+  for (int d = 0; d < p; ++d) sdisp[d + 1] = sdisp[d] + scount[d], rdisp[d + 1] = rdisp[d] + rcount[d];
+  std::vector<char> sbuf(static_cast<std::size_t>(sdisp[p])), rbuf(static_cast<std::size_t>(rdisp[p]));
+  for (int d = 0; d < p; ++d)
+    if (scount[d]) std::memcpy(sbuf.data() + sdisp[d], send[d].data(), std::size_t(scount[d]));
+  check(MPI_Alltoallv(sbuf.data(), scount.data(), sdisp.data(), MPI_BYTE, rbuf.data(),
+                      rcount.data(), rdisp.data(), MPI_BYTE, comm),
+        "Alltoallv");
+  bytes += double(sdisp[p]);
+  std::vector<T> out(rbuf.size() / sizeof(T));
+  if (!out.empty()) std::memcpy(static_cast<void*>(out.data()), rbuf.data(), rbuf.size());
+  return out;
+}
+}  // namespace
+
+SlabDomain::SlabDomain(MPI_Comm comm, int axis, double lo, double hi, bool periodic)
+    : axis_(axis), lo_(lo), hi_(hi), length_(hi - lo), periodic_(periodic) {
+  std::ostringstream s;
+  if (axis < 0 || axis > 2) s << "SlabDomain: axis = " << axis << "; allowed: 0, 1, 2";
+  else if (!(hi > lo) || !std::isfinite(lo) || !std::isfinite(hi))
+    s << "SlabDomain: bounds [" << lo << ", " << hi << "] along axis " << axis
+      << "; allowed: finite, lo < hi";
+  if (!s.str().empty()) throw Error(s.str());
+  check(MPI_Comm_dup(comm, &comm_), "Comm_dup");
+  MPI_Comm_rank(comm_, &rank_);
+  MPI_Comm_size(comm_, &size_);
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  slab_lo_ = lo + length_ * rank_ / size_;
+  slab_hi_ = lo + length_ * (rank_ + 1) / size_;
+  if (!periodic_ && rank_ == 0) slab_lo_ = -inf;
+  if (!periodic_ && rank_ == size_ - 1) slab_hi_ = inf;
+  if (size_ > 1) {
+    const bool ring = periodic_;
+    if (ring || rank_ < size_ - 1) {
+      up_.to = (rank_ + 1) % size_;
+      up_.shift = rank_ == size_ - 1 ? -length_ : 0.0;
+    }
+    if (ring || rank_ > 0) up_.from = (rank_ - 1 + size_) % size_;
+    if (ring || rank_ > 0) {
+      down_.to = (rank_ - 1 + size_) % size_;
+      down_.shift = rank_ == 0 ? length_ : 0.0;
+    }
+    if (ring || rank_ < size_ - 1) down_.from = (rank_ + 1) % size_;
+    up_.tag = kTagUp;
+    down_.tag = kTagDown;
+  }
+}
+
+SlabDomain::~SlabDomain() {
+  int finalized = 0;
+  MPI_Finalized(&finalized);
+  if (!finalized && comm_ != MPI_COMM_NULL) MPI_Comm_free(&comm_);
+}
+
+int SlabDomain::owner_of(double c) const {
+  if (periodic_) {
+    c = lo_ + std::fmod(c - lo_, length_);
+    if (c < lo_) c += length_;
+  }
+  const double k = std::floor((c - lo_) / length_ * size_);
+  if (!(k > 0)) return 0;  // (NaN too: the guards report it)
+  return k >= size_ - 1 ? size_ - 1 : int(k);
+}
+
+void SlabDomain::max_all(double* v, int n) {
+  check(MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_DOUBLE, MPI_MAX, comm_), "Allreduce(max)");
+}
+
+void SlabDomain::sum_all(double* v, int n) {
+  check(MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_DOUBLE, MPI_SUM, comm_), "Allreduce(sum)");
+}
+
+void SlabDomain::migrate(std::vector<Particle>& leaving, const std::vector<History>& pair_h,
+                         const std::vector<History>& wall_h, std::vector<Particle>& arrived,
+                         std::vector<History>& arrived_pairs, std::vector<History>& arrived_walls) {
+  std::vector<std::vector<Particle>> sp(size_);
+  std::vector<std::vector<History>> sh(size_), sw(size_);
+  std::unordered_map<ParticleId, int> dest;
+  dest.reserve(leaving.size() * 2);
+  for (Particle& q : leaving) {
+    double& c = q.x[axis_];
+    if (periodic_) {  // into [lo, hi): the owner's slab
+      c = lo_ + std::fmod(c - lo_, length_);
+      if (c < lo_) c += length_;
+    }
+    const int d = owner_of(c);
+    dest[q.id] = d;
+    sp[d].push_back(q);
+  }
+  for (const History& h : pair_h) sh[dest.at(h.id)].push_back(h);
+  for (const History& h : wall_h) sw[dest.at(h.id)].push_back(h);
+  migrated_ += long(leaving.size());
+  migrated_histories_ += long(pair_h.size());
+  arrived = exchange_all(comm_, sp, bytes_sent_);
+  arrived_pairs = exchange_all(comm_, sh, bytes_sent_);
+  arrived_walls = exchange_all(comm_, sw, bytes_sent_);
+}
+
+void SlabDomain::exchange_halo(const ParticleStore& p, std::size_t n_owned, double width,
+                               std::vector<Particle>& halo) {
+  halo.clear();
+  halo_count_ = 0;
+  if (size_ == 1) return;
+  if (length_ / size_ < width) {
+    std::ostringstream s;
+    s << "SlabDomain: slabs of " << length_ / size_ << " m along axis " << axis_ << " over "
+      << size_ << " ranks are narrower than the halo width " << width
+      << " m (2 x the largest radius + the skin); allowed: at most " << int(length_ / width)
+      << " ranks for this domain";
+    throw Error(s.str());
+  }
+  const double margin = 1e-9 * length_;  // slab bounds and owner_of may round apart
+  up_.send.clear();
+  down_.send.clear();
+  for (std::size_t i = 0; i < n_owned; ++i) {
+    const double c = p.x[i][axis_];
+    if (up_.to >= 0 && c >= slab_hi_ - width - margin) up_.send.push_back(std::uint32_t(i));
+    if (down_.to >= 0 && c < slab_lo_ + width + margin) down_.send.push_back(std::uint32_t(i));
+  }
+  auto pack = [&](const Channel& ch) {
+    std::vector<Particle> out(ch.send.size());
+    for (std::size_t k = 0; k < ch.send.size(); ++k) {
+      out[k] = pack_particle(p, ch.send[k]);
+      out[k].x[axis_] += ch.shift;
+    }
+    return out;
+  };
+  const std::vector<Particle> to_up = pack(up_), to_down = pack(down_);
+  // counts, then the copies: from below (its upward message) first, then from above
+  long n_up = long(to_up.size()), n_down = long(to_down.size()), from_below = 0, from_above = 0;
+  std::vector<MPI_Request> rq;
+  auto post = [&](void* buf, int bytes, int peer, int tag, bool send) {
+    rq.emplace_back();
+    if (send) check(MPI_Isend(buf, bytes, MPI_BYTE, peer, tag, comm_, &rq.back()), "Isend");
+    else check(MPI_Irecv(buf, bytes, MPI_BYTE, peer, tag, comm_, &rq.back()), "Irecv");
+  };
+  if (up_.from >= 0) post(&from_below, sizeof(long), up_.from, up_.tag, false);
+  if (down_.from >= 0) post(&from_above, sizeof(long), down_.from, down_.tag, false);
+  if (up_.to >= 0) post(&n_up, sizeof(long), up_.to, up_.tag, true);
+  if (down_.to >= 0) post(&n_down, sizeof(long), down_.to, down_.tag, true);
+  check(MPI_Waitall(int(rq.size()), rq.data(), MPI_STATUSES_IGNORE), "Waitall");
+  rq.clear();
+  up_.recv = std::size_t(from_below);
+  down_.recv = std::size_t(from_above);
+  halo.resize(up_.recv + down_.recv);
+  auto bytes = [](std::size_t n) { return int(n * sizeof(Particle)); };
+  if (up_.recv) post(halo.data(), bytes(up_.recv), up_.from, up_.tag, false);
+  if (down_.recv) post(halo.data() + up_.recv, bytes(down_.recv), down_.from, down_.tag, false);
+  if (!to_up.empty())
+    post(const_cast<Particle*>(to_up.data()), bytes(to_up.size()), up_.to, up_.tag, true);
+  if (!to_down.empty())
+    post(const_cast<Particle*>(to_down.data()), bytes(to_down.size()), down_.to, down_.tag, true);
+  check(MPI_Waitall(int(rq.size()), rq.data(), MPI_STATUSES_IGNORE), "Waitall");
+  bytes_sent_ += double(bytes(to_up.size()) + bytes(to_down.size()) + 2 * sizeof(long));
+  halo_count_ = halo.size();
+}
+
+void SlabDomain::refresh_halo(ParticleStore& p, std::size_t n_owned) {
+  if (size_ == 1) return;
+  auto pack = [&](const Channel& ch, std::vector<double>& buf) {
+    buf.resize(9 * ch.send.size());
+    for (std::size_t k = 0; k < ch.send.size(); ++k) {
+      const std::size_t i = ch.send[k];
+      double* b = buf.data() + 9 * k;
+      for (int a = 0; a < 3; ++a) b[a] = p.x[i][a], b[3 + a] = p.v[i][a], b[6 + a] = p.w[i][a];
+      b[axis_] += ch.shift;
+    }
+  };
+  pack(up_, send_up_);
+  pack(down_, send_down_);
+  recv_buf_.resize(9 * (up_.recv + down_.recv));
+  std::vector<MPI_Request> rq;
+  rq.reserve(4);
+  auto post = [&](double* buf, std::size_t n, int peer, int tag, bool send) {
+    rq.emplace_back();
+    if (send) check(MPI_Isend(buf, int(9 * n), MPI_DOUBLE, peer, tag, comm_, &rq.back()), "Isend");
+    else check(MPI_Irecv(buf, int(9 * n), MPI_DOUBLE, peer, tag, comm_, &rq.back()), "Irecv");
+  };
+  if (up_.recv) post(recv_buf_.data(), up_.recv, up_.from, kTagRefreshUp, false);
+  if (down_.recv) post(recv_buf_.data() + 9 * up_.recv, down_.recv, down_.from, kTagRefreshDown, false);
+  if (!up_.send.empty()) post(send_up_.data(), up_.send.size(), up_.to, kTagRefreshUp, true);
+  if (!down_.send.empty()) post(send_down_.data(), down_.send.size(), down_.to, kTagRefreshDown, true);
+  check(MPI_Waitall(int(rq.size()), rq.data(), MPI_STATUSES_IGNORE), "Waitall");
+  bytes_sent_ += 8.0 * double(send_up_.size() + send_down_.size());
+  const std::size_t n = up_.recv + down_.recv;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double* b = recv_buf_.data() + 9 * k;
+    const std::size_t i = n_owned + k;
+    p.x[i] = Vec3(b[0], b[1], b[2]);
+    p.v[i] = Vec3(b[3], b[4], b[5]);
+    p.w[i] = Vec3(b[6], b[7], b[8]);
+  }
+}
+
+std::shared_ptr<SlabDomain> make_slabs(MPI_Comm comm, const SimulationParams& prm, int axis) {
+  if (axis < 0 || axis > 2)
+    throw Error("make_slabs: axis = " + std::to_string(axis) + "; allowed: 0, 1, 2");
+  return std::make_shared<SlabDomain>(comm, axis, prm.domain_lo[axis], prm.domain_hi[axis],
+                                      prm.periodic[axis]);
+}
+
+}  // namespace dem::mpi
