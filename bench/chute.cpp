@@ -204,6 +204,10 @@ Sample sample(const Simulation& sim, double L, double zlo, double zhi) {
 int main(int argc, char** argv) {
   po::options_description od("bench_chute options");
   od.add_options()("help", "this text")
+      ("mpi-slabs", "run over the ranks of mpirun, in slabs along x (built with MPI)")
+      ("balance-threshold", po::value<double>()->default_value(0.02),
+       "--mpi-slabs: move the slab bounds when max / mean compute time - 1 exceeds this (0: never)")
+      ("balance-every", po::value<int>()->default_value(10), "--mpi-slabs: look every this many list builds")
       ("particles", po::value<long>()->default_value(30000), "lattice start: number of beads")
       ("spacing", po::value<double>()->default_value(1.1), "lattice start: spacing in diameters")
       ("depth", po::value<double>()->default_value(20), "lattice start: settled depth in diameters")
@@ -322,7 +326,10 @@ int main(int argc, char** argv) {
 #ifdef AVAL_WITH_MPI
   std::shared_ptr<mpi::SlabDomain> slabs;
   if (g_mpi) {
-    slabs = mpi::make_slabs(MPI_COMM_WORLD, prm, 0);
+    mpi::SlabDomain::Balance b;
+    b.threshold = vm["balance-threshold"].as<double>();
+    b.every = vm["balance-every"].as<int>();
+    slabs = mpi::make_slabs(MPI_COMM_WORLD, prm, 0, b);
     sim.set_domain(slabs);
   }
 #endif
@@ -420,8 +427,20 @@ int main(int argc, char** argv) {
   timed = max_ranks(timed);
   const double per_bead = 1.0 / beads;
   int ranks = 1;
+  std::string slab_figures;  // the balance's: bounds along x (m), moves, the last imbalance
 #ifdef AVAL_WITH_MPI
-  if (g_mpi) MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  if (g_mpi) {
+    MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+    std::ostringstream o;
+    o << ", \"slab_bounds_m\": [";
+    for (std::size_t r = 1; r + 1 < slabs->bounds().size(); ++r) o << (r > 1 ? ", " : "") << slabs->bounds()[r];
+    o << "], \"rebalances\": " << slabs->rebalances() << ", \"imbalance_last\": " << slabs->last_imbalance()
+      << ", \"halo_copies\": " << max_ranks(double(slabs->halo_count()))
+      << ", \"mpi_s_max\": " << max_ranks(slabs->mpi_seconds())
+      << ", \"compute_s_max\": " << max_ranks(slabs->compute_seconds())
+      << ", \"compute_s_min\": " << -max_ranks(-slabs->compute_seconds());
+    slab_figures = o.str();
+  }
 #endif
   if (!g_root) return 0;
   const double mv = sv / ns, mp = sp / ns;
@@ -429,9 +448,9 @@ int main(int argc, char** argv) {
   std::printf("{\"code\": \"ours\", \"law\": \"%s\", \"ranks\": %d, \"threads\": %d, \"particles\": %.0f, \"steps\": %ld, "
               "\"wall_s\": %.4f, \"particle_steps_per_s\": %.4e, \"list_builds\": %ld, \"samples\": %ld, "
               "\"mean_vx_m_s\": %.6f, \"sd_vx_m_s\": %.6f, \"packing\": %.5f, \"sd_packing\": %.5f, "
-              "\"slab_d\": [%g, %g], \"box_L_m\": %.6f, \"rss_end_kB\": %ld, \"huge_pages_end_kB\": %ld, \"asleep_end\": %zu, \"list_entries_per_bead\": %.3f, \"contacts_per_bead\": %.3f}\n",
+              "\"slab_d\": [%g, %g], \"box_L_m\": %.6f, \"rss_end_kB\": %ld, \"huge_pages_end_kB\": %ld, \"asleep_end\": %zu, \"list_entries_per_bead\": %.3f, \"contacts_per_bead\": %.3f%s}\n",
               law.c_str(), ranks, omp_get_max_threads(), beads, steps, timed,
               beads * steps / timed, sim.list_builds() - builds0, ns, mv, sdv, mp,
               sdp, zs_lo, zs_hi, s.L, rss_kb(), huge_kb(), sim.sleeping_count(), counts[2] * per_bead,
-              0.5 * contacts * per_bead);
+              0.5 * contacts * per_bead, slab_figures.c_str());
 }

@@ -7,7 +7,8 @@ Each repeat runs, back to back: ours on 1 rank (the engine alone, 1 OpenMP threa
 --cpu), ours on 2 ranks (mpirun -np 2 --bind-to core, 1 OpenMP thread each, --mpi-slabs), LAMMPS
 on 1 rank (pinned to --cpu) and on 2 ranks (mpirun -np 2, its own spatial decomposition), and
 ours on 1 thread pinned to each CPU (whether the two CPUs run alike: a 2-rank run goes at the
-pace of the slower). speedup_2ranks is the median over the repeats of each repeat's own
+pace of the slower), and two independent 1-rank runs at once, one on each CPU (the machine's
+ceiling for 2 ranks: ceiling_2ranks). speedup_2ranks is the median over the repeats of each repeat's own
 2-rank / 1-rank ratio; the same for LAMMPS. Agreement: the mean v_x and the packing fraction
 (5 d < z < 12 d) of ours on 1 and 2 ranks, sampled every --sample-every steps of each timed run,
 their difference against the runs' spread. Writes docs/results/bench/mpi.json.
@@ -47,7 +48,10 @@ def main():
     a.state_dir = os.path.join(a.build, "bench")
     state = run_chute.make_state(a)
     data = run_chute.peer_data(state, a.tile)
-    mpirun = ["mpirun", "--allow-run-as-root", "--oversubscribe", "--bind-to", "core", "-np", "2"]
+    # OpenMPI's shared-memory transport without its single-copy path (CMA: a system call per
+    # message, slow in this VM: the halo's refresh took 1.7 x as long with it)
+    mca = ["--mca", "btl_vader_single_copy_mechanism", "none"]
+    mpirun = ["mpirun", "--allow-run-as-root", "--oversubscribe", "--bind-to", "core"] + mca + ["-np", "2"]
     env1 = dict(os.environ, OMP_NUM_THREADS="1", OMP_PROC_BIND="false")
     common = ["--read-state", state, "--tile", str(a.tile), "--steps", str(a.steps), "--warmup", str(a.warm),
               "--angle", str(a.angle), "--sample-every", str(a.sample_every)]
@@ -71,6 +75,7 @@ def main():
     runs = {"ours_1rank": [], "ours_2ranks": [], "lammps_1rank": [], "lammps_2ranks": []}
     for c in cpus:
         runs[f"ours_cpu{c}"] = []
+    runs["two_independent_1rank_sum"] = []
     records = {"ours_1rank": [], "ours_2ranks": []}
     for r in range(a.repeats):
         for name, ranks in (("ours_1rank", 1), ("ours_2ranks", 2)):
@@ -82,6 +87,12 @@ def main():
             runs["lammps_2ranks"].append(lammps(2))
         for c in cpus:
             runs[f"ours_cpu{c}"].append(ours(1, c)["particle_steps_per_s"])
+        # the machine's ceiling: two independent 1-rank runs at once, one on each CPU
+        procs = [subprocess.Popen(["taskset", "-c", str(c), bench] + common, stdout=subprocess.PIPE,
+                                  stderr=subprocess.DEVNULL, text=True, env=env1, cwd=work) for c in cpus[:2]]
+        outs = [p.communicate()[0] for p in procs]
+        runs["two_independent_1rank_sum"].append(
+            sum(json.loads(o.strip().splitlines()[-1])["particle_steps_per_s"] for o in outs))
         print(f"repeat {r + 1}/{a.repeats}: " + ", ".join(f"{k} {v[-1]:.3e}" for k, v in runs.items() if v),
               flush=True)
 
@@ -113,25 +124,31 @@ def main():
         "build_commit": git_head(),  # (bench_chute does not name its build: run on a clean, built tree)
         "steps_timed": a.steps, "warmup_steps": a.warm, "repeats": a.repeats,
         "ranks_1": f"ours: bench_chute alone (no MPI), 1 OpenMP thread, pinned to CPU {a.cpu}; LAMMPS: 1 rank pinned there",
-        "ranks_2": "mpirun -np 2 --bind-to core, 1 OpenMP thread a rank; ours in slabs along x (--mpi-slabs), "
-                   "LAMMPS its own spatial decomposition",
+        "ranks_2": "mpirun -np 2 --bind-to core --mca btl_vader_single_copy_mechanism none, 1 OpenMP "
+                   "thread a rank; ours in slabs along x (--mpi-slabs, the balance at its defaults), "
+                   "LAMMPS its own spatial decomposition (benchlib's mpirun line)",
         "compilers": {"ours": "g++ 12 -O3 -march=native (CMake Release), Debian OpenMPI 4.1",
                       "lammps": "Debian lammps 20220106 package (generic x86-64 build), Debian OpenMPI 4.1"},
         "runs": {k: stats(v) for k, v in runs.items()},
         "speedup_2ranks": paired("ours_2ranks", "ours_1rank"),
         "lammps_speedup_2ranks": paired("lammps_2ranks", "lammps_1rank"),
+        "ceiling_2ranks": paired("two_independent_1rank_sum", "ours_1rank"),
+        "efficiency_vs_ceiling": paired("ours_2ranks", "two_independent_1rank_sum"),
         "ratio_vs_lammps_2ranks": paired("ours_2ranks", "lammps_2ranks"),
         "cpus_1thread_median": dict(zip([f"cpu{c}" for c in cpus], c_speeds)),
         "cpus_alike_within": max(c_speeds) / min(c_speeds) - 1,
         "agreement": {"mean_vx_m_s": agreement("mean_vx_m_s", "sd_vx_m_s"),
                       "packing": agreement("packing", "sd_packing")},
+        "mpi_2ranks": {k: statistics.median(r[k] for r in records["ours_2ranks"]) for k in
+                       ("halo_copies", "mpi_s_max", "compute_s_max", "compute_s_min", "rebalances", "wall_s")},
         "halo": {"list_entries_per_bead_1rank": statistics.mean(r["list_entries_per_bead"] for r in records["ours_1rank"]),
                  "list_entries_per_bead_2ranks": statistics.mean(r["list_entries_per_bead"] for r in records["ours_2ranks"])},
     }
     os.makedirs(os.path.dirname(a.out), exist_ok=True)
     with open(a.out, "w") as f:
         json.dump(result, f, indent=1)
-    print(json.dumps({k: result[k] for k in ("speedup_2ranks", "lammps_speedup_2ranks", "cpus_alike_within")}))
+    print(json.dumps({k: result[k] for k in ("speedup_2ranks", "lammps_speedup_2ranks", "ceiling_2ranks",
+                                             "cpus_alike_within")}))
 
 
 if __name__ == "__main__":

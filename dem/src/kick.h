@@ -34,6 +34,8 @@ struct KickArgs {
   Vec3 lo, hi;  ///< the domain, open along periodic axes
   bool rot;     ///< angular velocities are integrated
   bool energy;  ///< rotational and gravitational energy summed
+  /// particles from here on are not moved and not summed (a domain's halo copies, dem/domain.h)
+  std::size_t end = std::size_t(-1);
 };
 
 /// What the guards need from a pass: the largest squared displacement since the build and the
@@ -200,6 +202,7 @@ void kick_lanes(const KickArgs& a, std::size_t b, std::size_t e, KickSums& s) {
 /// evaluation to add to.
 template <bool Second, bool First>
 void kick_range(const KickArgs& a, std::size_t b, std::size_t e, KickSums& s) {
+  if (e > a.end) e = a.end;
   if (b >= e) return;  // nothing to move (and an empty store has no arrays to point into)
   const int key = (a.rot ? 4 : 0) + (a.motion ? 2 : 0) + (a.energy ? 1 : 0);  // per range
   switch (key) {

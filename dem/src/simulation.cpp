@@ -301,6 +301,9 @@ detail::KickArgs Simulation::kick_args() {
     }
   a.rot = kernels_->friction;
   a.energy = prm_.track_energy;
+  // the halo copies are not moved: past the end of the kicks, or (particles added after them
+  // since the last build) masked
+  if (distributed() && p_.size() == n_owned_ + n_halo_) a.end = n_owned_;
   return a;
 }
 
@@ -389,6 +392,7 @@ void Simulation::migrate(const HistorySnapshot& sp, const HistorySnapshot& sw,
                          HistorySnapshot& arrived_pairs, HistorySnapshot& arrived_walls) {
   const ParticleId bound = next_id_;
   const std::size_t n = p_.size();
+  domain_->balance(p_, n);
   std::vector<char> keep(n, 1), leaves(bound, 0);
   std::vector<Domain::Particle> leaving;
   for (std::size_t i = 0; i < n; ++i)
@@ -397,6 +401,7 @@ void Simulation::migrate(const HistorySnapshot& sp, const HistorySnapshot& sw,
       leaves[p_.id[i]] = 1;
       leaving.push_back(pack_particle(p_, i));
       momentum_.removed += p_.m[i] * p_.v[i];  // (inserted where it arrives)
+      last_kinetic_ -= 0.5 * p_.m[i] * p_.v[i].squaredNorm();  // (the energy guard's reference)
     }
   // the leaving particles' histories, each as seen from the particle (its spring force on it)
   std::vector<Domain::History> ph, wh;
@@ -425,6 +430,7 @@ void Simulation::migrate(const HistorySnapshot& sp, const HistorySnapshot& sw,
   for (const Domain::Particle& q : arrived) {
     const std::size_t i = unpack_particle(q, p_);
     momentum_.inserted += p_.m[i] * p_.v[i];
+    last_kinetic_ += 0.5 * p_.m[i] * p_.v[i].squaredNorm();  // an arrival is not a jump
     remove_mark_.push_back(0);
     outflow_mark_.push_back(0);
   }
@@ -558,6 +564,8 @@ void Simulation::rebuild() {
 bool Simulation::compute_forces(bool kick) {
   if (distributed() && !halo_fresh_) domain_->refresh_halo(p_, n_owned_);
   halo_fresh_ = false;
+  for (std::size_t i = n_owned_; distributed() && i < n_owned_ + n_halo_; ++i)
+    p_.f[i] = p_.t[i] = Vec3::Zero();  // (a halo copy's loads are its owner's; never read)
   for (std::size_t q = 0; q < ghosts_.size(); ++q)
     ghosts_.x[q] = p_.x[ghosts_.owner[q]] + ghosts_.shift[q];
   buf_->resize(omp_get_max_threads(), walls_.size());  // sized for the most threads

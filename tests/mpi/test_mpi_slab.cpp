@@ -72,7 +72,7 @@ Simulation make_chute() {
 
 /// A closed box (planes all round, x not periodic), a stack of beads across the slabs'
 /// boundary at x = 0, resting on the floor, sliding at 0.2 m/s along x as it collapses.
-Simulation make_box() {
+Simulation make_box(double x0 = -0.0003) {
   auto prm = basic_params(1e-6, Vec3(0, 0, -9.81), 0.05);
   prm.skin = 0.02 * kRadius;
   Simulation sim(prm, paper_pairs(true), paper_materials());
@@ -92,7 +92,7 @@ Simulation make_box() {
     for (int j = 0; j < 3; ++j)
       for (int k = 0; k < 8; ++k) {
         const double jit = 1e-5 * ((i * 5 + j * 7 + k * 3) % 9 - 4);
-        sim.add_particle(Vec3(-0.0003 + (i - 2) * s + jit, -0.0052 + j * s, kRadius + k * s),
+        sim.add_particle(Vec3(x0 + (i - 2) * s + jit, -0.0052 + j * s, kRadius + k * s),
                          Vec3(0.2, 0, 0), kRadius, 0);
       }
   sim.set_dt(0.1 * sim.time_step_limit().dt_critical);
@@ -288,9 +288,40 @@ TEST(MpiSlab, PeriodicChuteMatchesOneProcess) {
 }
 
 TEST(MpiSlab, ClosedBoxMatchesOneProcess) {
-  auto slabs = run_and_compare(make_box, 20000, 80);
+  auto slabs = run_and_compare([] { return make_box(); }, 20000, 80);
   EXPECT_GT(sum_all(double(slabs->migrated())), 5);
   EXPECT_GT(sum_all(double(slabs->migrated_histories())), 5);
+}
+
+TEST(MpiSlab, BalanceMovesTheBoundToTheParticles) {
+  // every bead starts in rank 0's half: the ranks' compute times differ, the bound moves (the
+  // test's figure is where the particles are, not how fast: a rank without particles is as fast
+  // as the others), and the run still matches the run alone
+  auto make = [] { return make_box(-0.02); };
+  Simulation alone = make(), dist = make();
+  mpi::SlabDomain::Balance b;
+  b.every = 5;
+  auto slabs = mpi::make_slabs(MPI_COMM_WORLD, dist.params(), 0, b);
+  dist.set_domain(slabs);
+  alone.setup();
+  dist.setup();
+  EXPECT_EQ(sum_all(double(world_rank() == 1 ? dist.owned_count() : 0)), 0) << "rank 1 starts empty";
+  for (int k = 0; k < 20; ++k) {
+    alone.run(100);
+    dist.run(100);
+  }
+  EXPECT_GE(slabs->rebalances(), 1);
+  EXPECT_LT(slabs->bounds()[1], -0.005) << "the inner bound moved into the particles";
+  const double n = double(alone.particles().size());
+  EXPECT_GT(max_all(double(dist.owned_count())), 0.2 * n);
+  EXPECT_LT(max_all(double(dist.owned_count())), 0.8 * n) << "both ranks hold particles";
+  const Diff d = differences(alone, dist);
+  EXPECT_EQ(d.state.missing, 0);
+  EXPECT_EQ(sum_all(double(dist.owned_count())), n);
+  EXPECT_EQ(d.hist.missing, 0);
+  EXPECT_EQ(d.hist.extra, 0);
+  EXPECT_LT(d.state.x, 1e-10) << "positions (m) after 2000 steps";
+  EXPECT_LT(d.hist.ft, 1e-6 * d.hist.ft_max) << "springs (N)";
 }
 
 TEST(MpiSlab, ImpulseAuditClosesOverTheRanks) {
@@ -364,8 +395,10 @@ TEST(MpiSlab, RefusesWhatItCannotDo) {
     EXPECT_THROW(sim.save_checkpoint("never_written.ckpt"), Error);
   }
   {
-    // slabs of 4 mm cannot hold a halo of 2 x 2.5 mm + skin: every rank refuses alike
+    // slabs of 4 mm (periodic x) cannot hold a halo of 2 x 2.5 mm + skin: every rank refuses
+    // alike (along a non-periodic axis the end slabs reach to infinity: 2 ranks never are)
     auto prm = basic_params(1e-6, Vec3(0, 0, -9.81), 0.004);
+    prm.periodic = {true, false, false};
     Simulation sim(prm, paper_pairs(true), paper_materials());
     sim.add_particle(Vec3(-0.001, 0, 0), Vec3::Zero(), kRadius, 0);
     attach_slabs(sim, 0);

@@ -60,6 +60,9 @@ class Domain {
   virtual void max_all(double* v, int n) = 0;
   /// Replaces v[0..n) by its sum over all processes.
   virtual void sum_all(double* v, int n) = 0;
+  /// At a list build, before the particles outside this region are chosen: the domain may move
+  /// its regions' bounds (load balance), alike on every process. Nothing by default.
+  virtual void balance(const ParticleStore& p, std::size_t n_owned) {}
   /// Sends every particle of `leaving` to the process whose region holds it, with the histories
   /// of `pair_h` and `wall_h` whose id is that particle's; returns in `arrived` (and its
   /// histories in `arrived_pairs`, `arrived_walls`) what the others sent here. `leaving`'s
@@ -72,7 +75,7 @@ class Domain {
   /// refresh_halo keeps.
   virtual void exchange_halo(const ParticleStore& p, std::size_t n_owned, double width,
                              std::vector<Particle>& halo) = 0;
-  /// Overwrites the halo copies [n_owned, size()) of p (exchange_halo's order) with their owners'
+  /// Overwrites the halo copies of p (from n_owned on, exchange_halo's order) with their owners'
   /// current x, v and w.
   virtual void refresh_halo(ParticleStore& p, std::size_t n_owned) = 0;
 };

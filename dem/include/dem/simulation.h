@@ -271,7 +271,9 @@ class Simulation {
   /// the fused kick pass zeroed f and t after its last use of them: the next force evaluation
   /// adds to them without clearing them first (one pass over the loads fewer per step)
   bool loads_cleared_ = false;
-  bool masks() const { return prm_.sleep_speed > 0 || any_fixed_ || n_halo_ > 0; }
+  bool masks() const { return prm_.sleep_speed > 0 || any_fixed_ || added_after_halo(); }
+  /// Particles were added (alike on every process) after the halo copies since the last build.
+  bool added_after_halo() const { return n_halo_ > 0 && p_.size() > n_owned_ + n_halo_; }
   /// Every sleep_steps steps all contacts are evaluated and grains may fall asleep.
   bool full_sleep_check() const { return step_ % prm_.sleep_steps == 0; }
 

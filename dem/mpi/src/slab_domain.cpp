@@ -1,6 +1,7 @@
 // MPI slabs (dem/mpi/slab_domain.h).
 #include "dem/mpi/slab_domain.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -39,22 +40,27 @@ std::vector<T> exchange_all(MPI_Comm comm, const std::vector<std::vector<T>>& se
 }
 }  // namespace
 
-SlabDomain::SlabDomain(MPI_Comm comm, int axis, double lo, double hi, bool periodic)
-    : axis_(axis), lo_(lo), hi_(hi), length_(hi - lo), periodic_(periodic) {
+SlabDomain::SlabDomain(MPI_Comm comm, int axis, double lo, double hi, bool periodic,
+                       Balance balance)
+    : axis_(axis), lo_(lo), hi_(hi), length_(hi - lo), periodic_(periodic), balance_(balance) {
   std::ostringstream s;
   if (axis < 0 || axis > 2) s << "SlabDomain: axis = " << axis << "; allowed: 0, 1, 2";
   else if (!(hi > lo) || !std::isfinite(lo) || !std::isfinite(hi))
     s << "SlabDomain: bounds [" << lo << ", " << hi << "] along axis " << axis
       << "; allowed: finite, lo < hi";
+  else if (!(balance.threshold >= 0) || balance.every < 1)
+    s << "SlabDomain: balance threshold = " << balance.threshold << ", every = " << balance.every
+      << "; allowed: threshold >= 0, every >= 1";
   if (!s.str().empty()) throw Error(s.str());
   check(MPI_Comm_dup(comm, &comm_), "Comm_dup");
   MPI_Comm_rank(comm_, &rank_);
   MPI_Comm_size(comm_, &size_);
   constexpr double inf = std::numeric_limits<double>::infinity();
-  slab_lo_ = lo + length_ * rank_ / size_;
-  slab_hi_ = lo + length_ * (rank_ + 1) / size_;
-  if (!periodic_ && rank_ == 0) slab_lo_ = -inf;
-  if (!periodic_ && rank_ == size_ - 1) slab_hi_ = inf;
+  bounds_.resize(std::size_t(size_) + 1);
+  for (int r = 0; r <= size_; ++r) bounds_[r] = lo + length_ * r / size_;
+  if (!periodic_) bounds_.front() = -inf, bounds_.back() = inf;
+  set_slab();
+  call_end_ = MPI_Wtime();
   if (size_ > 1) {
     const bool ring = periodic_;
     if (ring || rank_ < size_ - 1) {
@@ -78,27 +84,107 @@ SlabDomain::~SlabDomain() {
   if (!finalized && comm_ != MPI_COMM_NULL) MPI_Comm_free(&comm_);
 }
 
+void SlabDomain::set_slab() {
+  slab_lo_ = bounds_[rank_];
+  slab_hi_ = bounds_[rank_ + 1];
+}
+
+void SlabDomain::enter() {
+  call_start_ = MPI_Wtime();
+  compute_s_ += call_start_ - call_end_;
+  compute_total_s_ += call_start_ - call_end_;
+}
+void SlabDomain::leave() {
+  call_end_ = MPI_Wtime();
+  mpi_s_ += call_end_ - call_start_;
+}
+
 int SlabDomain::owner_of(double c) const {
   if (periodic_) {
     c = lo_ + std::fmod(c - lo_, length_);
     if (c < lo_) c += length_;
   }
-  const double k = std::floor((c - lo_) / length_ * size_);
-  if (!(k > 0)) return 0;  // (NaN too: the guards report it)
-  return k >= size_ - 1 ? size_ - 1 : int(k);
+  if (!(c == c)) return 0;  // NaN: the guards report it
+  // the inner bounds at or below c
+  return int(std::upper_bound(bounds_.begin() + 1, bounds_.end() - 1, c) - (bounds_.begin() + 1));
+}
+
+void SlabDomain::balance(const ParticleStore& p, std::size_t n_owned) {
+  if (size_ == 1 || balance_.threshold <= 0 || ++builds_since_look_ < balance_.every) return;
+  builds_since_look_ = 0;
+  enter();
+  // every rank's compute time and particles since the last look
+  const double mine[2] = {compute_s_, double(n_owned)};
+  std::vector<double> all(2 * std::size_t(size_));
+  check(MPI_Allgather(mine, 2, MPI_DOUBLE, all.data(), 2, MPI_DOUBLE, comm_), "Allgather");
+  compute_s_ = 0;
+  double t_max = 0, t_sum = 0, n_sum = 0;
+  for (int r = 0; r < size_; ++r) t_max = std::max(t_max, all[2 * r]), t_sum += all[2 * r], n_sum += all[2 * r + 1];
+  last_imbalance_ = t_sum > 0 ? t_max / (t_sum / size_) - 1 : 0;
+  // the speeds (particles per compute second); a rank without particles takes the others' mean
+  std::vector<double> speed(size_, 0.0);
+  double known = 0;
+  int n_known = 0;
+  for (int r = 0; r < size_; ++r)
+    if (all[2 * r] > 0 && all[2 * r + 1] > 0) known += speed[r] = all[2 * r + 1] / all[2 * r], ++n_known;
+  for (int r = 0; r < size_; ++r)
+    if (!(speed[r] > 0) && n_known > 0) speed[r] = known / n_known;
+  if (last_imbalance_ > balance_.threshold && n_sum > 0 && n_known > 0) {
+    // a histogram of all positions along the axis (over the domain; beyond it: the end bins)
+    constexpr int kBins = 1024;
+    std::vector<double> h(kBins, 0.0);
+    for (std::size_t i = 0; i < n_owned; ++i) {
+      double c = p.x[i][axis_];
+      if (periodic_) {
+        c = lo_ + std::fmod(c - lo_, length_);
+        if (c < lo_) c += length_;
+      }
+      const double b = std::floor((c - lo_) / length_ * kBins);
+      h[std::size_t(std::clamp(b, 0.0, double(kBins - 1)))] += 1;
+    }
+    check(MPI_Allreduce(MPI_IN_PLACE, h.data(), kBins, MPI_DOUBLE, MPI_SUM, comm_), "Allreduce(sum)");
+    // shares of the particles proportional to the speeds (particles per compute second)
+    std::vector<double> nb = bounds_;
+    double s_sum = 0;
+    for (int r = 0; r < size_; ++r) s_sum += speed[r];
+    double target = 0, cum = 0;
+    int bin = 0;
+    for (int r = 1; r < size_; ++r) {
+      target += n_sum * speed[r - 1] / s_sum;
+      while (bin < kBins && cum + h[bin] < target) cum += h[bin++];
+      const double frac = bin < kBins && h[bin] > 0 ? (target - cum) / h[bin] : 0;
+      nb[r] = lo_ + length_ * (bin + std::clamp(frac, 0.0, 1.0)) / kBins;
+    }
+    // a slab narrower than the halo width would make a copy skip a rank: keep the old bounds
+    bool ok = true;
+    for (int r = 0; r < size_; ++r)
+      if (std::isfinite(nb[r]) && std::isfinite(nb[r + 1]))
+        ok = ok && nb[r + 1] - nb[r] > 1.01 * last_width_;
+    if (ok) {
+      bounds_ = nb;
+      set_slab();
+      ++rebalances_;
+    }
+  }
+  leave();
 }
 
 void SlabDomain::max_all(double* v, int n) {
+  enter();
   check(MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_DOUBLE, MPI_MAX, comm_), "Allreduce(max)");
+  leave();
 }
 
 void SlabDomain::sum_all(double* v, int n) {
+  enter();
   check(MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_DOUBLE, MPI_SUM, comm_), "Allreduce(sum)");
+  leave();
 }
 
 void SlabDomain::migrate(std::vector<Particle>& leaving, const std::vector<History>& pair_h,
                          const std::vector<History>& wall_h, std::vector<Particle>& arrived,
                          std::vector<History>& arrived_pairs, std::vector<History>& arrived_walls) {
+  enter();
   std::vector<std::vector<Particle>> sp(size_);
   std::vector<std::vector<History>> sh(size_), sw(size_);
   std::unordered_map<ParticleId, int> dest;
@@ -120,6 +206,7 @@ void SlabDomain::migrate(std::vector<Particle>& leaving, const std::vector<Histo
   arrived = exchange_all(comm_, sp, bytes_sent_);
   arrived_pairs = exchange_all(comm_, sh, bytes_sent_);
   arrived_walls = exchange_all(comm_, sw, bytes_sent_);
+  leave();
 }
 
 void SlabDomain::exchange_halo(const ParticleStore& p, std::size_t n_owned, double width,
@@ -127,14 +214,20 @@ void SlabDomain::exchange_halo(const ParticleStore& p, std::size_t n_owned, doub
   halo.clear();
   halo_count_ = 0;
   if (size_ == 1) return;
-  if (length_ / size_ < width) {
+  last_width_ = width;
+  double narrowest = std::numeric_limits<double>::infinity();
+  for (int r = 0; r < size_; ++r)
+    if (std::isfinite(bounds_[r]) && std::isfinite(bounds_[r + 1]))
+      narrowest = std::min(narrowest, bounds_[r + 1] - bounds_[r]);
+  if (narrowest < width) {
     std::ostringstream s;
-    s << "SlabDomain: slabs of " << length_ / size_ << " m along axis " << axis_ << " over "
+    s << "SlabDomain: slabs of " << narrowest << " m along axis " << axis_ << " over "
       << size_ << " ranks are narrower than the halo width " << width
       << " m (2 x the largest radius + the skin); allowed: at most " << int(length_ / width)
       << " ranks for this domain";
     throw Error(s.str());
   }
+  enter();
   const double margin = 1e-9 * length_;  // slab bounds and owner_of may round apart
   up_.send.clear();
   down_.send.clear();
@@ -179,10 +272,12 @@ void SlabDomain::exchange_halo(const ParticleStore& p, std::size_t n_owned, doub
   check(MPI_Waitall(int(rq.size()), rq.data(), MPI_STATUSES_IGNORE), "Waitall");
   bytes_sent_ += double(bytes(to_up.size()) + bytes(to_down.size()) + 2 * sizeof(long));
   halo_count_ = halo.size();
+  leave();
 }
 
 void SlabDomain::refresh_halo(ParticleStore& p, std::size_t n_owned) {
   if (size_ == 1) return;
+  enter();
   auto pack = [&](const Channel& ch, std::vector<double>& buf) {
     buf.resize(9 * ch.send.size());
     for (std::size_t k = 0; k < ch.send.size(); ++k) {
@@ -216,13 +311,15 @@ void SlabDomain::refresh_halo(ParticleStore& p, std::size_t n_owned) {
     p.v[i] = Vec3(b[3], b[4], b[5]);
     p.w[i] = Vec3(b[6], b[7], b[8]);
   }
+  leave();
 }
 
-std::shared_ptr<SlabDomain> make_slabs(MPI_Comm comm, const SimulationParams& prm, int axis) {
+std::shared_ptr<SlabDomain> make_slabs(MPI_Comm comm, const SimulationParams& prm, int axis,
+                                       SlabDomain::Balance balance) {
   if (axis < 0 || axis > 2)
     throw Error("make_slabs: axis = " + std::to_string(axis) + "; allowed: 0, 1, 2");
   return std::make_shared<SlabDomain>(comm, axis, prm.domain_lo[axis], prm.domain_hi[axis],
-                                      prm.periodic[axis]);
+                                      prm.periodic[axis], balance);
 }
 
 }  // namespace dem::mpi

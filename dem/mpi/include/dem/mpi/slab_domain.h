@@ -6,6 +6,17 @@
 // copies sent across the seam are shifted by the period, and a migrant's coordinate is wrapped
 // into [lo, hi).
 //
+// Load balance: the slabs start equal; at every rebalance_every-th list build the ranks compare
+// the time each spent computing since the last look (the time outside this domain's MPI calls,
+// so not the waiting) for its particles. When the slowest took more than 1 + threshold times the
+// mean, the inner bounds move so that each rank's share of the particles is proportional to its
+// measured speed (particles per compute second; from a histogram of the positions along the axis
+// over all ranks): a flow that gathers in one part of the domain, or CPUs of unlike speed, keep
+// their ranks equally busy. Every rank moves the bounds alike (the same gathered figures); a
+// bound never comes closer than the halo width to the next. The decomposition then depends on
+// the timings, so a run repeats its physics to rounding, not bit for bit (threshold 0: equal
+// slabs for good).
+//
 // Halo: each rank sends to its lower and upper neighbours its particles within the halo width
 // of their slabs (one message each way, then 9 doubles per copy a step); a slab narrower than the
 // width is refused (a copy would have to skip a rank). Migration: at each list build, every
@@ -23,8 +34,14 @@ namespace dem::mpi {
 
 class SlabDomain final : public Domain {
  public:
+  struct Balance {
+    double threshold = 0.02;  ///< rebalance when max / mean compute time - 1 exceeds this (0: never)
+    int every = 10;           ///< look at every this many list builds
+  };
   /// Slabs along `axis` of [lo, hi] over the ranks of comm (duplicated: its messages are its own).
-  SlabDomain(MPI_Comm comm, int axis, double lo, double hi, bool periodic);
+  SlabDomain(MPI_Comm comm, int axis, double lo, double hi, bool periodic, Balance balance);
+  SlabDomain(MPI_Comm comm, int axis, double lo, double hi, bool periodic)
+      : SlabDomain(comm, axis, lo, hi, periodic, Balance{}) {}
   ~SlabDomain() override;
   SlabDomain(const SlabDomain&) = delete;
   SlabDomain& operator=(const SlabDomain&) = delete;
@@ -39,6 +56,13 @@ class SlabDomain final : public Domain {
   double slab_hi() const { return slab_hi_; }
   MPI_Comm comm() const { return comm_; }
 
+  /// The bounds of every rank's slab: rank r holds [bounds()[r], bounds()[r + 1]).
+  const std::vector<double>& bounds() const { return bounds_; }
+  /// Times the bounds moved; the imbalance (max / mean - 1) at the last look.
+  int rebalances() const { return rebalances_; }
+  double last_imbalance() const { return last_imbalance_; }
+
+  void balance(const ParticleStore& p, std::size_t n_owned) override;
   void max_all(double* v, int n) override;
   void sum_all(double* v, int n) override;
   void migrate(std::vector<Particle>& leaving, const std::vector<History>& pair_h,
@@ -54,6 +78,10 @@ class SlabDomain final : public Domain {
   long migrated_histories() const { return migrated_histories_; }  ///< pair histories sent
   std::size_t halo_count() const { return halo_count_; }
   double bytes_sent() const { return bytes_sent_; }
+  /// Seconds spent inside this domain's MPI calls (exchanges and waiting for the other ranks)
+  /// and outside them, since construction.
+  double mpi_seconds() const { return mpi_s_; }
+  double compute_seconds() const { return compute_total_s_; }
 
  private:
   /// One direction of the halo: copies of the particles `send` (storage indices, shifted by
@@ -69,6 +97,15 @@ class SlabDomain final : public Domain {
   double lo_ = 0, hi_ = 0, length_ = 0;
   bool periodic_ = false;
   double slab_lo_ = 0, slab_hi_ = 0;
+  std::vector<double> bounds_;
+  Balance balance_;
+  int builds_since_look_ = 0, rebalances_ = 0;
+  double last_imbalance_ = 0, last_width_ = 0;
+  /// time outside this domain's MPI calls since the last look (s); when the last call ended
+  double compute_s_ = 0, call_end_ = 0, call_start_ = 0, mpi_s_ = 0, compute_total_s_ = 0;
+  void enter();  ///< at the start of every MPI call: books the compute time since the last
+  void leave();  ///< at its end
+  void set_slab();
   Channel up_, down_;
   long migrated_ = 0, migrated_histories_ = 0;
   std::size_t halo_count_ = 0;
@@ -77,6 +114,7 @@ class SlabDomain final : public Domain {
 };
 
 /// Slabs along `axis` of a simulation's domain (its bounds and periodicity along that axis).
-std::shared_ptr<SlabDomain> make_slabs(MPI_Comm comm, const SimulationParams& prm, int axis);
+std::shared_ptr<SlabDomain> make_slabs(MPI_Comm comm, const SimulationParams& prm, int axis,
+                                       SlabDomain::Balance balance = {});
 
 }  // namespace dem::mpi
