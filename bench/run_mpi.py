@@ -113,8 +113,10 @@ def main():
         return {"1rank_mean": statistics.mean(one), "2ranks_mean": statistics.mean(two), "difference": diff,
                 "difference_sd_over_repeats": sd,
                 "within_sample_sd_1rank": statistics.mean(rec[sd_key] for rec in records["ours_1rank"]),
-                "note": "each run starts from the same state; the runs' means differ by the flow's chaos "
-                        "(the rounding of the force sums differs between 1 and 2 ranks)"}
+                "note": "every run starts from the same state and the ranks differ from one process "
+                        "only by the order of the force sums: over the timed steps the trajectories have "
+                        "not yet parted (the test scenes part by 1e-9 m after some thousand steps), so "
+                        "this shows the decomposition changes nothing, not two independent samples"}
 
     c_speeds = [statistics.median(runs[f"ours_cpu{c}"]) for c in cpus]
     result = {
