@@ -11,7 +11,9 @@ pace of the slower), and two independent 1-rank runs at once, one on each CPU (t
 ceiling for 2 ranks: ceiling_2ranks). speedup_2ranks is the median over the repeats of each repeat's own
 2-rank / 1-rank ratio; the same for LAMMPS. Agreement: the mean v_x and the packing fraction
 (5 d < z < 12 d) of ours on 1 and 2 ranks, sampled every --sample-every steps of each timed run,
-their difference against the runs' spread. Writes docs/results/bench/mpi.json.
+their difference against the runs' spread; and (unless --no-agreement) the flow on 1 and 2 ranks
+as two ensembles of --seeds perturbed runs, their means within the 95 % interval of the runs'
+spread. Writes docs/results/bench/mpi.json.
 
 usage: bench/run_mpi.py [--repeats 5] [--steps 2000] [--warm 200] [--tile 2]
 """
@@ -29,6 +31,39 @@ def git_head():
         return "unknown"
 
 
+def ensemble_agreement(a, bench, state, mpirun, env, work):
+    """The flow on 1 and on 2 ranks as two ensembles: the developed 8 748-bead state, each run's
+    beads displaced by up to 1e-9 m with its own seed (bench_chute --perturb: decorrelated within
+    some thousand steps), --agreement-steps steps sampled every 1000; a run's value is its time
+    average. The ranks' ensemble mean against the one-process ensemble's, with the 95 % interval
+    of the difference from the runs' spread (Welch, t quantile for the smaller df)."""
+    t975 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 10: 2.228}
+    per = {1: {"vx": [], "packing": []}, 2: {"vx": [], "packing": []}}
+    for seed in range(1, a.seeds + 1):
+        for ranks in (1, 2):
+            cmd = ["--read-state", state, "--warmup", "0", "--steps", str(a.agreement_steps), "--angle",
+                   str(a.angle), "--perturb", "1e-9", "--seed", str(seed), "--sample-every", "1000"]
+            cmd = (["taskset", "-c", str(a.cpu), bench] + cmd if ranks == 1
+                   else mpirun + ["-x", "OMP_NUM_THREADS=1", bench, "--mpi-slabs"] + cmd)
+            rec = json.loads(sh(cmd, env, work)[0].strip().splitlines()[-1])
+            per[ranks]["vx"].append(rec["mean_vx_m_s"])
+            per[ranks]["packing"].append(rec["packing"])
+        print(f"agreement seed {seed}: vx {per[1]['vx'][-1]:.5f} / {per[2]['vx'][-1]:.5f}, packing "
+              f"{per[1]['packing'][-1]:.5f} / {per[2]['packing'][-1]:.5f}", flush=True)
+    out = {"state": "bench/chute developed state (8 748 beads), runs perturbed by up to 1e-9 m, seeds 1..%d" % a.seeds,
+           "steps": a.agreement_steps, "sample_every": 1000}
+    for key in ("vx", "packing"):
+        one, two = per[1][key], per[2][key]
+        n = len(one)
+        se = math.sqrt(statistics.variance(one) / n + statistics.variance(two) / n)
+        diff = statistics.mean(two) - statistics.mean(one)
+        half = t975.get(n - 1, 2.0) * se
+        out[key] = {"1rank_runs": one, "2ranks_runs": two, "1rank_mean": statistics.mean(one),
+                    "2ranks_mean": statistics.mean(two), "difference": diff, "se": se,
+                    "ci95_halfwidth": half, "inside_ci95": abs(diff) <= half}
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--tile", type=int, default=2)
@@ -39,6 +74,11 @@ def main():
     ap.add_argument("--angle", type=float, default=26.0)
     ap.add_argument("--cpu", type=int, default=max(os.sched_getaffinity(0)))
     ap.add_argument("--no-peers", action="store_true")
+    ap.add_argument("--seeds", type=int, default=4, help="agreement: runs per rank count")
+    ap.add_argument("--agreement-steps", type=int, default=40000)
+    ap.add_argument("--no-agreement", action="store_true")
+    ap.add_argument("--agreement-only", action="store_true",
+                    help="only the ensembles (no timing: a busy machine does not matter), into the existing --out")
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "results", "bench", "mpi.json"))
     a = ap.parse_args()
@@ -53,6 +93,14 @@ def main():
     mca = ["--mca", "btl_vader_single_copy_mechanism", "none"]
     mpirun = ["mpirun", "--allow-run-as-root", "--oversubscribe", "--bind-to", "core"] + mca + ["-np", "2"]
     env1 = dict(os.environ, OMP_NUM_THREADS="1", OMP_PROC_BIND="false")
+    if a.agreement_only:
+        result = json.load(open(a.out))
+        result["agreement_ensemble"] = ensemble_agreement(a, bench, state, mpirun, env1, work)
+        result["agreement_ensemble"]["build_commit"] = git_head()
+        with open(a.out, "w") as f:
+            json.dump(result, f, indent=1)
+        print(json.dumps({k: result["agreement_ensemble"][k]["inside_ci95"] for k in ("vx", "packing")}))
+        return
     common = ["--read-state", state, "--tile", str(a.tile), "--steps", str(a.steps), "--warmup", str(a.warm),
               "--angle", str(a.angle), "--sample-every", str(a.sample_every)]
 
@@ -146,6 +194,8 @@ def main():
         "halo": {"list_entries_per_bead_1rank": statistics.mean(r["list_entries_per_bead"] for r in records["ours_1rank"]),
                  "list_entries_per_bead_2ranks": statistics.mean(r["list_entries_per_bead"] for r in records["ours_2ranks"])},
     }
+    if not a.no_agreement:
+        result["agreement_ensemble"] = ensemble_agreement(a, bench, state, mpirun, env1, work)
     os.makedirs(os.path.dirname(a.out), exist_ok=True)
     with open(a.out, "w") as f:
         json.dump(result, f, indent=1)
