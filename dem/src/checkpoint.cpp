@@ -5,6 +5,8 @@
 // that loading refuses another scene. Format: dem/binary_io.h after an 8-byte magic.
 #include <cmath>
 #include <cstddef>
+#include <algorithm>
+#include <array>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -94,9 +96,7 @@ void check_rows(const io::Reader& r, const V& start, std::size_t entries, std::s
 }  // namespace
 
 void Simulation::save_checkpoint(const std::string& path) const {
-  if (distributed())
-    throw Error("save_checkpoint('" + path + "'): a simulation over " +
-                std::to_string(domain_->size()) + " processes has no checkpoint; allowed: one process");
+  if (distributed()) return save_distributed(path);
   const std::string tmp = path + ".tmp";
   std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
   if (!out) throw Error("cannot write checkpoint '" + tmp + "'");
@@ -151,9 +151,10 @@ void Simulation::save_checkpoint(const std::string& path) const {
 
 void Simulation::load_checkpoint(const std::string& path,
                                  const std::vector<std::string>& replace_walls) {
-  if (distributed())
-    throw Error("load_checkpoint('" + path + "'): a simulation over " +
-                std::to_string(domain_->size()) + " processes cannot load a checkpoint; allowed: one process");
+  if (distributed() && !replace_walls.empty())
+    throw Error("load_checkpoint('" + path + "'): replace_walls over several processes; allowed: "
+                "none (load on one process, or without replacing walls)");
+  std::shared_ptr<Domain> domain = domain_;  // (the state below is the file's)
   for (const std::string& name : replace_walls)
     if (walls_.find(name) < 0)
       throw Error("load_checkpoint: replace_walls names '" + name +
@@ -176,6 +177,215 @@ void Simulation::load_checkpoint(const std::string& path,
   }
   s.walls_ = std::move(walls_);
   *this = std::move(s);
+  domain_ = std::move(domain);
+  if (distributed()) adopt_loaded();
+}
+
+void Simulation::adopt_loaded() {
+  // every process holds the whole file: the next build keeps each one's region (drop_halo_
+  // and_foreign); what was booked up to the checkpoint stays the root's alone, so that the sums
+  // over the processes are the file's
+  n_owned_ = n_halo_ = 0;
+  adopting_ = true;
+  need_rebuild_ = true;
+  if (domain_->rank() != 0) {
+    momentum_ = MomentumLedger{};
+    removed_total_ = inserted_total_ = removed_outflow_ = 0;
+    free_mass_ = 0;  // (the first half kick, on every process alike, is booked on the root)
+    for (Wall& w : walls_.walls) {
+      w.force = w.torque = Vec3::Zero();
+      w.n_contacts = 0;
+      w.work = 0;
+    }
+  }
+}
+
+void Simulation::save_distributed(const std::string& path) const {
+  // this process's part: counts and sums, then particles with their loads, pair and wall
+  // histories of its own particles
+  std::vector<char> mine;
+  auto put = [&](const void* p, std::size_t n) {
+    const char* c = static_cast<const char*>(p);
+    mine.insert(mine.end(), c, c + n);
+  };
+  const std::size_t n = owned_count();
+  std::vector<Domain::History> ph, wh;
+  const std::vector<ContactState> st = pairs_list_.states();
+  for (std::size_t i = 0; i < std::min(n, pairs_list_.rows()); ++i)
+    for (std::size_t q = pairs_list_.start[i]; q < pairs_list_.start[i + 1]; ++q)
+      if (pairs_list_.has_history(q)) {
+        const std::size_t k = pairs_list_.partner(q);
+        ph.push_back({p_.id[i], p_.id[k < p_.size() ? k : ghosts_.owner[k - p_.size()]], st[q]});
+      }
+  for (std::size_t i = 0; i + 1 < wall_list_.start.size() && i < n; ++i)
+    for (std::size_t e = wall_list_.start[i]; e < wall_list_.start[i + 1]; ++e)
+      if (wall_list_.state[e].active())
+        wh.push_back({p_.id[i], (ParticleId(wall_list_.wall[e]) << 32) |
+                                    ParticleId(std::uint32_t(wall_list_.prim[e])), wall_list_.state[e]});
+  const std::uint64_t counts[3] = {n, ph.size(), wh.size()};
+  put(counts, sizeof counts);
+  const std::size_t sums[3] = {removed_total_, inserted_total_, removed_outflow_};
+  put(sums, sizeof sums);
+  put(&momentum_, sizeof momentum_);
+  const double energies[4] = {last_kinetic_, reference_kinetic_, elastic_bound_, last_elastic_bound_};
+  put(energies, sizeof energies);
+  for (const Wall& w : walls_.walls) {
+    put(w.force.data(), 3 * sizeof(double));
+    put(w.torque.data(), 3 * sizeof(double));
+    put(&w.n_contacts, sizeof w.n_contacts);
+    put(&w.work, sizeof w.work);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const Domain::Particle q = pack_particle(p_, i);
+    put(&q, sizeof q);
+    put(p_.f[i].data(), 3 * sizeof(double));
+    put(p_.t[i].data(), 3 * sizeof(double));
+  }
+  put(ph.data(), ph.size() * sizeof(Domain::History));
+  put(wh.data(), wh.size() * sizeof(Domain::History));
+  std::vector<char> all;
+  domain_->gather(mine, all);
+  if (domain_->rank() == 0) {
+    // the root: one simulation of everything, its lists holding only the histories (rebuilt at
+    // the next step, which moves the histories over), written as one process writes it
+    Simulation one(prm_, pairs_, materials_);
+    one.walls_ = walls_;
+    for (Wall& w : one.walls_.walls) {
+      w.force = w.torque = Vec3::Zero();
+      w.n_contacts = 0;
+      w.work = 0;
+    }
+    one.time_ = time_;
+    one.step_ = step_;
+    one.builds_ = builds_;
+    one.next_id_ = next_id_;
+    one.skin_ = skin_;
+    one.wall_disp_since_build_ = wall_disp_since_build_;
+    one.ledger_ = ledger_;
+    std::vector<Domain::History> pairs_all, walls_all;
+    std::vector<std::array<double, 6>> loads;
+    std::vector<Domain::Particle> parts;
+    std::size_t at = 0;
+    auto get = [&](void* p, std::size_t k) {
+      if (at + k > all.size()) throw Error("save_checkpoint: a process's part is truncated");
+      std::memcpy(p, all.data() + at, k);
+      at += k;
+    };
+    while (at < all.size()) {
+      std::uint64_t c[3];
+      std::size_t sm[3];
+      MomentumLedger m;
+      double e[4];
+      get(c, sizeof c);
+      get(sm, sizeof sm);
+      get(&m, sizeof m);
+      get(e, sizeof e);
+      one.removed_total_ += sm[0];
+      one.inserted_total_ += sm[1];
+      one.removed_outflow_ += sm[2];
+      one.momentum_.initial += m.initial;
+      one.momentum_.inserted += m.inserted;
+      one.momentum_.removed += m.removed;
+      one.momentum_.wall_impulse += m.wall_impulse;
+      one.momentum_.gravity_impulse += m.gravity_impulse;
+      one.last_kinetic_ += e[0];
+      one.reference_kinetic_ += e[1];
+      one.elastic_bound_ += e[2];
+      one.last_elastic_bound_ += e[3];
+      for (Wall& w : one.walls_.walls) {
+        Vec3 f, t;
+        int nc = 0;
+        double work = 0;
+        get(f.data(), 3 * sizeof(double));
+        get(t.data(), 3 * sizeof(double));
+        get(&nc, sizeof nc);
+        get(&work, sizeof work);
+        w.force += f;
+        w.torque += t;
+        w.n_contacts += nc;
+        w.work += work;
+      }
+      for (std::uint64_t i = 0; i < c[0]; ++i) {
+        Domain::Particle q;
+        std::array<double, 6> l;
+        get(&q, sizeof q);
+        get(l.data(), sizeof l);
+        parts.push_back(q);
+        loads.push_back(l);
+      }
+      for (std::uint64_t k = 0; k < c[1]; ++k) {
+        Domain::History h;
+        get(&h, sizeof h);
+        pairs_all.push_back(h);
+      }
+      for (std::uint64_t k = 0; k < c[2]; ++k) {
+        Domain::History h;
+        get(&h, sizeof h);
+        walls_all.push_back(h);
+      }
+    }
+    // particles in id order (a file independent of the decomposition)
+    std::vector<std::size_t> order(parts.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return parts[a].id < parts[b].id; });
+    std::vector<std::uint32_t> index_of(next_id_, std::uint32_t(-1));
+    for (std::size_t k : order) {
+      const std::size_t i = unpack_particle(parts[k], one.p_);
+      one.p_.f[i] = Vec3(loads[k][0], loads[k][1], loads[k][2]);
+      one.p_.t[i] = Vec3(loads[k][3], loads[k][4], loads[k][5]);
+      index_of[parts[k].id] = std::uint32_t(i);
+    }
+    const std::size_t total = one.p_.size();
+    one.remove_mark_.assign(total, 0);
+    one.outflow_mark_.assign(total, 0);
+    one.x_at_build_ = one.p_.x;
+    one.any_fixed_ = one.p_.any_fixed();
+    // a pair across a boundary came from both sides: kept once, in the row of the smaller id
+    std::vector<std::vector<std::pair<std::uint32_t, ContactState>>> rows(total);
+    std::sort(pairs_all.begin(), pairs_all.end(), [](const Domain::History& a, const Domain::History& b) {
+      return std::minmax(a.id, a.partner) < std::minmax(b.id, b.partner);
+    });
+    for (std::size_t k = 0; k < pairs_all.size(); ++k) {
+      const Domain::History& h = pairs_all[k];
+      if (k > 0 && std::minmax(h.id, h.partner) == std::minmax(pairs_all[k - 1].id, pairs_all[k - 1].partner))
+        continue;
+      const bool flip = h.partner < h.id;
+      ContactState c = h.state;
+      if (flip) c.ft = -c.ft;
+      const ParticleId a = flip ? h.partner : h.id, b = flip ? h.id : h.partner;
+      rows[index_of[a]].push_back({index_of[b], c});
+    }
+    one.pairs_list_.start.assign(total + 1, 0);
+    std::vector<ContactState> per_entry;
+    one.pairs_list_.j.clear();
+    for (std::size_t i = 0; i < total; ++i) {
+      for (const auto& [k, c] : rows[i]) {
+        one.pairs_list_.j.push_back(k);
+        per_entry.push_back(c);
+      }
+      one.pairs_list_.start[i + 1] = one.pairs_list_.j.size();
+    }
+    one.pairs_list_.set_states(per_entry, 1);
+    one.pairs_list_.ascending = false;
+    std::vector<std::vector<const Domain::History*>> wrows(total);
+    for (const Domain::History& h : walls_all) wrows[index_of[h.id]].push_back(&h);
+    one.wall_list_ = WallList{};
+    one.wall_list_.start.assign(total + 1, 0);
+    for (std::size_t i = 0; i < total; ++i) {
+      for (const Domain::History* h : wrows[i]) {
+        one.wall_list_.wall.push_back(std::int32_t(h->partner >> 32));
+        one.wall_list_.prim.push_back(std::int32_t(std::uint32_t(h->partner & 0xffffffffu)));
+        one.wall_list_.state.push_back(h->state);
+      }
+      one.wall_list_.start[i + 1] = one.wall_list_.wall.size();
+      if (!wrows[i].empty()) one.wall_list_.rows_with_walls.push_back(std::uint32_t(i));
+    }
+    one.need_rebuild_ = true;
+    one.setup_done_ = true;
+    one.save_checkpoint(path);
+  }
+  double done = 0;
+  domain_->max_all(&done, 1);  // no process reads the file before the root wrote it
 }
 
 void Simulation::read_checkpoint(const std::string& path,

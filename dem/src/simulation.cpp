@@ -373,7 +373,7 @@ void Simulation::drop_halo_and_foreign() {
   std::vector<char> keep(n, 1);
   for (std::size_t i = n_owned_; i < n; ++i) {
     keep[i] = i >= added && domain_->owns(p_.x[i]);
-    if (!keep[i]) continue;
+    if (!keep[i] || adopting_) continue;
     ++inserted_total_;  // added alike on every process: booked here, where it stays
     if (setup_done_) {
       momentum_.inserted += p_.m[i] * p_.v[i];
@@ -385,6 +385,11 @@ void Simulation::drop_halo_and_foreign() {
   compact_marks(outflow_mark_, keep);
   n_owned_ = p_.size();
   n_halo_ = 0;
+  if (adopting_) {  // the energy guard's reference: this process's part of the loaded state
+    last_kinetic_ = 0;
+    for (std::size_t i = 0; i < n_owned_; ++i) last_kinetic_ += 0.5 * p_.m[i] * p_.v[i].squaredNorm();
+  }
+  adopting_ = false;
 }
 
 void Simulation::migrate(const HistorySnapshot& sp, const HistorySnapshot& sw,

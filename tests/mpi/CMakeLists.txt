@@ -3,7 +3,7 @@
 add_executable(mpi_test_slab test_mpi_slab.cpp)
 target_link_libraries(mpi_test_slab PRIVATE dem_mpi GTest::gtest)
 set(MPI_SLAB_TESTS PeriodicChuteMatchesOneProcess ClosedBoxMatchesOneProcess
-    BalanceMovesTheBoundToTheParticles
+    BalanceMovesTheBoundToTheParticles CheckpointOfTwoRanksResumesOnOneProcessAndOnTwo
     ImpulseAuditClosesOverTheRanks InsertionAlikeAndOutflowMatchOneProcess RefusesWhatItCannotDo)
 foreach(t ${MPI_SLAB_TESTS})
   add_test(NAME MpiSlab.${t}

@@ -11,7 +11,10 @@
 #include <gtest/gtest.h>
 #include <mpi.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
 #include <exception>
 #include <functional>
 #include <map>
@@ -324,6 +327,65 @@ TEST(MpiSlab, BalanceMovesTheBoundToTheParticles) {
   EXPECT_LT(d.hist.ft, 1e-6 * d.hist.ft_max) << "springs (N)";
 }
 
+TEST(MpiSlab, CheckpointOfTwoRanksResumesOnOneProcessAndOnTwo) {
+  // the ranks write one file at step 1000; it resumes on one process and on two ranks, and one
+  // process's file resumes on two ranks: each resumed run stays within rounding of the run that
+  // went on (300 steps, far inside the twin's 1e-9 m horizon of this scene), with the same
+  // contacts, and the impulse audit still closes over the ranks
+  int pid = int(::getpid());
+  MPI_Bcast(&pid, 1, MPI_INT, 0, MPI_COMM_WORLD);  // one file name for all ranks
+  const std::string path = "mpi_slab_test_" + std::to_string(pid) + ".ckpt";
+  Simulation dist = make_box(), alone = make_box();
+  attach_slabs(dist, 0);
+  dist.setup();
+  alone.setup();
+  dist.run(1000);
+  alone.run(1000);
+  dist.save_checkpoint(path);
+  const std::string path_one = path + ".one" + std::to_string(world_rank());
+  alone.save_checkpoint(path_one);
+  dist.run(300);
+  alone.run(300);
+
+  Simulation one = make_box();  // every rank resumes the ranks' file alone
+  one.load_checkpoint(path);
+  one.run(300);
+  Simulation two = make_box();
+  attach_slabs(two, 0);
+  two.load_checkpoint(path);
+  two.run(300);
+  Simulation from_one = make_box();
+  attach_slabs(from_one, 0);
+  from_one.load_checkpoint(path_one);
+  from_one.run(300);
+  EXPECT_EQ(one.step_count(), dist.step_count());
+  EXPECT_EQ(one.particles().size(), alone.particles().size());
+  EXPECT_EQ(sum_all(double(two.owned_count())), double(alone.particles().size()));
+  for (const Simulation* s : {&two, &from_one}) {
+    const Diff d = differences(one, *s);
+    EXPECT_EQ(d.state.missing, 0);
+    EXPECT_EQ(d.hist.missing, 0);
+    EXPECT_EQ(d.hist.extra, 0);
+    EXPECT_LT(d.state.x, 1e-12) << "resumed on two ranks against resumed alone (m)";
+    EXPECT_LT(d.hist.ft, 1e-6 * d.hist.ft_max) << "springs (N)";
+  }
+  const Diff cont = differences(one, dist), cont_one = differences(alone, two);
+  EXPECT_LT(cont.state.x, 1e-12) << "resumed alone against the ranks that went on (m)";
+  EXPECT_EQ(cont.hist.missing + cont.hist.extra, 0);
+  EXPECT_LT(cont_one.state.x, 1e-12) << "resumed on two ranks against the one process that went on (m)";
+  const Vec3 residual = sum_all(two.momentum().residual(two.total_momentum()));
+  const double scale = sum_all(two.momentum().scale(two.total_momentum()));
+  EXPECT_LE(residual.norm(), 1e-12 * scale) << "the audit over the ranks after resuming";
+  const Vec3 r1 = one.momentum().residual(one.total_momentum());
+  EXPECT_LE(r1.norm(), 1e-12 * one.momentum().scale(one.total_momentum())) << "alone after resuming";
+  if (world_rank() == 0)
+    std::printf("  300 steps after resuming: alone %.1e m from the ranks that went on, two ranks %.1e m "
+                "from the one process that went on, %g contacts\n",
+                cont.state.x, cont_one.state.x, cont.hist.compared);
+  if (world_rank() == 0) std::remove(path.c_str());
+  std::remove(path_one.c_str());
+}
+
 TEST(MpiSlab, ImpulseAuditClosesOverTheRanks) {
   Simulation dist = make_box();
   auto slabs = attach_slabs(dist, 0);
@@ -387,12 +449,6 @@ TEST(MpiSlab, RefusesWhatItCannotDo) {
     prm.sleep_speed = 1e-3;
     Simulation sleepy(prm, paper_pairs(true), paper_materials());
     EXPECT_THROW(attach_slabs(sleepy, 0), Error);
-  }
-  {
-    Simulation sim = make_box();
-    attach_slabs(sim, 0);
-    sim.setup();
-    EXPECT_THROW(sim.save_checkpoint("never_written.ckpt"), Error);
   }
   {
     // slabs of 4 mm (periodic x) cannot hold a halo of 2 x 2.5 mm + skin: every rank refuses

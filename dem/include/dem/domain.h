@@ -21,6 +21,11 @@
 // Walls are held by every process alike; a wall's load on one process is the share of its own
 // particles (their sum over processes is the wall's load). Particles are added on every process
 // alike (the same global ids); each keeps those in its region at the next list build.
+//
+// Checkpoints: the root gathers every process's particles, loads and histories and writes one
+// file of the one-process format (lists holding the histories; rebuilt at the next step), which
+// one process or any number of them loads (each keeping its region's particles at its first
+// build).
 #include <cstdint>
 #include <vector>
 
@@ -48,8 +53,9 @@ class Domain {
   };
 
   virtual ~Domain() = default;
-  /// Number of processes (1: nothing to exchange, no halo).
+  /// Number of processes (1: nothing to exchange, no halo), and this one's (0: the root).
   virtual int size() const = 0;
+  virtual int rank() const = 0;
   /// The axis the regions split (0, 1, 2). When it is periodic the domain handles its seam (halo
   /// images shifted by the period, owned coordinates wrapped at migrate): the simulation makes
   /// no periodic ghosts along it.
@@ -60,6 +66,8 @@ class Domain {
   virtual void max_all(double* v, int n) = 0;
   /// Replaces v[0..n) by its sum over all processes.
   virtual void sum_all(double* v, int n) = 0;
+  /// The bytes of every process, in rank order, on the root (empty elsewhere).
+  virtual void gather(const std::vector<char>& mine, std::vector<char>& on_root) = 0;
   /// At a list build, before the particles outside this region are chosen: the domain may move
   /// its regions' bounds (load balance), alike on every process. Nothing by default.
   virtual void balance(const ParticleStore& p, std::size_t n_owned) {}

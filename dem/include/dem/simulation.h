@@ -171,6 +171,9 @@ class Simulation {
   void set_dt(double dt);
 
   // --- checkpoint: the whole state, so that a resumed run repeats the uninterrupted one bitwise
+  // (over several processes, dem/domain.h: both collective; the root writes one file of the
+  // one-process format, which one process or any number of them loads; the resumed run rebuilds
+  // its lists at its first step, so it repeats the uninterrupted one to rounding)
   /// The file also describes the scene (materials, pair table, normal law, each wall's kind,
   /// material and geometry) so that loading can check it.
   void save_checkpoint(const std::string& path) const;
@@ -224,6 +227,11 @@ class Simulation {
                HistorySnapshot& arrived_walls);
   /// Appends the halo copies for a list cutoff (the halo width).
   void append_halo(double cutoff);
+  /// save_checkpoint over several processes: the root writes every process's state as one file.
+  void save_distributed(const std::string& path) const;
+  /// After every process loaded one file: the ledgers stay the root's, and each process keeps
+  /// its region's particles at the next build without booking them as inserted.
+  void adopt_loaded();
 
   SimulationParams prm_;
   PairTable pairs_;
@@ -281,6 +289,7 @@ class Simulation {
   std::size_t n_owned_ = 0;  ///< owned particles [0, n_owned_) (distributed())
   std::size_t n_halo_ = 0;   ///< halo copies [n_owned_, n_owned_ + n_halo_); added ones past them
   bool halo_fresh_ = false;  ///< the halo was exchanged at this step's build: no refresh needed
+  bool adopting_ = false;    ///< loaded on every process: the next build keeps without booking
 
   struct Kernels;  // the instantiated pair and wall loops, chosen at setup
   std::unique_ptr<Kernels> kernels_;

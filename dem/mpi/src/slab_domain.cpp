@@ -181,6 +181,28 @@ void SlabDomain::sum_all(double* v, int n) {
   leave();
 }
 
+void SlabDomain::gather(const std::vector<char>& mine, std::vector<char>& on_root) {
+  enter();
+  long long n = (long long)mine.size();
+  std::vector<long long> counts(rank_ == 0 ? size_ : 0);
+  check(MPI_Gather(&n, 1, MPI_LONG_LONG, counts.data(), 1, MPI_LONG_LONG, 0, comm_), "Gather");
+  std::vector<int> c(size_, 0), disp(size_ + 1, 0);
+  if (rank_ == 0) {
+    for (int r = 0; r < size_; ++r) {
+      if (counts[r] > (1LL << 30)) throw Error("SlabDomain::gather: more than 1 GiB from one rank");
+      c[r] = int(counts[r]);
+      disp[r + 1] = disp[r] + c[r];
+    }
+    on_root.resize(std::size_t(disp[size_]));
+  } else {
+    on_root.clear();
+  }
+  check(MPI_Gatherv(mine.data(), int(n), MPI_BYTE, on_root.data(), c.data(), disp.data(), MPI_BYTE,
+                    0, comm_),
+        "Gatherv");
+  leave();
+}
+
 void SlabDomain::migrate(std::vector<Particle>& leaving, const std::vector<History>& pair_h,
                          const std::vector<History>& wall_h, std::vector<Particle>& arrived,
                          std::vector<History>& arrived_pairs, std::vector<History>& arrived_walls) {

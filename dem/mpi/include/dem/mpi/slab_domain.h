@@ -47,7 +47,7 @@ class SlabDomain final : public Domain {
   SlabDomain& operator=(const SlabDomain&) = delete;
 
   int size() const override { return size_; }
-  int rank() const { return rank_; }
+  int rank() const override { return rank_; }
   int axis() const override { return axis_; }
   bool owns(const Vec3& x) const override { return owner_of(x[axis_]) == rank_; }
   /// The rank whose slab holds coordinate c along the axis (wrapped when periodic).
@@ -65,6 +65,7 @@ class SlabDomain final : public Domain {
   void balance(const ParticleStore& p, std::size_t n_owned) override;
   void max_all(double* v, int n) override;
   void sum_all(double* v, int n) override;
+  void gather(const std::vector<char>& mine, std::vector<char>& on_root) override;
   void migrate(std::vector<Particle>& leaving, const std::vector<History>& pair_h,
                const std::vector<History>& wall_h, std::vector<Particle>& arrived,
                std::vector<History>& arrived_pairs, std::vector<History>& arrived_walls) override;
