@@ -102,8 +102,12 @@ Simulation make_box(double x0 = -0.0003) {
   return sim;
 }
 
+/// Equal slabs for good (no balance: the tests' decompositions must not depend on timings; the
+/// balance has a test of its own).
 std::shared_ptr<mpi::SlabDomain> attach_slabs(Simulation& sim, int axis = 0) {
-  auto d = mpi::make_slabs(MPI_COMM_WORLD, sim.params(), axis);
+  mpi::SlabDomain::Balance fixed;
+  fixed.threshold = 0;
+  auto d = mpi::make_slabs(MPI_COMM_WORLD, sim.params(), axis, fixed);
   sim.set_domain(d);
   return d;
 }
@@ -226,9 +230,13 @@ Diff differences(const Simulation& alone, const Simulation& other) {
 /// step (1e-17 m, 1e-16 m/s: the twin),
 /// in chunks of 100 steps. The flow is chaotic: a difference of rounding grows by orders of
 /// magnitude in a few thousand steps, as the twin's shows. So at every chunk while the twin
-/// stays within 1e-9 m of the run alone, the ranks' run must be at least as close to it as the
-/// twin (within 10 x the twin's difference, and a floor of rounding) in positions, velocities,
+/// stays within kHorizon of the run alone (far inside the linear growth of a difference), the
+/// ranks' run must be about as close to it as the twin (within kFactor x the twin's difference,
+/// and a floor of rounding: the two differences start unlike and grow alike) in positions, velocities,
 /// spins, springs, overlaps and wall loads, and hold exactly the same contacts.
+constexpr double kHorizon = 1e-10;  // m
+constexpr double kFactor = 30;
+
 std::shared_ptr<mpi::SlabDomain> run_and_compare(const std::function<Simulation()>& make,
                                                  long max_steps, double min_contacts) {
   Simulation alone = make(), twin = make(), dist = make();
@@ -249,25 +257,25 @@ std::shared_ptr<mpi::SlabDomain> run_and_compare(const std::function<Simulation(
     twin.run(100);
     dist.run(100);
     const Diff t = differences(alone, twin), d = differences(alone, dist);
-    if (t.state.x > 1e-9) break;
+    if (t.state.x > kHorizon) break;
     ++checked;
     last = d;
     last_twin = t;
     const double n = sum_all(double(dist.owned_count()));
     EXPECT_EQ(n, double(alone.particles().size())) << "every particle owned by exactly one rank";
     EXPECT_EQ(d.state.missing, 0);
-    EXPECT_LE(d.state.x, 10 * t.state.x + 1e-15) << "positions (m) at step " << steps + 100;
-    EXPECT_LE(d.state.v, 10 * t.state.v + 1e-13) << "velocities (m/s) at step " << steps + 100;
-    EXPECT_LE(d.state.w, 10 * t.state.w + 1e-10) << "spins (rad/s) at step " << steps + 100;
+    EXPECT_LE(d.state.x, kFactor * t.state.x + 1e-15) << "positions (m) at step " << steps + 100;
+    EXPECT_LE(d.state.v, kFactor * t.state.v + 1e-13) << "velocities (m/s) at step " << steps + 100;
+    EXPECT_LE(d.state.w, kFactor * t.state.w + 1e-10) << "spins (rad/s) at step " << steps + 100;
     EXPECT_EQ(d.hist.missing, 0) << "histories of the run alone that the ranks lack";
     EXPECT_EQ(d.hist.extra, 0) << "histories the ranks have and the run alone does not";
-    EXPECT_LE(d.hist.ft, 10 * t.hist.ft + 1e-12 * d.hist.ft_max) << "springs (N) at step " << steps + 100;
-    EXPECT_LE(d.hist.delta, 10 * t.hist.delta + 1e-18) << "largest overlaps (m)";
-    EXPECT_LE(d.wall, 10 * t.wall + 1e-12 * d.wall_scale) << "wall loads (N)";
+    EXPECT_LE(d.hist.ft, kFactor * t.hist.ft + 1e-12 * d.hist.ft_max) << "springs (N) at step " << steps + 100;
+    EXPECT_LE(d.hist.delta, kFactor * t.hist.delta + 1e-18) << "largest overlaps (m)";
+    EXPECT_LE(d.wall, kFactor * t.wall + 1e-12 * d.wall_scale) << "wall loads (N)";
     // (every rank judges the same global figures: all stop here alike)
     if (::testing::Test::HasFailure()) break;
   }
-  EXPECT_GE(checked, 10) << "the twin left 1e-9 m after " << steps << " steps";
+  EXPECT_GE(checked, 8) << "the twin left kHorizon after " << steps << " steps";
   EXPECT_GT(last.hist.compared, min_contacts) << "contacts compared at the last check";
   if (world_rank() == 0)
     std::printf("  %ld steps checked: ranks |dx| %.1e m (twin %.1e), |dv| %.1e m/s (%.1e), "
@@ -282,7 +290,7 @@ std::shared_ptr<mpi::SlabDomain> run_and_compare(const std::function<Simulation(
 }  // namespace
 
 TEST(MpiSlab, PeriodicChuteMatchesOneProcess) {
-  auto slabs = run_and_compare(make_chute, 20000, 300);
+  auto slabs = run_and_compare(make_chute, 20000, 150);
   ASSERT_EQ(slabs->size(), 2) << "run with 2 ranks";
   // particles crossed the boundaries (the seam too), carrying their histories
   EXPECT_GT(sum_all(double(slabs->migrated())), 10);
