@@ -82,6 +82,7 @@ def main():
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "results", "bench", "mpi.json"))
     a = ap.parse_args()
+    head = git_head()  # (at the start: the tree the binary was built from, if it was built first)
     bench = os.path.join(a.build, "bench", "bench_chute")
     work = tempfile.mkdtemp(prefix="mpi_bench_")
     run_chute.BENCH, run_chute.WORK = bench, work
@@ -96,7 +97,7 @@ def main():
     if a.agreement_only:
         result = json.load(open(a.out))
         result["agreement_ensemble"] = ensemble_agreement(a, bench, state, mpirun, env1, work)
-        result["agreement_ensemble"]["build_commit"] = git_head()
+        result["agreement_ensemble"]["build_commit"] = head
         with open(a.out, "w") as f:
             json.dump(result, f, indent=1)
         print(json.dumps({k: result["agreement_ensemble"][k]["inside_ci95"] for k in ("vx", "packing")}))
@@ -171,7 +172,7 @@ def main():
         "scene": f"bench/chute developed state tiled {a.tile} x {a.tile} ({records['ours_1rank'][0]['particles']:.0f} beads), "
                  f"hooke, dt 5e-6 s, incline {a.angle} deg",
         "machine": os.uname().nodename, "cpu": cpu_model(), "cores": os.cpu_count(), "started": time.ctime(),
-        "build_commit": git_head(),  # (bench_chute does not name its build: run on a clean, built tree)
+        "build_commit": head,  # (bench_chute does not name its build: run on a clean, built tree)
         "steps_timed": a.steps, "warmup_steps": a.warm, "repeats": a.repeats,
         "ranks_1": f"ours: bench_chute alone (no MPI), 1 OpenMP thread, pinned to CPU {a.cpu}; LAMMPS: 1 rank pinned there",
         "ranks_2": "mpirun -np 2 --bind-to core --mca btl_vader_single_copy_mechanism none, 1 OpenMP "
