@@ -438,7 +438,9 @@ int main(int argc, char** argv) {
       << ", \"halo_copies\": " << max_ranks(double(slabs->halo_count()))
       << ", \"mpi_s_max\": " << max_ranks(slabs->mpi_seconds())
       << ", \"compute_s_max\": " << max_ranks(slabs->compute_seconds())
-      << ", \"compute_s_min\": " << -max_ranks(-slabs->compute_seconds());
+      << ", \"compute_s_min\": " << -max_ranks(-slabs->compute_seconds())
+      << ", \"bytes_sent_max\": " << max_ranks(slabs->bytes_sent())
+      << ", \"owned_max\": " << max_ranks(double(sim.owned_count()));
     slab_figures = o.str();
   }
 #endif

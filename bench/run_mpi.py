@@ -31,6 +31,33 @@ def git_head():
         return "unknown"
 
 
+def weak_scaling(a, bench, state, mca, env, work):
+    """P ranks on the state tiled k x k (8 748 k^2 beads), P = k^2 (8 748 beads a rank) and 2 k^2
+    for k = 1, 2, 4, equal slabs along x (the balance off); ranks beyond the cores oversubscribed,
+    so only volumes are recorded: halo copies per rank against its owned particles, the bytes a
+    rank sent per step (refreshes, and the exchanges and migrations of the list builds), and the
+    list entries per bead (the pairs across the boundaries are evaluated twice)."""
+    rows = []
+    for k in (1, 2, 4):
+        for p in sorted({k * k, 2 * k * k}):
+            if p < 2 or p > 16:
+                continue
+            cmd = (["mpirun", "--allow-run-as-root", "--oversubscribe", "--bind-to", "none"] + mca +
+                   ["-np", str(p), "-x", "OMP_NUM_THREADS=1", bench, "--mpi-slabs", "--balance-threshold", "0",
+                    "--read-state", state, "--tile", str(k), "--steps", "200", "--warmup", "50", "--angle", str(a.angle)])
+            rec = json.loads(sh(cmd, env, work)[0].strip().splitlines()[-1])
+            steps = 250
+            rows.append({"ranks": p, "tile": k, "beads": rec["particles"], "beads_per_rank": rec["particles"] / p,
+                         "halo_copies_max": rec["halo_copies"], "owned_max": rec["owned_max"],
+                         "halo_fraction": rec["halo_copies"] / rec["owned_max"],
+                         "bytes_per_step_max": rec["bytes_sent_max"] / steps,
+                         "list_entries_per_bead": rec["list_entries_per_bead"], "list_builds": rec["list_builds"]})
+            print(f"weak: {p} ranks, tile {k}: halo {rows[-1]['halo_fraction']:.3f} of the owned, "
+                  f"{rows[-1]['bytes_per_step_max'] / 1e3:.1f} kB a step", flush=True)
+    return {"rows": rows, "steps": 250, "note": "equal slabs along x over the chute's periodic length; "
+            "times not recorded (ranks beyond the 2 cores share them)"}
+
+
 def ensemble_agreement(a, bench, state, mpirun, env, work):
     """The flow on 1 and on 2 ranks as two ensembles: the developed 8 748-bead state, each run's
     beads displaced by up to 1e-9 m with its own seed (bench_chute --perturb: decorrelated within
@@ -77,6 +104,8 @@ def main():
     ap.add_argument("--seeds", type=int, default=4, help="agreement: runs per rank count")
     ap.add_argument("--agreement-steps", type=int, default=40000)
     ap.add_argument("--no-agreement", action="store_true")
+    ap.add_argument("--weak-only", action="store_true",
+                    help="only the weak-scaling figures (oversubscribed ranks: volumes, not times), into --out")
     ap.add_argument("--agreement-only", action="store_true",
                     help="only the ensembles (no timing: a busy machine does not matter), into the existing --out")
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
@@ -94,6 +123,13 @@ def main():
     mca = ["--mca", "btl_vader_single_copy_mechanism", "none"]
     mpirun = ["mpirun", "--allow-run-as-root", "--oversubscribe", "--bind-to", "core"] + mca + ["-np", "2"]
     env1 = dict(os.environ, OMP_NUM_THREADS="1", OMP_PROC_BIND="false")
+    if a.weak_only:
+        result = json.load(open(a.out))
+        result["weak_scaling"] = weak_scaling(a, bench, state, mca, env1, work)
+        result["weak_scaling"]["build_commit"] = head
+        with open(a.out, "w") as f:
+            json.dump(result, f, indent=1)
+        return
     if a.agreement_only:
         result = json.load(open(a.out))
         result["agreement_ensemble"] = ensemble_agreement(a, bench, state, mpirun, env1, work)

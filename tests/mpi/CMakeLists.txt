@@ -10,7 +10,8 @@ foreach(t ${MPI_SLAB_TESTS})
            COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe
                    ${MPIEXEC_PREFLAGS} $<TARGET_FILE:mpi_test_slab> ${MPIEXEC_POSTFLAGS}
                    --gtest_filter=MpiSlab.${t})
-  # one OpenMP thread a rank; root allowed (CI containers); OpenMPI's known leaks not reported
+  # one OpenMP thread a rank; root allowed (CI containers); shared memory only (no network
+  # transport probed); OpenMPI's known leaks not reported
   set_tests_properties(MpiSlab.${t} PROPERTIES LABELS "dem;mpi" PROCESSORS 2 TIMEOUT 300
-    ENVIRONMENT "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl_vader_single_copy_mechanism=none;ASAN_OPTIONS=detect_leaks=0")
+    ENVIRONMENT "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader;OMPI_MCA_btl_vader_single_copy_mechanism=none;ASAN_OPTIONS=detect_leaks=0")
 endforeach()

@@ -229,6 +229,8 @@ class Simulation {
   void append_halo(double cutoff);
   /// save_checkpoint over several processes: the root writes every process's state as one file.
   void save_distributed(const std::string& path) const;
+  /// The root's part of it: the gathered parts written as one process's file.
+  void write_gathered(const std::vector<char>& all, const std::string& path) const;
   /// After every process loaded one file: the ledgers stay the root's, and each process keeps
   /// its region's particles at the next build without booking them as inserted.
   void adopt_loaded();
