@@ -119,9 +119,6 @@ void Simulation::after_first_kick(const detail::KickSums& k) {
          dmax[3] = {k.dmax[0], k.dmax[1], k.dmax[2]};
   bool any_out = out >= 0;
   if (distributed()) {
-    // the owners have drifted: their copies' refresh travels during the reduction and until the
-    // forces (Simulation::compute_forces)
-    domain_->begin_refresh(p_);
     double v[9] = {disp2, -dmin[0], -dmin[1], -dmin[2], dmax[0], dmax[1], dmax[2],
                    any_out ? 1.0 : 0.0, need_rebuild_ ? 1.0 : 0.0};
     domain_->max_all(v, 9);

@@ -473,7 +473,6 @@ void Simulation::rebuild() {
   snapshot(wall_list_, p_, bound, sw);
   std::vector<ParticleId> id_at_snapshot;
   if (distributed()) {
-    domain_->end_refresh(p_, n_owned_, false);  // (the copies are dropped: a fresh halo follows)
     id_at_snapshot.assign(p_.id.begin(), p_.id.end());
     drop_halo_and_foreign();
   }
@@ -568,7 +567,7 @@ void Simulation::rebuild() {
 }
 
 bool Simulation::compute_forces(bool kick) {
-  if (distributed()) domain_->end_refresh(p_, n_owned_, !halo_fresh_);
+  if (distributed() && !halo_fresh_) domain_->refresh_halo(p_, n_owned_);
   halo_fresh_ = false;
   for (std::size_t i = n_owned_; distributed() && i < n_owned_ + n_halo_; ++i)
     p_.f[i] = p_.t[i] = Vec3::Zero();  // (a halo copy's loads are its owner's; never read)

@@ -10,9 +10,7 @@
 // a pair of two halo copies is not (its owner evaluates it). A pair across the boundary is so
 // evaluated by both owners, each booking the force on its own particle (the loads of halo copies
 // are dropped): no reverse exchange. The halo copies are not integrated; each step, before the
-// forces, their positions and velocities are refreshed from their owners (begin_refresh when the
-// owners have drifted, before the step's reduction of the list bounds; end_refresh before the
-// forces).
+// forces, their positions and velocities are refreshed from their owners (refresh_halo).
 //
 // The lists stay valid while no pair can have closed by the skin: the bounds of
 // Simulation::after_first_kick are combined over all processes (max_all), so every process
@@ -82,15 +80,12 @@ class Domain {
                        std::vector<History>& arrived_pairs, std::vector<History>& arrived_walls) = 0;
   /// Sends to each neighbouring process copies of the owned particles [0, n_owned) of p within
   /// `width` of its region, and returns in `halo` the copies sent here, in an order that
-  /// the refreshes keep.
+  /// refresh_halo keeps.
   virtual void exchange_halo(const ParticleStore& p, std::size_t n_owned, double width,
                              std::vector<Particle>& halo) = 0;
-  /// The halo refresh in two halves, so that its messages travel while the step goes on: begin
-  /// sends the owned particles' current x, v and w (after the step's drift); end waits for the
-  /// copies sent here and, with apply, overwrites the halo copies of p (from n_owned on,
-  /// exchange_halo's order); without apply (a list build drops the copies) it only completes.
-  virtual void begin_refresh(const ParticleStore& p) = 0;
-  virtual void end_refresh(ParticleStore& p, std::size_t n_owned, bool apply) = 0;
+  /// Overwrites the halo copies of p (from n_owned on, exchange_halo's order) with their owners'
+  /// current x, v and w.
+  virtual void refresh_halo(ParticleStore& p, std::size_t n_owned) = 0;
 };
 
 /// Particle i of p as it travels (its loads stay behind: they are rebuilt each step).

@@ -297,9 +297,8 @@ void SlabDomain::exchange_halo(const ParticleStore& p, std::size_t n_owned, doub
   leave();
 }
 
-void SlabDomain::begin_refresh(const ParticleStore& p) {
+void SlabDomain::refresh_halo(ParticleStore& p, std::size_t n_owned) {
   if (size_ == 1) return;
-  if (!refresh_rq_.empty()) throw Error("SlabDomain: a halo refresh begun twice");
   enter();
   auto pack = [&](const Channel& ch, std::vector<double>& buf) {
     buf.resize(9 * ch.send.size());
@@ -313,30 +312,21 @@ void SlabDomain::begin_refresh(const ParticleStore& p) {
   pack(up_, send_up_);
   pack(down_, send_down_);
   recv_buf_.resize(9 * (up_.recv + down_.recv));
-  refresh_rq_.reserve(4);
+  std::vector<MPI_Request> rq;
+  rq.reserve(4);
   auto post = [&](double* buf, std::size_t n, int peer, int tag, bool send) {
-    refresh_rq_.emplace_back();
-    MPI_Request* r = &refresh_rq_.back();
-    if (send) check(MPI_Isend(buf, int(9 * n), MPI_DOUBLE, peer, tag, comm_, r), "Isend");
-    else check(MPI_Irecv(buf, int(9 * n), MPI_DOUBLE, peer, tag, comm_, r), "Irecv");
+    rq.emplace_back();
+    if (send) check(MPI_Isend(buf, int(9 * n), MPI_DOUBLE, peer, tag, comm_, &rq.back()), "Isend");
+    else check(MPI_Irecv(buf, int(9 * n), MPI_DOUBLE, peer, tag, comm_, &rq.back()), "Irecv");
   };
   if (up_.recv) post(recv_buf_.data(), up_.recv, up_.from, kTagRefreshUp, false);
   if (down_.recv) post(recv_buf_.data() + 9 * up_.recv, down_.recv, down_.from, kTagRefreshDown, false);
   if (!up_.send.empty()) post(send_up_.data(), up_.send.size(), up_.to, kTagRefreshUp, true);
   if (!down_.send.empty()) post(send_down_.data(), down_.send.size(), down_.to, kTagRefreshDown, true);
+  check(MPI_Waitall(int(rq.size()), rq.data(), MPI_STATUSES_IGNORE), "Waitall");
   bytes_sent_ += 8.0 * double(send_up_.size() + send_down_.size());
-  refresh_posted_ = true;
-  leave();
-}
-
-void SlabDomain::end_refresh(ParticleStore& p, std::size_t n_owned, bool apply) {
-  if (size_ == 1 || !refresh_posted_) return;
-  enter();
-  check(MPI_Waitall(int(refresh_rq_.size()), refresh_rq_.data(), MPI_STATUSES_IGNORE), "Waitall");
-  refresh_rq_.clear();
-  refresh_posted_ = false;
   const std::size_t n = up_.recv + down_.recv;
-  for (std::size_t k = 0; apply && k < n; ++k) {
+  for (std::size_t k = 0; k < n; ++k) {
     const double* b = recv_buf_.data() + 9 * k;
     const std::size_t i = n_owned + k;
     p.x[i] = Vec3(b[0], b[1], b[2]);

@@ -71,8 +71,7 @@ class SlabDomain final : public Domain {
                std::vector<History>& arrived_pairs, std::vector<History>& arrived_walls) override;
   void exchange_halo(const ParticleStore& p, std::size_t n_owned, double width,
                      std::vector<Particle>& halo) override;
-  void begin_refresh(const ParticleStore& p) override;
-  void end_refresh(ParticleStore& p, std::size_t n_owned, bool apply) override;
+  void refresh_halo(ParticleStore& p, std::size_t n_owned) override;
 
   /// Counters since construction: particles migrated away (and their pair histories), halo copies received at the last
   /// exchange, and the bytes this rank sent (halo exchanges and refreshes, migrations).
@@ -113,8 +112,6 @@ class SlabDomain final : public Domain {
   std::size_t halo_count_ = 0;
   double bytes_sent_ = 0;
   std::vector<double> send_up_, send_down_, recv_buf_;
-  std::vector<MPI_Request> refresh_rq_;  ///< the refresh begun and not yet ended
-  bool refresh_posted_ = false;
 };
 
 /// Slabs along `axis` of a simulation's domain (its bounds and periodicity along that axis).
