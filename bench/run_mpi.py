@@ -123,21 +123,19 @@ def main():
     mca = ["--mca", "btl_vader_single_copy_mechanism", "none"]
     mpirun = ["mpirun", "--allow-run-as-root", "--oversubscribe", "--bind-to", "core"] + mca + ["-np", "2"]
     env1 = dict(os.environ, OMP_NUM_THREADS="1", OMP_PROC_BIND="false")
+    def merge_into_out(key, part):
+        """One part of the results (a run that times nothing), into the existing --out."""
+        result = json.load(open(a.out))
+        result[key] = dict(part, build_commit=head)
+        with open(a.out, "w") as f:
+            json.dump(result, f, indent=1)
+
     if a.weak_only:
-        result = json.load(open(a.out))
-        result["weak_scaling"] = weak_scaling(a, bench, state, mca, env1, work)
-        result["weak_scaling"]["build_commit"] = head
-        with open(a.out, "w") as f:
-            json.dump(result, f, indent=1)
-        return
+        return merge_into_out("weak_scaling", weak_scaling(a, bench, state, mca, env1, work))
     if a.agreement_only:
-        result = json.load(open(a.out))
-        result["agreement_ensemble"] = ensemble_agreement(a, bench, state, mpirun, env1, work)
-        result["agreement_ensemble"]["build_commit"] = head
-        with open(a.out, "w") as f:
-            json.dump(result, f, indent=1)
-        print(json.dumps({k: result["agreement_ensemble"][k]["inside_ci95"] for k in ("vx", "packing")}))
-        return
+        part = ensemble_agreement(a, bench, state, mpirun, env1, work)
+        print(json.dumps({k: part[k]["inside_ci95"] for k in ("vx", "packing")}))
+        return merge_into_out("agreement_ensemble", part)
     common = ["--read-state", state, "--tile", str(a.tile), "--steps", str(a.steps), "--warmup", str(a.warm),
               "--angle", str(a.angle), "--sample-every", str(a.sample_every)]
 

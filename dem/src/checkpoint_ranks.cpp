@@ -15,9 +15,20 @@ namespace {
 /// loads, then the pair and wall histories of its own particles (all plain bytes).
 struct PartHeader {
   std::uint64_t particles = 0, pair_histories = 0, wall_histories = 0;
-  std::size_t removed = 0, inserted = 0, removed_outflow = 0;
+  /// what sums over the processes: removed, inserted, removed by outflow; the impulse audit's
+  /// five terms; the energy guard's kinetic, reference, elastic bound and last elastic bound
+  std::size_t counts[3] = {0, 0, 0};
   MomentumLedger momentum;
-  double kinetic = 0, reference_kinetic = 0, elastic_bound = 0, last_elastic_bound = 0;
+  double energies[4] = {0, 0, 0, 0};
+  void add_sums(const PartHeader& o) {
+    for (int k = 0; k < 3; ++k) counts[k] += o.counts[k];
+    momentum.initial += o.momentum.initial;
+    momentum.inserted += o.momentum.inserted;
+    momentum.removed += o.momentum.removed;
+    momentum.wall_impulse += o.momentum.wall_impulse;
+    momentum.gravity_impulse += o.momentum.gravity_impulse;
+    for (int k = 0; k < 4; ++k) energies[k] += o.energies[k];
+  }
 };
 /// A wall's load on one process's particles.
 struct PartWall {
@@ -87,18 +98,8 @@ void Simulation::save_distributed(const std::string& path) const {
         wh.push_back({p_.id[i],
                       (ParticleId(wall_list_.wall[e]) << 32) | ParticleId(std::uint32_t(wall_list_.prim[e])),
                       wall_list_.state[e]});
-  PartHeader h;
-  h.particles = n;
-  h.pair_histories = ph.size();
-  h.wall_histories = wh.size();
-  h.removed = removed_total_;
-  h.inserted = inserted_total_;
-  h.removed_outflow = removed_outflow_;
-  h.momentum = momentum_;
-  h.kinetic = last_kinetic_;
-  h.reference_kinetic = reference_kinetic_;
-  h.elastic_bound = elastic_bound_;
-  h.last_elastic_bound = last_elastic_bound_;
+  const PartHeader h{n, ph.size(), wh.size(), {removed_total_, inserted_total_, removed_outflow_},
+                     momentum_, {last_kinetic_, reference_kinetic_, elastic_bound_, last_elastic_bound_}};
   std::vector<char> mine;
   put(mine, &h, 1);
   for (const Wall& w : walls_.walls) {
@@ -137,22 +138,12 @@ void Simulation::write_gathered(const std::vector<char>& all, const std::string&
   one.ledger_ = ledger_;
   std::vector<Domain::History> pairs_all, walls_all;
   std::vector<PartParticle> parts;
+  PartHeader sum;
   PartReader r{all};
   while (!r.done()) {
     PartHeader h;
     r.get(&h, 1);
-    one.removed_total_ += h.removed;
-    one.inserted_total_ += h.inserted;
-    one.removed_outflow_ += h.removed_outflow;
-    one.momentum_.initial += h.momentum.initial;
-    one.momentum_.inserted += h.momentum.inserted;
-    one.momentum_.removed += h.momentum.removed;
-    one.momentum_.wall_impulse += h.momentum.wall_impulse;
-    one.momentum_.gravity_impulse += h.momentum.gravity_impulse;
-    one.last_kinetic_ += h.kinetic;
-    one.reference_kinetic_ += h.reference_kinetic;
-    one.elastic_bound_ += h.elastic_bound;
-    one.last_elastic_bound_ += h.last_elastic_bound;
+    sum.add_sums(h);
     for (Wall& w : one.walls_.walls) {
       PartWall pw;
       r.get(&pw, 1);
@@ -169,6 +160,14 @@ void Simulation::write_gathered(const std::vector<char>& all, const std::string&
     r.get(pairs_all.data() + h0, h.pair_histories);
     r.get(walls_all.data() + w0, h.wall_histories);
   }
+  one.removed_total_ = sum.counts[0];
+  one.inserted_total_ = sum.counts[1];
+  one.removed_outflow_ = sum.counts[2];
+  one.momentum_ = sum.momentum;
+  one.last_kinetic_ = sum.energies[0];
+  one.reference_kinetic_ = sum.energies[1];
+  one.elastic_bound_ = sum.energies[2];
+  one.last_elastic_bound_ = sum.energies[3];
   // the particles in id order (a file independent of the decomposition)
   std::sort(parts.begin(), parts.end(), [](const PartParticle& a, const PartParticle& b) { return a.q.id < b.q.id; });
   std::vector<std::uint32_t> index_of(next_id_, std::uint32_t(-1));
