@@ -305,13 +305,16 @@ TEST(MpiSlab, ClosedBoxMatchesOneProcess) {
 }
 
 TEST(MpiSlab, BalanceMovesTheBoundToTheParticles) {
-  // every bead starts in rank 0's half: the ranks' compute times differ, the bound moves (the
-  // test's figure is where the particles are, not how fast: a rank without particles is as fast
-  // as the others), and the run still matches the run alone
+  // every bead starts in rank 0's half: the bound moves into the beads, and the run still
+  // matches the run alone. The balance by particle count (the same arithmetic as by compute
+  // time, with each rank's particles as its cost): a decomposition from the state alone, so
+  // that the test does not depend on the machine's load (by time, a rank descheduled for a
+  // while looks slow and is given fewer particles)
   auto make = [] { return make_box(-0.02); };
   Simulation alone = make(), dist = make();
   mpi::SlabDomain::Balance b;
   b.every = 5;
+  b.cost = mpi::SlabDomain::Balance::Cost::Particles;
   auto slabs = mpi::make_slabs(MPI_COMM_WORLD, dist.params(), 0, b);
   dist.set_domain(slabs);
   alone.setup();
@@ -326,7 +329,7 @@ TEST(MpiSlab, BalanceMovesTheBoundToTheParticles) {
   EXPECT_GE(slabs->rebalances(), 1);
   EXPECT_LT(slabs->bounds()[1], -0.005) << "the inner bound moved into the particles";
   const double n = double(alone.particles().size());
-  EXPECT_LT(max_all(double(dist.owned_count())), 0.9 * n) << "both ranks hold particles";
+  EXPECT_LT(max_all(double(dist.owned_count())), 0.6 * n) << "the ranks hold about half each";
   const Diff d = differences(alone, dist);
   EXPECT_EQ(d.state.missing, 0);
   EXPECT_EQ(sum_all(double(dist.owned_count())), n);

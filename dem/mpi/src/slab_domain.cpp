@@ -114,7 +114,9 @@ void SlabDomain::balance(const ParticleStore& p, std::size_t n_owned) {
   builds_since_look_ = 0;
   enter();
   // every rank's compute time and particles since the last look
-  const double mine[2] = {compute_s_, double(n_owned)};
+  // (by particle count: every rank's cost is its particles, its speed one particle a second)
+  const bool by_count = balance_.cost == Balance::Cost::Particles;
+  const double mine[2] = {by_count ? double(n_owned) : compute_s_, double(n_owned)};
   std::vector<double> all(2 * std::size_t(size_));
   check(MPI_Allgather(mine, 2, MPI_DOUBLE, all.data(), 2, MPI_DOUBLE, comm_), "Allgather");
   compute_s_ = 0;

@@ -14,8 +14,9 @@
 // over all ranks): a flow that gathers in one part of the domain, or CPUs of unlike speed, keep
 // their ranks equally busy. Every rank moves the bounds alike (the same gathered figures); a
 // bound never comes closer than the halo width to the next. The decomposition then depends on
-// the timings, so a run repeats its physics to rounding, not bit for bit (threshold 0: equal
-// slabs for good).
+// the timings, so a run repeats its physics to rounding, not bit for bit (Balance::cost =
+// Particles balances the particle counts instead, from the state alone; threshold 0: equal slabs
+// for good).
 //
 // Halo: each rank sends to its lower and upper neighbours its particles within the halo width
 // of their slabs (one message each way, then 9 doubles per copy a step); a slab narrower than the
@@ -35,8 +36,12 @@ namespace dem::mpi {
 class SlabDomain final : public Domain {
  public:
   struct Balance {
-    double threshold = 0.02;  ///< rebalance when max / mean compute time - 1 exceeds this (0: never)
+    double threshold = 0.02;  ///< rebalance when max / mean cost - 1 exceeds this (0: never)
     int every = 10;           ///< look at every this many list builds
+    /// the cost of a rank: its measured compute time (CPUs of unlike speed balanced too), or its
+    /// particle count (a decomposition that depends on nothing but the state: runs repeat bit
+    /// for bit)
+    enum class Cost { ComputeTime, Particles } cost = Cost::ComputeTime;
   };
   /// Slabs along `axis` of [lo, hi] over the ranks of comm (duplicated: its messages are its own).
   SlabDomain(MPI_Comm comm, int axis, double lo, double hi, bool periodic, Balance balance);
