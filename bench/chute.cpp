@@ -168,7 +168,7 @@ long rss_kb() { return proc_kb("/proc/self/status", "VmRSS:"); }
 long huge_kb() { return proc_kb("/proc/self/smaps_rollup", "AnonHugePages:"); }
 
 /// Sums v[0..n) over the ranks of a run over several (--mpi-slabs); nothing alone.
-bool g_mpi = false;
+[[maybe_unused]] bool g_mpi = false;  // (only read where built with MPI)
 void sum_ranks(double* v, int n) {
 #ifdef AVAL_WITH_MPI
   if (g_mpi) MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
