@@ -17,6 +17,15 @@ add_library(inflow STATIC inflow.cpp)
 target_include_directories(inflow PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(inflow PUBLIC dem)
 
+# processes: the processes an app runs on (one, or MPI ranks with the DEM in slabs: dem/mpi).
+add_library(processes STATIC processes.cpp)
+target_include_directories(processes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(processes PUBLIC dem)
+if(AVAL_WITH_MPI)
+  target_link_libraries(processes PRIVATE dem_mpi)
+  target_compile_definitions(processes PRIVATE AVAL_WITH_MPI)
+endif()
+
 # results_io: the result files (CSV tables, the flat summary.json). Depends on dem only.
 add_library(results_io STATIC results_io.cpp)
 target_include_directories(results_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -185,13 +185,12 @@ void open_gate(dem::Simulation& sim, const CanalParams& p, const CanalGeometry& 
   w.move_until = sim.time() + p.gate_opening_time;
 }
 
-DepositVolume deposit_volume(const dem::Simulation& sim, const CanalGeometry& g, double column) {
+DepositVolume deposit_volume(const dem::ParticleStore& P, const CanalGeometry& g, double column) {
   if (!(column > 0)) throw dem::Error("deposit_volume: column side must be > 0");
   const int nx = std::max(1, int(std::ceil(g.x_gate / column)));
   const int nz = std::max(1, int(std::ceil(g.width / column)));
   std::vector<double> top(std::size_t(nx) * nz, 0.0);
   DepositVolume v;
-  const auto& P = sim.particles();
   for (std::size_t i = 0; i < P.size(); ++i) {
     const Vec3& x = P.x[i];
     if (x.x() < 0 || x.x() >= g.x_gate) continue;
@@ -333,8 +332,7 @@ CanalScene build_canal(const CanalParams& p) {
 
 // ---------------------------------------------------------------------------------------------
 
-void MassBalance::init(const dem::Simulation& sim) {
-  const auto& P = sim.particles();
+void MassBalance::init(const dem::ParticleStore& P) {
   mass_of_id.clear();
   present.clear();
   inserted_ = P.size();
@@ -363,15 +361,15 @@ void MassBalance::insert_last(const dem::Simulation& sim, std::size_t n) {
   }
 }
 
-void MassBalance::check(const dem::Simulation& sim) {
-  const auto& P = sim.particles();
+void MassBalance::check(const dem::ParticleStore& P, double t, std::size_t removed_count,
+                        std::size_t inserted_count) {
   std::vector<char> now(present.size(), 0);
   double m_in = 0;
   for (std::size_t i = 0; i < P.size(); ++i) {
     const auto id = P.id[i];
     if (id >= present.size() || !present[id] || now[id]) {
       std::ostringstream s;
-      s << "mass balance: particle id " << id << " in the canal at t = " << sim.time()
+      s << "mass balance: particle id " << id << " in the canal at t = " << t
         << " s was never inserted or appears twice";
       throw dem::Error(s.str());
     }
@@ -385,15 +383,15 @@ void MassBalance::check(const dem::Simulation& sim) {
       present[id] = 0;
     }
   mass_in_ = m_in;
-  const bool counts = P.size() + removed_ == inserted_ && removed_ == sim.removed_count() &&
-                      inserted_ == sim.inserted_count();
+  const bool counts = P.size() + removed_ == inserted_ && removed_ == removed_count &&
+                      inserted_ == inserted_count;
   const bool mass = std::abs(m_in + mass_removed_ - mass_inserted_) <= 1e-9 * mass_inserted_;
   if (!counts || !mass) {
     std::ostringstream s;
-    s << "mass balance failed at t = " << sim.time() << " s: in canal " << P.size()
+    s << "mass balance failed at t = " << t << " s: in canal " << P.size()
       << " beads (" << m_in << " kg) + removed " << removed_ << " (engine: "
-      << sim.removed_count() << ", " << mass_removed_ << " kg) != inserted " << inserted_
-      << " (engine: " << sim.inserted_count() << ", " << mass_inserted_ << " kg)";
+      << removed_count << ", " << mass_removed_ << " kg) != inserted " << inserted_
+      << " (engine: " << inserted_count << ", " << mass_inserted_ << " kg)";
     throw dem::Error(s.str());
   }
 }

@@ -146,7 +146,10 @@ void open_gate(dem::Simulation& sim, const CanalParams& p, const CanalGeometry& 
 struct DepositVolume {
   double solid = 0, bulk = 0;  ///< m^3
 };
-DepositVolume deposit_volume(const dem::Simulation& sim, const CanalGeometry& g, double column);
+DepositVolume deposit_volume(const dem::ParticleStore& P, const CanalGeometry& g, double column);
+inline DepositVolume deposit_volume(const dem::Simulation& sim, const CanalGeometry& g, double column) {
+  return deposit_volume(sim.particles(), g, column);
+}
 
 /// Builds the whole scene (validate() first). Throws dem::Error if the lattice cannot hold the
 /// requested beads below the wall height.
@@ -156,12 +159,19 @@ CanalScene build_canal(const CanalParams& p);
 class MassBalance {
  public:
   /// Records the id and mass of every particle now in the simulation as inserted.
-  void init(const dem::Simulation& sim);
+  void init(const dem::Simulation& sim) { init(sim.particles()); }
+  void init(const dem::ParticleStore& P);
   /// Records the last n particles stored (just added, e.g. by an inflow) as inserted.
   void insert_last(const dem::Simulation& sim, std::size_t n);
   /// Updates the removed mass from the ids that disappeared; throws dem::Error when the balance
   /// fails (count: in + removed != inserted, or an id never inserted; mass to 1e-9 relative).
-  void check(const dem::Simulation& sim);
+  void check(const dem::Simulation& sim) {
+    check(sim.particles(), sim.time(), sim.removed_count(), sim.inserted_count());
+  }
+  /// The same for the beads P at time t, given the engine's removed and inserted counts (a run
+  /// over several processes: the whole state and the counts summed, dem/gather.h).
+  void check(const dem::ParticleStore& P, double t, std::size_t removed_count,
+             std::size_t inserted_count);
   std::size_t inserted() const { return inserted_; }
   std::size_t removed() const { return removed_; }
   double mass_inserted() const { return mass_inserted_; }

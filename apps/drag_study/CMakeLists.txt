@@ -6,7 +6,7 @@ target_include_directories(drag_study_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(drag_study_app
   PRIVATE DRAG_STUDY_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_drag_study.py")
 target_link_libraries(drag_study_app PUBLIC study_parameters canal_scene paper_rules results_io inflow
-  vtk_output build_info)
+  vtk_output build_info processes)
 
 # flow_rule: the flow model's independent check (drag_study --flow-rule: a periodic rough incline,
 # Pouliquen's h_stop and flow rule). Depends on dem and apps/common only (no deal.II).

@@ -5,18 +5,21 @@
 //              [--flow-rule [--heights h1,h2,...] [--angles a1,a2,...] [--stage-time s]
 //                           [--box length,width]]
 // Thin main: parse and validate the parameters, run the study, the sweep (study_sweep.h) or the
-// flow-rule check (flow_rule.h), one error handler.
+// flow-rule check (flow_rule.h), one error handler. Under mpiexec (built with MPI) the study
+// runs over the ranks (apps/common/processes.h); the sweep and the flow-rule check on one.
 #include <iostream>
 #include <sstream>
 
 #include "app_cli.h"
 #include "flow_rule.h"
+#include "processes.h"
 #include "study.h"
 #include "study_parameters.h"
 #include "study_sweep.h"
 
 int main(int argc, char** argv) {
-  return apps_cli::guarded("drag_study", [&] {
+  apps_procs::Session mpi(argc, argv);
+  return apps_procs::finish(apps_cli::guarded("drag_study", [&] {
     apps_cli::po::options_description opts("drag_study options");
     apps_cli::add_common_options(
         opts, "quick (reduced scene, a few minutes) or paper (the full 135 000-bead scene)",
@@ -58,6 +61,7 @@ int main(int argc, char** argv) {
     }
     const std::string out = apps_cli::output_folder(vm, vm.count("flow-rule") ? "flow_rule_" : "");
     if (vm.count("flow-rule")) {
+      apps_procs::refuse_distributed("--flow-rule");
       if (vm.count("sweep")) throw dem::Error("--flow-rule runs alone: without --sweep");
       drag_study::FlowRuleSpec spec;
       spec.heights_d = apps_cli::parse_numbers("--heights", vm["heights"].as<std::string>());
@@ -72,6 +76,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (vm.count("sweep")) {
+      apps_procs::refuse_distributed("--sweep");
       drag_study::SweepSpec spec;
       spec.ratios = apps_cli::parse_numbers("--ratios", vm["ratios"].as<std::string>());
       spec.flow_depth = vm["flow-depth"].as<double>();
@@ -84,7 +89,8 @@ int main(int argc, char** argv) {
     prm.print(text);
     drag_study::DragStudy study(p, out, text.str());
     const std::string summary = study.run(vm.count("resume") > 0);
-    std::cout << "[drag_study] results in " << out << " (summary " << summary << ")" << std::endl;
+    if (apps_procs::is_root())
+      std::cout << "[drag_study] results in " << out << " (summary " << summary << ")" << std::endl;
     return 0;
-  });
+  }));
 }

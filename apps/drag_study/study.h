@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "canal_scene.h"
+#include "dem/gather.h"
 #include "dem/measure.h"
 #include "paper_rules.h"
 #include "results_io.h"
@@ -112,6 +113,21 @@ class DragStudy {
   void setup_scene();
   double kinetic_energy() const;
   double flow_time_now() const;
+  // processes (apps/common/processes.h): over several every call below that reads the state is
+  // collective, and only the root measures and writes
+  bool root() const { return !domain_ || domain_->rank() == 0; }
+  /// The whole scene's particles at this step: the simulation's own on one process; over
+  /// several, gathered on the root (empty elsewhere; once a step).
+  const dem::ParticleStore& observe();
+  /// The obstacle's recorded contacts and load, the removal and insertion counts, of the last
+  /// observe() (on the root).
+  const std::vector<dem::WallContactRecord>& obstacle_contacts() const;
+  dem::Vec3 obstacle_force() const;
+  int obstacle_contacts_count() const;
+  std::size_t removed_seen() const;
+  std::size_t inserted_seen() const;
+  /// Whether the checkpoint interval has passed (decided by the root for all processes).
+  bool checkpoint_due();
   // run
   void deposition_check();
   void open_gate();
@@ -137,6 +153,8 @@ class DragStudy {
   void write_summary(const Reduction& r) const;
   void report(const Reduction& r) const;
   void plots() const;
+  /// The engine's impulse audit at the end, over all processes (collective).
+  void audit_momentum();
 
   StudyParams prm_;  // a copy: a replay sets its scene's domain_start
   std::string out_, prm_text_;
@@ -148,6 +166,11 @@ class DragStudy {
   std::unique_ptr<inflow::InflowSource> source_;
   double section_x_ = 0;  ///< a replay's recorded section (m)
   StudyState st_;
+  std::shared_ptr<dem::Domain> domain_;  ///< the slabs over several processes, else null
+  dem::GatheredState seen_;              ///< observe()'s gathered state (several processes)
+  long seen_step_ = -1;                  ///< the step seen_ holds
+  dem::MomentumLedger end_momentum_;     ///< audit_momentum(): the ledger and the momentum now
+  dem::Vec3 end_p_ = dem::Vec3::Zero();
   dem::Box box_;
   double d_mean_ = 0;
   std::vector<drag::MeasurementWindow> paper_w_, fine_w_;

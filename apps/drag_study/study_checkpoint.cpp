@@ -36,9 +36,11 @@ void slice(IO& io, P& p) {
 
 void DragStudy::save_checkpoint() {
   const std::string dir = out_ + "/checkpoint";
-  std::filesystem::create_directories(dir);
+  if (root()) std::filesystem::create_directories(dir);
   const std::string engine = "engine-" + std::to_string(scene_.sim->step_count()) + ".ckpt";
-  scene_.sim->save_checkpoint(dir + "/" + engine);
+  scene_.sim->save_checkpoint(dir + "/" + engine);  // (collective over several processes)
+  last_checkpoint_ = std::chrono::steady_clock::now();
+  if (!root()) return;  // the study's state is the root's
   st_.mass_of_id = balance_.mass_of_id;
   st_.present = balance_.present;
   st_.mb_inserted = balance_.inserted();
@@ -94,7 +96,6 @@ void DragStudy::save_checkpoint() {
     if (name != engine && name.rfind("engine-", 0) == 0 && e.path().extension() == ".ckpt")
       std::filesystem::remove(e.path());
   }
-  last_checkpoint_ = std::chrono::steady_clock::now();
 }
 
 void DragStudy::load_checkpoint() {
@@ -106,13 +107,14 @@ void DragStudy::load_checkpoint() {
   r.str(text);
   if (apps_prm::check_resume_parameters(
           text, prm_text_,
-          "the checkpoint in '" + dir + "' (see " + out_ + "/parameters.prm)", "[drag_study] "))
+          "the checkpoint in '" + dir + "' (see " + out_ + "/parameters.prm)", "[drag_study] ") &&
+      root())
     apps_ckpt::write_text(out_ + "/parameters.prm", prm_text_);
   int threads = 0;
   long step = 0;
   std::string engine;
   r.pod(threads), r.pod(step), r.str(engine);
-  if (threads != omp_get_max_threads())
+  if (threads != omp_get_max_threads() && root())
     std::cout << "[drag_study] warning: the checkpoint was written with " << threads
               << " threads, this run has " << omp_get_max_threads()
               << ": the continuation is valid but not bitwise identical" << std::endl;
@@ -159,9 +161,13 @@ void DragStudy::load_checkpoint() {
   balance_.mass_of_id = st_.mass_of_id;
   balance_.present = st_.present;
   balance_.restore(st_.mb_inserted, st_.mb_removed, st_.mb_mass_inserted, st_.mb_mass_removed);
-  balance_.check(*scene_.sim);  // the mass in the canal (restore() does not hold it)
-  std::cout << "[drag_study] resumed at t = " << scene_.sim->time() << " s, step " << step
-            << std::endl;
+  // the mass in the canal (restore() does not hold it)
+  const auto& P = observe();
+  if (root()) {
+    balance_.check(P, scene_.sim->time(), removed_seen(), inserted_seen());
+    std::cout << "[drag_study] resumed at t = " << scene_.sim->time() << " s, step " << step
+              << std::endl;
+  }
 }
 
 }  // namespace drag_study

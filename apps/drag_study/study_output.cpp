@@ -121,7 +121,7 @@ void DragStudy::write_obstacle_faces(const Reduction& r) const {
     }
   }
   for (auto& f : tmean) f.pressure /= double(std::max<std::size_t>(ns, 1)), f.shear /= double(std::max<std::size_t>(ns, 1));
-  tlast = apps_vtk::face_tractions(box_, scene_.sim->walls().walls[g.wall_obstacle].contacts);
+  tlast = apps_vtk::face_tractions(box_, obstacle_contacts());
   apps_vtk::write_obstacle_vtp(out_ + "/obstacle_steady_mean.vtp", box_, tlast, tmean);
   atomic_write(out_ + "/obstacle_faces.csv", [&](const std::string& p) {
     const auto faces = apps_vtk::box_faces(box_);
@@ -214,16 +214,16 @@ void DragStudy::write_summary(const Reduction& r) const {
     sum.set("steady_duration_s", r.steady.t1 - r.steady.t0);
   }
   sum.set("n_particles", double(balance_.inserted()));
-  sum.set("n_in_canal_end", double(sim.particles().size()));
-  sum.set("n_removed", double(sim.removed_count()));
+  sum.set("n_in_canal_end", double(balance_.inserted() - balance_.removed()));
+  sum.set("n_removed", double(removed_seen()));
   sum.set("mass_inserted_kg", balance_.mass_inserted());
   sum.set("mass_in_canal_kg", balance_.mass_in_canal());
   sum.set("mass_removed_kg", balance_.mass_removed());
   sum.set("mass_balance_error_kg",
           balance_.mass_in_canal() + balance_.mass_removed() - balance_.mass_inserted());
   {  // the engine's impulse audit (dem/momentum.h) and, when booked, its energy ledger
-    const dem::Vec3 p_now = sim.total_momentum();
-    const dem::MomentumLedger& ml = sim.momentum();
+    const dem::Vec3 p_now = end_p_;  // (over all processes: audit_momentum)
+    const dem::MomentumLedger& ml = end_momentum_;
     sum.set("impulse_residual_N_s", ml.residual(p_now).norm());
     sum.set("impulse_residual_rel", ml.residual(p_now).norm() / ml.scale(p_now));
     sum.set("impulse_audit_exact", sim.momentum_audit_exact() ? 1.0 : 0.0);
@@ -251,6 +251,7 @@ void DragStudy::write_summary(const Reduction& r) const {
   sum.set("dt_s", sim.params().dt);
   sum.set("dt_critical_s", scene_.dt_critical);
   sum.set("threads", omp_get_max_threads());
+  sum.set("processes", double(domain_ ? domain_->size() : 1));
   // the lists' cost (docs/performance.md: fewer builds against longer lists, "Verlet skin")
   const double steps_per_build = sim.list_builds() > 0 ? steps / double(sim.list_builds()) : kNaN;
   sum.set("list_builds", double(sim.list_builds()));
@@ -304,8 +305,8 @@ void DragStudy::report(const Reduction& r) const {
             << num(r.Dc / c.l_o) << " l_o (" << r.dc_note << "), Cd = " << num(r.Cd) << ", Fr = "
             << num(r.Fr) << (r.cd_note == "ok" ? "" : " (" + r.cd_note + ")") << "\n"
             << "[drag_study] " << std::lround(steps) << " steps, wall time " << hms(r.wall_total)
-            << "; mass balance: " << sim.particles().size() << " in canal + "
-            << sim.removed_count() << " removed = " << balance_.inserted() << " inserted"
+            << "; mass balance: " << balance_.inserted() - balance_.removed() << " in canal + "
+            << removed_seen() << " removed = " << balance_.inserted() << " inserted"
             << "\n[drag_study] neighbour lists: " << sim.list_builds() << " builds, one every "
             << num(steps_per_build, 3)
             << " steps (skin " << num(sim.skin()) << " m)" << std::endl;

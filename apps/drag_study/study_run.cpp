@@ -21,29 +21,35 @@ using apps_text::num;
 std::string DragStudy::run(bool resume) {
   setup_scene();
   auto& sim = *scene_.sim;
-  std::cout << "[drag_study] preset " << prm_.preset << ": " << sim.particles().size()
-            << " beads, canal " << prm_.scene.tank_length << " + " << prm_.scene.flow_length
-            << " m x " << prm_.scene.width << " m at " << prm_.scene.slope_deg << " deg, obstacle "
-            << (prm_.scene.obstacle ? prm_.scene.obstacle_shape : std::string("none"))
-            << " h_o = " << prm_.scene.h_o << " m, l_o = " << prm_.scene.l_o << " m\n"
-            << "[drag_study] dt = " << sim.params().dt << " s = " << prm_.scene.dt_fraction
-            << " x critical " << scene_.dt_critical << " s (" << scene_.dt_reason << "); "
-            << omp_get_max_threads() << " threads" << std::endl;
-  std::filesystem::create_directories(out_ + "/vtk");
+  if (root())
+    std::cout << "[drag_study] preset " << prm_.preset << ": " << sim.particles().size()
+              << " beads, canal " << prm_.scene.tank_length << " + " << prm_.scene.flow_length
+              << " m x " << prm_.scene.width << " m at " << prm_.scene.slope_deg << " deg, obstacle "
+              << (prm_.scene.obstacle ? prm_.scene.obstacle_shape : std::string("none"))
+              << " h_o = " << prm_.scene.h_o << " m, l_o = " << prm_.scene.l_o << " m\n"
+              << "[drag_study] dt = " << sim.params().dt << " s = " << prm_.scene.dt_fraction
+              << " x critical " << scene_.dt_critical << " s (" << scene_.dt_reason << "); "
+              << omp_get_max_threads() << " threads"
+              << (domain_ ? " x " + std::to_string(domain_->size()) + " processes (slabs along x)"
+                          : std::string())
+              << std::endl;
+  if (root()) std::filesystem::create_directories(out_ + "/vtk");
   if (resume) {
     load_checkpoint();
   } else {
     if (prm_.deposit_file.empty()) {
-      sim.setup();  // a replay: an empty short canal
+      sim.setup();  // the lattice behind the gate (or a replay's empty short canal)
     } else {
       // the deposit's beads and state; this run's obstacle in place of the deposit's (read
       // before anything is written: a deposit that does not fit leaves the folder as it was)
       sim.load_checkpoint(prm_.deposit_file, {"obstacle"});
-      std::cout << "[drag_study] deposit " << prm_.deposit_file << ": " << sim.particles().size()
-                << " beads at t = " << num(sim.time()) << " s" << std::endl;
+      if (root())
+        std::cout << "[drag_study] deposit " << prm_.deposit_file << ": " << sim.particles().size()
+                  << " beads at t = " << num(sim.time()) << " s" << std::endl;
     }
-    apps_ckpt::write_text(out_ + "/parameters.prm", prm_text_);
-    balance_.init(sim);
+    if (root()) apps_ckpt::write_text(out_ + "/parameters.prm", prm_text_);
+    const auto& P = observe();
+    if (root()) balance_.init(P);
     if (k_vtk_ > 0) write_snapshot();
     if (!prm_.deposit_file.empty()) open_gate();
     if (source_) {  // the flow starts at once, at the recorded run's gate opening
@@ -73,15 +79,34 @@ std::string DragStudy::run(bool resume) {
     }
     if (k_vtk_ > 0 && s % k_vtk_ == 0) write_snapshot();
     progress(false);
-    if (prm_.checkpoint_minutes > 0 &&
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint_).count() >=
-            60 * prm_.checkpoint_minutes)
-      save_checkpoint();
+    if (checkpoint_due()) save_checkpoint();
   }
   progress(true);
   save_checkpoint();
-  write_results(reduce());
+  const auto& P = observe();  // the end state for the results (obstacle faces, counts)
+  if (root()) balance_.check(P, sim.time(), removed_seen(), inserted_seen());
+  audit_momentum();
+  if (root()) write_results(reduce());
   return out_ + "/summary.json";
+}
+
+bool DragStudy::checkpoint_due() {
+  if (!(prm_.checkpoint_minutes > 0)) return false;
+  const double since =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint_).count();
+  const bool due = since >= 60 * prm_.checkpoint_minutes;
+  // every process must save at the same step: the root's clock decides
+  return domain_ ? dem::sum_over(*domain_, root() && due ? 1.0 : 0.0) > 0 : due;
+}
+
+void DragStudy::audit_momentum() {
+  auto& sim = *scene_.sim;
+  if (domain_) {
+    end_momentum_ = dem::sum_momentum(sim, *domain_, end_p_);
+  } else {
+    end_momentum_ = sim.momentum();
+    end_p_ = sim.total_momentum();
+  }
 }
 
 void DragStudy::deposition_check() {
@@ -89,7 +114,8 @@ void DragStudy::deposition_check() {
   const double ke = kinetic_energy();
   const bool settled = t >= prm_.deposition_min_time && ke < prm_.deposition_ke_ratio * potential_scale_;
   if (settled || t >= prm_.deposition_max_time) {
-    std::cout << "[drag_study] deposition over at t = " << num(t) << " s: kinetic energy "
+    if (root())
+      std::cout << "[drag_study] deposition over at t = " << num(t) << " s: kinetic energy "
               << num(ke) << " J = " << num(ke / potential_scale_) << " x the potential scale "
               << num(potential_scale_) << " J (criterion " << prm_.deposition_ke_ratio << ")"
               << (settled ? "" : "; maximum time reached") << "; the gate opens" << std::endl;
@@ -99,13 +125,15 @@ void DragStudy::deposition_check() {
 
 void DragStudy::open_gate() {
   auto& sim = *scene_.sim;
-  const canal::DepositVolume v = canal::deposit_volume(sim, scene_.geom, 2 * d_mean_);
-  st_.deposit_bulk = v.bulk, st_.deposit_solid = v.solid;
-  std::cout << "[drag_study] deposit: bulk volume " << num(1e3 * v.bulk) << " l, solid "
+  const auto& P = observe();
+  const canal::DepositVolume v = canal::deposit_volume(P, scene_.geom, 2 * d_mean_);
+  st_.deposit_bulk = v.bulk, st_.deposit_solid = v.solid;  // (the root's counts)
+  if (root())
+    std::cout << "[drag_study] deposit: bulk volume " << num(1e3 * v.bulk) << " l, solid "
             << num(1e3 * v.solid) << " l (solid fraction " << num(v.solid / v.bulk)
             << "); the gate rises to " << num(prm_.scene.gate_opening) << " m in "
             << num(prm_.scene.gate_opening_time) << " s" << std::endl;
-  std::filesystem::create_directories(out_ + "/checkpoint");
+  if (root()) std::filesystem::create_directories(out_ + "/checkpoint");
   sim.save_checkpoint(out_ + "/checkpoint/deposit.ckpt");
   canal::open_gate(sim, prm_.scene, scene_.geom);
   st_.phase = 1;
@@ -133,7 +161,7 @@ long DragStudy::steps_to_next_event() const {
 void DragStudy::progress(bool force) {
   const auto now = std::chrono::steady_clock::now();
   const double since = std::chrono::duration<double>(now - last_progress_).count();
-  if (!force && since < prm_.progress_seconds) return;
+  if (!root() || (!force && since < prm_.progress_seconds)) return;
   const auto& sim = *scene_.sim;
   // the rate since the previous line, not since the start: a step's cost changes as the canal
   // fills and empties, and the ETA follows the current one
@@ -148,10 +176,12 @@ void DragStudy::progress(bool force) {
   else
     remaining = std::max(0.0, prm_.flow_time - flow_time_now());
   const double eta = rate > 0 ? remaining / dt / rate : std::numeric_limits<double>::quiet_NaN();
+  // over several processes: the counts of the last observation (a sample, a snapshot)
+  const std::size_t in_canal = domain_ ? seen_.particles.size() : sim.particles().size();
+  const std::size_t removed = removed_seen();
   std::cout << "[drag_study] t = " << std::fixed << std::setprecision(4) << sim.time() << " s  "
             << (st_.phase == 0 ? "deposition" : "flow t_gate+" + num(flow_time_now(), 3) + " s")
-            << std::defaultfloat << "  in canal " << sim.particles().size() << " (removed "
-            << sim.removed_count() << ")  " << std::lround(rate) << " steps/s  "
+            << std::defaultfloat << "  in canal " << in_canal << " (removed " << removed << ")  " << std::lround(rate) << " steps/s  "
             << "ETA " << (st_.phase == 0 ? "<= " : "") << hms(eta) << std::endl;
   last_progress_ = now;
 }

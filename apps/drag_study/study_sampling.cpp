@@ -2,6 +2,7 @@
 // forces, each along the contact normal from the box to the bead's centre; the resultant; the
 // face tractions), h_top in every window, the velocity and solid-fraction profiles, and the VTK
 // snapshots. Reading the DEM state never changes it.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -16,22 +17,24 @@ using dem::Vec3;
 void DragStudy::sample_load_and_thickness() {
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   auto& sim = *scene_.sim;
-  sim.update_contact_counts();
-  const auto& P = sim.particles();
-  balance_.check(sim);
+  const auto& P = observe();
+  if (!root()) return;
+  balance_.check(P, sim.time(), removed_seen(), inserted_seen());
   st_.t.push_back(flow_time_now());
   Vec3 fn = Vec3::Zero(), ft = Vec3::Zero();
   int nc = 0;
   std::array<FaceTraction, 6> tr{};
   if (scene_.geom.wall_obstacle >= 0) {
-    const auto& w = sim.walls().walls[scene_.geom.wall_obstacle];
-    ft = w.force;
-    nc = w.n_contacts;
-    if (!w.contacts.empty()) {
-      std::vector<long> index_of(sim.inserted_count(), -1);
+    const auto& contacts = obstacle_contacts();
+    ft = obstacle_force();
+    nc = obstacle_contacts_count();
+    if (!contacts.empty()) {
+      dem::ParticleId n_ids = 0;
+      for (std::size_t i = 0; i < P.size(); ++i) n_ids = std::max(n_ids, P.id[i] + 1);
+      std::vector<long> index_of(n_ids, -1);
       for (std::size_t i = 0; i < P.size(); ++i) index_of[P.id[i]] = long(i);
-      for (const auto& c : w.contacts) {
-        const long i = index_of[c.particle];
+      for (const auto& c : contacts) {
+        const long i = c.particle < n_ids ? index_of[c.particle] : -1;
         if (i < 0) continue;
         // contact normal: from the closest point on the box to the sphere centre
         Vec3 n = P.x[i] - c.point;
@@ -39,7 +42,7 @@ void DragStudy::sample_load_and_thickness() {
         n = len > 0 ? Vec3(n / len) : Vec3(-Vec3::UnitX());
         fn += c.force.dot(n) * n;
       }
-      tr = apps_vtk::face_tractions(box_, w.contacts);
+      tr = apps_vtk::face_tractions(box_, contacts);
     }
   }
   st_.f_normal.push_back(fn.x());
@@ -60,7 +63,8 @@ void DragStudy::sample_load_and_thickness() {
 }
 
 void DragStudy::sample_profiles() {
-  const auto& P = scene_.sim->particles();
+  const auto& P = observe();
+  if (!root()) return;
   const double dy = prm_.profile_dy_grains * d_mean_;
   const std::size_t nb = std::size_t(std::ceil(prm_.profile_height / dy));
   const double dyp = prm_.phi_dy_grains * d_mean_;
@@ -95,16 +99,16 @@ void DragStudy::sample_profiles() {
 
 void DragStudy::write_snapshot() {
   auto& sim = *scene_.sim;
-  sim.update_contact_counts();
+  const auto& P = observe();
+  if (!root()) return;
   const int k = int(st_.vtk_particles.size());
   char name[64];
   std::snprintf(name, sizeof name, "vtk/particles_%05d.vtp", k);
-  apps_vtk::write_particles_vtp(out_ + "/" + name, sim.particles());
+  apps_vtk::write_particles_vtp(out_ + "/" + name, P);
   st_.vtk_particles.emplace_back(sim.time(), name);
   apps_vtk::write_pvd(out_ + "/particles.pvd", st_.vtk_particles);
   if (scene_.geom.wall_obstacle >= 0) {
-    const auto& w = sim.walls().walls[scene_.geom.wall_obstacle];
-    const auto now = apps_vtk::face_tractions(box_, w.contacts);
+    const auto now = apps_vtk::face_tractions(box_, obstacle_contacts());
     // running mean over the load samples so far (the steady-phase mean is written at the end)
     std::array<FaceTraction, 6> mean{};
     const std::size_t ns = st_.t.size();

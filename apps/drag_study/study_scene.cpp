@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "processes.h"
 #include "study.h"
 
 namespace drag_study {
@@ -35,8 +36,14 @@ void DragStudy::setup_scene() {
     const double upstream = slab ? rec.slab_length : prm_.inflow_shift * r_max;
     prm_.scene.domain_start = std::max(1e-9, rec.section_x - upstream - 2 * r_max);
   }
+  if (apps_procs::size() > 1 && (!prm_.inflow_file.empty() || prm_.inflow_record_distance > 0))
+    apps_procs::refuse_distributed(
+        "the inflow's recording or replay (Measurements/Inflow record distance, Time/Inflow file)");
   scene_ = canal::build_canal(prm_.scene);
   auto& sim = *scene_.sim;
+  // over several processes the slabs, before anything is set up
+  domain_ = apps_procs::slabs(sim.params());
+  if (domain_) sim.set_domain(domain_);
   const auto& c = prm_.scene;
   const auto& g = scene_.geom;
   if (!prm_.inflow_file.empty()) {
@@ -82,7 +89,7 @@ void DragStudy::setup_scene() {
   k_inflow_ = std::max(1L, std::lround(prm_.inflow_interval / dt));
   k_profile_ = std::max(1L, std::lround(prm_.profile_interval / dt / double(k_sample_))) * k_sample_;
   k_vtk_ = prm_.vtk_interval > 0 ? std::max(1L, std::lround(prm_.vtk_interval / dt)) : 0;
-  double m = 0;
+  double m = 0;  // (every process holds every bead until the first list build)
   for (double mi : sim.particles().m) m += mi;
   potential_scale_ = m * g.gravity.norm() * d_mean_;
   st_.h_paper.assign(paper_w_.size(), {});
@@ -90,10 +97,47 @@ void DragStudy::setup_scene() {
 }
 
 double DragStudy::kinetic_energy() const {
-  const auto& P = scene_.sim->particles();
+  const auto& sim = *scene_.sim;
+  const auto& P = sim.particles();
   double ke = 0;
-  for (std::size_t i = 0; i < P.size(); ++i) ke += 0.5 * P.m[i] * P.v[i].squaredNorm();
-  return ke;
+  for (std::size_t i = 0; i < sim.owned_count(); ++i) ke += 0.5 * P.m[i] * P.v[i].squaredNorm();
+  return domain_ ? dem::sum_over(*domain_, ke) : ke;
+}
+
+const dem::ParticleStore& DragStudy::observe() {
+  auto& sim = *scene_.sim;
+  if (!domain_) {
+    sim.update_contact_counts();
+    return sim.particles();
+  }
+  if (seen_step_ != sim.step_count()) {
+    dem::gather_state(sim, *domain_, seen_);
+    seen_step_ = sim.step_count();
+  }
+  return seen_.particles;
+}
+
+const std::vector<dem::WallContactRecord>& DragStudy::obstacle_contacts() const {
+  const int k = scene_.geom.wall_obstacle;
+  return domain_ ? seen_.contacts.at(std::size_t(k)) : scene_.sim->walls().walls[k].contacts;
+}
+
+dem::Vec3 DragStudy::obstacle_force() const {
+  const int k = scene_.geom.wall_obstacle;
+  return domain_ ? seen_.wall_force.at(std::size_t(k)) : scene_.sim->walls().walls[k].force;
+}
+
+int DragStudy::obstacle_contacts_count() const {
+  const int k = scene_.geom.wall_obstacle;
+  return domain_ ? seen_.wall_contacts.at(std::size_t(k)) : scene_.sim->walls().walls[k].n_contacts;
+}
+
+std::size_t DragStudy::removed_seen() const {
+  return domain_ ? seen_.removed : scene_.sim->removed_count();
+}
+
+std::size_t DragStudy::inserted_seen() const {
+  return domain_ ? seen_.inserted : scene_.sim->inserted_count();
 }
 
 double DragStudy::flow_time_now() const {

@@ -151,9 +151,6 @@ void Simulation::save_checkpoint(const std::string& path) const {
 
 void Simulation::load_checkpoint(const std::string& path,
                                  const std::vector<std::string>& replace_walls) {
-  if (distributed() && !replace_walls.empty())
-    throw Error("load_checkpoint('" + path + "'): replace_walls over several processes; allowed: "
-                "none (load on one process, or without replacing walls)");
   std::shared_ptr<Domain> domain = domain_;  // (the state below is the file's)
   for (const std::string& name : replace_walls)
     if (walls_.find(name) < 0)

@@ -44,6 +44,17 @@ drag_study_script_test(DragStudySweep sweep_resume.py)
 # recorded run, a killed replay resumed to the same summary, the refusals.
 drag_study_script_test(DragStudyInflowReplay inflow_replay.py)
 
+# The drag study over 2 MPI ranks (apps/common/processes.h): the files one process writes, the
+# balances closed over the ranks, one state measured alike on one process and on the ranks.
+if(Python3_Interpreter_FOUND AND TARGET drag_study AND AVAL_WITH_MPI)
+  add_test(NAME MpiDragStudy.TwoRanksMeasureWhatOneProcessMeasures
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/drag_study_ranks.py
+                   ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:drag_study>
+                   ${CMAKE_CURRENT_BINARY_DIR}/drag_study_ranks_scratch)
+  set_tests_properties(MpiDragStudy.TwoRanksMeasureWhatOneProcessMeasures PROPERTIES
+    LABELS "app;mpi" PROCESSORS 2 TIMEOUT 600)
+endif()
+
 # scripts/structural_oneway's design sweep over seeds (per plate the median and extremes over the
 # recordings, the utilisations), on a stand-in for structural_response.
 if(Python3_Interpreter_FOUND)

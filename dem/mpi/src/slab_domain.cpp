@@ -99,11 +99,14 @@ void SlabDomain::leave() {
   mpi_s_ += call_end_ - call_start_;
 }
 
+double SlabDomain::wrap(double c) const {
+  if (!periodic_) return c;
+  c = lo_ + std::fmod(c - lo_, length_);
+  return c < lo_ ? c + length_ : c;
+}
+
 int SlabDomain::owner_of(double c) const {
-  if (periodic_) {
-    c = lo_ + std::fmod(c - lo_, length_);
-    if (c < lo_) c += length_;
-  }
+  c = wrap(c);
   if (!(c == c)) return 0;  // NaN: the guards report it
   // the inner bounds at or below c
   return int(std::upper_bound(bounds_.begin() + 1, bounds_.end() - 1, c) - (bounds_.begin() + 1));
@@ -136,11 +139,7 @@ void SlabDomain::balance(const ParticleStore& p, std::size_t n_owned) {
     constexpr int kBins = 1024;
     std::vector<double> h(kBins, 0.0);
     for (std::size_t i = 0; i < n_owned; ++i) {
-      double c = p.x[i][axis_];
-      if (periodic_) {
-        c = lo_ + std::fmod(c - lo_, length_);
-        if (c < lo_) c += length_;
-      }
+      const double c = wrap(p.x[i][axis_]);
       const double b = std::floor((c - lo_) / length_ * kBins);
       h[std::size_t(std::clamp(b, 0.0, double(kBins - 1)))] += 1;
     }
@@ -215,10 +214,7 @@ void SlabDomain::migrate(std::vector<Particle>& leaving, const std::vector<Histo
   dest.reserve(leaving.size() * 2);
   for (Particle& q : leaving) {
     double& c = q.x[axis_];
-    if (periodic_) {  // into [lo, hi): the owner's slab
-      c = lo_ + std::fmod(c - lo_, length_);
-      if (c < lo_) c += length_;
-    }
+    c = wrap(c);  // into [lo, hi): the owner's slab
     const int d = owner_of(c);
     dest[q.id] = d;
     sp[d].push_back(q);

@@ -112,6 +112,8 @@ class SlabDomain final : public Domain {
   void enter();  ///< at the start of every MPI call: books the compute time since the last
   void leave();  ///< at its end
   void set_slab();
+  /// c along the axis into [lo, hi) across a periodic seam (unchanged otherwise).
+  double wrap(double c) const;
   Channel up_, down_;
   long migrated_ = 0, migrated_histories_ = 0;
   std::size_t halo_count_ = 0;
