@@ -12,4 +12,4 @@ target_link_libraries(structural_response_app PUBLIC study_parameters coupling c
   paper_rules results_io vtk_output build_info)
 
 add_executable(structural_response main.cpp)
-target_link_libraries(structural_response PRIVATE structural_response_app Boost::program_options)
+target_link_libraries(structural_response PRIVATE structural_response_app processes Boost::program_options)

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "app_cli.h"
+#include "processes.h"
 #include "response_parameters.h"
 #include "response_run.h"
 
@@ -16,7 +17,10 @@ namespace sr = structural_response;
 
 
 int main(int argc, char** argv) {
-  return apps_cli::guarded("structural_response", [&] {
+  // (under mpiexec with several ranks it refuses: the coupling is distributed, this app is not)
+  apps_procs::Session mpi(argc, argv);
+  return apps_procs::finish(apps_cli::guarded("structural_response", [&] {
+    apps_procs::refuse_distributed("structural_response");
     po::options_description opts("structural_response options");
     apps_cli::add_common_options(opts, "quick or paper: the drag study's canal presets",
                                  "results folder (default results/structural_<preset>)",
@@ -69,5 +73,5 @@ int main(int argc, char** argv) {
     std::cout << "[structural_response] results in " << out << " (summary " << summary << ")"
               << std::endl;
     return 0;
-  });
+  }));
 }

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "coupling/balances.h"
+#include "dem/gather.h"
 #include "coupling/surface_wall.h"
 
 #include <deal.II/lac/vector.h>
@@ -54,6 +55,25 @@ CoupledSolver::CoupledSolver(dem::Simulation& sim, structure::ElasticObstacle& o
   // the wall starts where the structure is; in the first interval it moves toward the target
   IntervalResult unused;
   hand_back_surface_motion(unused);
+  move_wall(target_);
+}
+
+void CoupledSolver::set_domain(std::shared_ptr<dem::Domain> domain) {
+  domain_ = domain && domain->size() > 1 ? std::move(domain) : nullptr;
+  // every process computed the same first target; the root's is the one
+  move_wall(target_);
+}
+
+void CoupledSolver::move_wall(std::vector<dem::Vec3>& target) {
+  if (domain_) {  // the root's target on every process (a sum of it and zeros: exact)
+    std::vector<double> v(3 * target.size(), 0.0);
+    if (domain_->rank() == 0)
+      for (std::size_t k = 0; k < target.size(); ++k)
+        for (int c = 0; c < 3; ++c) v[3 * k + c] = target[k][c];
+    domain_->sum_all(v.data(), int(v.size()));
+    for (std::size_t k = 0; k < target.size(); ++k) target[k] = dem::Vec3(v[3 * k], v[3 * k + 1], v[3 * k + 2]);
+  }
+  set_wall_motion(wall_mesh(), target, interval());
 }
 
 double CoupledSolver::interval() const { return prm_.substeps * sim_.params().dt; }
@@ -68,10 +88,12 @@ IntervalResult CoupledSolver::advance(const std::function<void()>& beside) {
   if (synchronous) {
     // the structure first, t_j -> t_{j+1} under F_j (the loads set at the end of the previous
     // interval); the wall then moves from u_j to u_{j+1} over the interval
-    obstacle_.do_timestep(H);
     std::swap(x_prev_, x_);
-    surface_.evaluate(obstacle_.displacement().begin(), x_);
-    set_wall_motion(wall_mesh(), x_, H);
+    if (stepping()) {
+      obstacle_.do_timestep(H);
+      surface_.evaluate(obstacle_.displacement().begin(), x_);
+    }
+    move_wall(x_);
   }
   // n DEM steps, the contacts' impulses summed
   impulse_.clear();
@@ -81,9 +103,9 @@ IntervalResult CoupledSolver::advance(const std::function<void()>& beside) {
     impulse_.add_step(w.contacts, surface_, sim_.walls().meshes[std::size_t(w.index)], dt);
     if (observer_) observer_(sim_, w);
   }
-  // the load J / H: the structure's step (grains first) or its second half kick (synchronous),
-  // then the wall's motion for the next interval
-  impulse_.apply_to(obstacle_, surface_, H);
+  // the load J / H (summed over the processes): the structure's step (grains first) or its
+  // second half kick (synchronous), then the wall's motion for the next interval
+  if (domain_) impulse_.sum_over(*domain_);
   IntervalResult r;
   auto structure_part = [&] {
     if (synchronous) {
@@ -93,7 +115,9 @@ IntervalResult CoupledSolver::advance(const std::function<void()>& beside) {
       hand_back_surface_motion(r);
     }
   };
-  if (beside) {
+  // (over several processes the root alone steps the structure; the others wait for its wall)
+  if (stepping()) impulse_.apply_to(obstacle_, surface_, H);
+  if (stepping() && beside) {
     // the caller's work beside the structure's: a task that the team's second thread takes;
     // the structure's sparse products and the caller's are row-block tasks either thread may
     // take, so the two threads share all of it; an exception is rethrown here
@@ -118,9 +142,10 @@ IntervalResult CoupledSolver::advance(const std::function<void()>& beside) {
     }
     for (const auto& e : error)
       if (e) std::rethrow_exception(e);
-  } else {
+  } else if (stepping()) {
     structure_part();
   }
+  if (!synchronous) move_wall(target_);  // (outside the threads: MPI from the main thread only)
   ++intervals_;
   r.time = sim_.time();
   r.mean_force = impulse_.impulse() / H;
@@ -130,7 +155,7 @@ IntervalResult CoupledSolver::advance(const std::function<void()>& beside) {
   balance_.clamp_impulse += H * to_vec3(obstacle_.clamp_reaction());
   balance_.dem_work += impulse_.dem_work();
   update_balance();
-  if (synchronous)
+  if (synchronous && stepping())
     r.interface_gap = interface_gap();  // round-off: the wall is where the structure is
   return r;
 }
@@ -153,11 +178,9 @@ void CoupledSolver::hand_back_surface_motion(IntervalResult& r) {
   std::swap(x_prev_, x_);
   // interface error estimate: where the wall is now against where the structure is
   r.interface_gap = interface_gap();  // also evaluates x_ = X + u_{j+1}
-  dem::TriangleMesh& mesh = wall_mesh();
   if (prm_.motion == WallMotion::predicted) {
-    std::vector<dem::Vec3> target(x_.size());
-    for (std::size_t k = 0; k < x_.size(); ++k) target[k] = 2.0 * x_[k] - x_prev_[k];
-    set_wall_motion(mesh, target, H);
+    target_.resize(x_.size());
+    for (std::size_t k = 0; k < x_.size(); ++k) target_[k] = 2.0 * x_[k] - x_prev_[k];
   } else if (prm_.motion == WallMotion::trial_step) {
     // the load of the next interval: held, F_{j+1} (prm_.trial_load_order 0), extrapolated
     // linearly, 2 F_{j+1} - F_j (order 1), or quadratically, 3 F_{j+1} - 3 F_j + F_{j-1}
@@ -176,11 +199,9 @@ void CoupledSolver::hand_back_surface_motion(IntervalResult& r) {
     previous_load_.assign(F.begin(), F.end());
     dealii::Vector<double> u_next;
     obstacle_.trial_displacement(H, load, u_next);
-    std::vector<dem::Vec3> target;
-    surface_.evaluate(u_next.begin(), target);
-    set_wall_motion(mesh, target, H);
+    surface_.evaluate(u_next.begin(), target_);
   } else {
-    set_wall_motion(mesh, x_, H);
+    target_ = x_;
   }
 }
 
@@ -195,7 +216,8 @@ CouplingBalance CoupledSolver::balance() const {
 void CoupledSolver::update_balance() {
   balance_.structure_work = obstacle_.external_work();
   balance_.damping = obstacle_.damping_dissipation();
-  balance_.engine_wall_work = -sim_.walls().walls[std::size_t(wall_)].work;
+  const double work = sim_.walls().walls[std::size_t(wall_)].work;  // this process's grains'
+  balance_.engine_wall_work = -(domain_ ? dem::sum_over(*domain_, work) : work);
 }
 
 void CoupledSolver::save_state(dem::io::Writer& out) const {

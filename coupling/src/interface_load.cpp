@@ -18,12 +18,14 @@ void InterfaceImpulse::clear() {
   impulse_ = moment_ = dem::Vec3::Zero();
   work_ = 0;
   max_contacts_ = 0;
+  step_contacts_.clear();
 }
 
 void InterfaceImpulse::add_step(const std::vector<dem::WallContactRecord>& contacts,
                                 const InterfaceSurface& surface,
                                 const dem::TriangleMesh& wall, double dt) {
   max_contacts_ = std::max(max_contacts_, int(contacts.size()));
+  step_contacts_.push_back(double(contacts.size()));
   vertex_impulses_.resize(surface.reference.size(), dem::Vec3::Zero());
   for (const auto& c : contacts) {
     const dem::Vec3 X = reference_point(surface, c.primitive, c.bary);
@@ -40,6 +42,25 @@ void InterfaceImpulse::add_step(const std::vector<dem::WallContactRecord>& conta
                          c.bary[2] * wall.vertex_velocity[t[2]];
     work_ += J.dot(vw);
   }
+}
+
+void InterfaceImpulse::sum_over(dem::Domain& domain) {
+  // one reduction: the vertex impulses, the resultant, the moment, the work, the step counts
+  // (every process makes the same steps on the same surface: the same sizes)
+  std::vector<double> v;
+  v.reserve(3 * vertex_impulses_.size() + 7 + step_contacts_.size());
+  for (const dem::Vec3& J : vertex_impulses_) v.insert(v.end(), {J.x(), J.y(), J.z()});
+  v.insert(v.end(), {impulse_.x(), impulse_.y(), impulse_.z(), moment_.x(), moment_.y(), moment_.z(), work_});
+  v.insert(v.end(), step_contacts_.begin(), step_contacts_.end());
+  domain.sum_all(v.data(), int(v.size()));
+  std::size_t at = 0;
+  auto next = [&] { const dem::Vec3 x(v[at], v[at + 1], v[at + 2]); at += 3; return x; };
+  for (dem::Vec3& J : vertex_impulses_) J = next();
+  impulse_ = next();
+  moment_ = next();
+  work_ = v[at++];
+  max_contacts_ = 0;
+  for (double& c : step_contacts_) max_contacts_ = std::max(max_contacts_, int(c = v[at++]));
 }
 
 void InterfaceImpulse::apply_to(structure::ElasticObstacle& obstacle,

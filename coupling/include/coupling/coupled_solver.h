@@ -64,7 +64,15 @@
 //      scene's wall count matches the checkpoint's) and set its step observer,
 //   4. sim.load_checkpoint(...), obstacle.load_state(...), coupler.load_state(...).
 // The resumed run then repeats the uninterrupted one bit for bit at the same thread count.
+//
+// Over several processes (dem/domain.h, set_domain): the grains are distributed, the structure
+// is not (its DoFs are few). Every process holds the obstacle wall and its own grains' contacts
+// with it; each interval their impulses are summed over the processes (one reduction,
+// InterfaceImpulse::sum_over), the root alone steps the structure and solves the wall's next
+// motion, and that motion is broadcast (every process moves its copy of the wall alike). The
+// impulse audit and the energy balance close as on one process, on the root.
 #include <functional>
+#include <memory>
 #include <string>
 
 #include "coupling/interface_load.h"
@@ -147,6 +155,13 @@ class CoupledSolver {
   CoupledSolver(dem::Simulation& sim, structure::ElasticObstacle& obstacle,
                 const CouplingParams& prm);
 
+  /// Over several processes: call on every process alike with the simulation's domain, after
+  /// construction and before the first advance(). From then on the structure's state, balance()
+  /// and advance()'s `beside` are the root's (the others' structure stays where it started and
+  /// runs no `beside`); last_impulse()'s sums are every process's, its contact lists and the
+  /// step observer's wall this process's.
+  void set_domain(std::shared_ptr<dem::Domain> domain);
+
   /// One interval: n DEM steps, impulse accumulated, one structure step, surface motion back.
   /// `beside` (optional) is the caller's work that runs while the structure steps and the wall's
   /// next motion is solved, on a second OpenMP thread when there is one (the DEM's threads wait
@@ -180,7 +195,13 @@ class CoupledSolver {
   void load_state(dem::io::Reader& in);
 
  private:
+  /// The wall's next motion after a structure step (target_; on the root over several processes).
   void hand_back_surface_motion(IntervalResult& r);
+  /// The wall moves toward `target` over the next interval; over several processes the root's
+  /// target, broadcast.
+  void move_wall(std::vector<dem::Vec3>& target);
+  /// Whether this process steps the structure (one process, or the root of several).
+  bool stepping() const { return !domain_ || domain_->rank() == 0; }
   double interface_gap();  // max |X + u - x_wall| over the vertices now (evaluates x_)
   dem::TriangleMesh& wall_mesh();  // the obstacle wall's mesh in the engine
   void update_balance();
@@ -191,12 +212,14 @@ class CoupledSolver {
   int wall_ = -1;
   InterfaceSurface surface_;
   std::vector<dem::Vec3> x_, x_prev_;  // FE positions at the surface vertices: now, one H ago
+  std::vector<dem::Vec3> target_;      // where the wall goes over the next interval
   std::vector<double> previous_load_;   // trial step: the nodal load of the previous interval
   std::vector<double> previous_load2_;  // and of the one before (trial_load_order 2)
   InterfaceImpulse impulse_;
   CouplingBalance balance_;
   long intervals_ = 0;
   std::function<void(const dem::Simulation&, const dem::Wall&)> observer_;
+  std::shared_ptr<dem::Domain> domain_;  // several processes: the simulation's domain
 };
 
 /// Sub-cycling ratio n = max(1, floor(min(T_c / points_per_contact,

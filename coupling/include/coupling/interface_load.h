@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "dem/binary_io.h"
+#include "dem/domain.h"
 #include "dem/walls.h"
 #include "coupling/surface_wall.h"
 
@@ -50,6 +51,12 @@ class InterfaceImpulse {
   /// surface of the last add_step, empty before).
   const std::vector<dem::Vec3>& vertex_impulses() const { return vertex_impulses_; }
 
+  /// Over several processes (dem/domain.h), each holding its own particles' contacts: replaces
+  /// the vertex impulses, the resultant, the moment, the DEM-side work and the contact counts
+  /// by their sums over the processes (collective; the same on every process). The contacts'
+  /// own lists (points(), impulses(), triangles()) stay this process's.
+  void sum_over(dem::Domain& domain);
+
   /// Adds every contact's impulse to J[its surface triangle] (J grows to fit; N s).
   void add_by_triangle(std::vector<dem::Vec3>& J) const;
 
@@ -67,6 +74,7 @@ class InterfaceImpulse {
   dem::Vec3 impulse_ = dem::Vec3::Zero(), moment_ = dem::Vec3::Zero();
   double work_ = 0;
   int max_contacts_ = 0;
+  std::vector<double> step_contacts_;  // contacts in each add_step (sum_over's max of sums)
 };
 
 /// A point force (N) at a reference point of the obstacle surface (m).
