@@ -27,11 +27,6 @@ def t95(dof):
     return T95.get(dof) or T95[max(k for k in T95 if k <= dof)]
 
 
-def git_head():
-    return subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"], capture_output=True,
-                          text=True).stdout.strip()
-
-
 def load_average():
     return os.getloadavg()[0]
 
@@ -43,8 +38,9 @@ def main():
     ap.add_argument("--first-seed", type=int, default=1)
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "results", "bench", "mpi.json"))
     ap.add_argument("--work", default=None, help="folder for the runs (default: a temporary one)")
+    ap.add_argument("--previous", default=None,
+                    help="a JSON this script wrote: its runs (other seeds, the same build) join these")
     a = ap.parse_args()
-    head = git_head()
     work = a.work or tempfile.mkdtemp(prefix="drag_ranks_")
     env = dict(os.environ, OMP_NUM_THREADS="1", OMP_WAIT_POLICY="PASSIVE", OMPI_ALLOW_RUN_AS_ROOT="1",
                OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_btl="self,vader",
@@ -65,12 +61,22 @@ def main():
                 raise SystemExit(f"seed {seed}, {ranks} rank(s): exit {rc} (see {out}.log)")
             s = json.load(open(os.path.join(out, "summary.json")))
             row[str(ranks)] = {k: s[k] for k in QUANTITIES + [
-                "processes", "mass_balance_error_kg", "mass_inserted_kg", "impulse_residual_rel",
+                "build_commit", "processes", "mass_balance_error_kg", "mass_inserted_kg", "impulse_residual_rel",
                 "n_removed", "steps"]}
             row[str(ranks)].update(wall_s=wall, load_average_before=load0)
             print(f"seed {seed}, {ranks} rank(s): F {s['steady_force_N']:.4f} N, Cd {s['Cd']:.4f}, "
                   f"wall {wall:.1f} s", flush=True)
         runs.append(row)
+    # the build of the runs: the one their summaries name (the binary's, not the tree's)
+    builds = {r[k]["build_commit"] for r in runs for k in ("1", "2")}
+    if len(builds) != 1:
+        raise SystemExit(f"the runs name several builds: {sorted(builds)}")
+    head = builds.pop()
+    if a.previous:
+        before = json.load(open(a.previous))["drag_study_agreement"]
+        if before["build_commit"] != head:
+            raise SystemExit(f"--previous: its runs are of build {before['build_commit']}, these of {head}")
+        runs = before["runs"] + runs
     agreement = {}
     for q in QUANTITIES:
         d = [r["2"][q] - r["1"][q] for r in runs if math.isfinite(r["2"][q]) and math.isfinite(r["1"][q])]
@@ -89,7 +95,7 @@ def main():
     walls = {k: statistics.median(r[k]["wall_s"] for r in runs) for k in ("1", "2")}
     part = {"what": "the drag study's quick preset (10 000 beads) per seed on 1 process and on 2 ranks "
                     "(1 OpenMP thread each); paired differences, 2 ranks - 1 process, 95 % t interval",
-            "build_commit": head, "processor": cpu_model(), "seeds": a.seeds,
+            "build_commit": head, "processor": cpu_model(), "seeds": len(runs),
             "quantities": agreement, "balances_closed": closed,
             "wall_s_median": walls, "speedup_2ranks_drag_study": walls["1"] / walls["2"],
             "runs": runs}

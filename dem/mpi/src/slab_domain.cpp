@@ -9,35 +9,13 @@
 #include <unordered_map>
 
 #include "dem/types.h"
+#include "exchange.h"
 
 namespace dem::mpi {
 
 namespace {
 constexpr int kTagUp = 101, kTagDown = 102, kTagRefreshUp = 103, kTagRefreshDown = 104;
-
-void check(int rc, const char* what) {
-  if (rc != MPI_SUCCESS) throw Error(std::string("MPI: ") + what + " failed");
-}
-
-/// Alltoallv of POD records: send[d] goes to rank d; returns what every rank sent here.
-template <class T>
-std::vector<T> exchange_all(MPI_Comm comm, const std::vector<std::vector<T>>& send, double& bytes) {
-  const int p = int(send.size());
-  std::vector<int> scount(p), rcount(p), sdisp(p + 1, 0), rdisp(p + 1, 0);
-  for (int d = 0; d < p; ++d) scount[d] = int(send[d].size() * sizeof(T));
-  check(MPI_Alltoall(scount.data(), 1, MPI_INT, rcount.data(), 1, MPI_INT, comm), "Alltoall");
-  for (int d = 0; d < p; ++d) sdisp[d + 1] = sdisp[d] + scount[d], rdisp[d + 1] = rdisp[d] + rcount[d];
-  std::vector<char> sbuf(static_cast<std::size_t>(sdisp[p])), rbuf(static_cast<std::size_t>(rdisp[p]));
-  for (int d = 0; d < p; ++d)
-    if (scount[d]) std::memcpy(sbuf.data() + sdisp[d], send[d].data(), std::size_t(scount[d]));
-  check(MPI_Alltoallv(sbuf.data(), scount.data(), sdisp.data(), MPI_BYTE, rbuf.data(),
-                      rcount.data(), rdisp.data(), MPI_BYTE, comm),
-        "Alltoallv");
-  bytes += double(sdisp[p]);
-  std::vector<T> out(rbuf.size() / sizeof(T));
-  if (!out.empty()) std::memcpy(static_cast<void*>(out.data()), rbuf.data(), rbuf.size());
-  return out;
-}
+using detail::check;
 }  // namespace
 
 SlabDomain::SlabDomain(MPI_Comm comm, int axis, double lo, double hi, bool periodic,
@@ -184,23 +162,7 @@ void SlabDomain::sum_all(double* v, int n) {
 
 void SlabDomain::gather(const std::vector<char>& mine, std::vector<char>& on_root) {
   enter();
-  long long n = (long long)mine.size();
-  std::vector<long long> counts(rank_ == 0 ? size_ : 0);
-  check(MPI_Gather(&n, 1, MPI_LONG_LONG, counts.data(), 1, MPI_LONG_LONG, 0, comm_), "Gather");
-  std::vector<int> c(size_, 0), disp(size_ + 1, 0);
-  if (rank_ == 0) {
-    for (int r = 0; r < size_; ++r) {
-      if (counts[r] > (1LL << 30)) throw Error("SlabDomain::gather: more than 1 GiB from one rank");
-      c[r] = int(counts[r]);
-      disp[r + 1] = disp[r] + c[r];
-    }
-    on_root.resize(std::size_t(disp[size_]));
-  } else {
-    on_root.clear();
-  }
-  check(MPI_Gatherv(mine.data(), int(n), MPI_BYTE, on_root.data(), c.data(), disp.data(), MPI_BYTE,
-                    0, comm_),
-        "Gatherv");
+  detail::gather_bytes(comm_, mine, on_root);
   leave();
 }
 
@@ -208,24 +170,15 @@ void SlabDomain::migrate(std::vector<Particle>& leaving, const std::vector<Histo
                          const std::vector<History>& wall_h, std::vector<Particle>& arrived,
                          std::vector<History>& arrived_pairs, std::vector<History>& arrived_walls) {
   enter();
-  std::vector<std::vector<Particle>> sp(size_);
-  std::vector<std::vector<History>> sh(size_), sw(size_);
-  std::unordered_map<ParticleId, int> dest;
-  dest.reserve(leaving.size() * 2);
-  for (Particle& q : leaving) {
+  auto owner = [&](Particle& q) {
     double& c = q.x[axis_];
     c = wrap(c);  // into [lo, hi): the owner's slab
-    const int d = owner_of(c);
-    dest[q.id] = d;
-    sp[d].push_back(q);
-  }
-  for (const History& h : pair_h) sh[dest.at(h.id)].push_back(h);
-  for (const History& h : wall_h) sw[dest.at(h.id)].push_back(h);
+    return owner_of(c);
+  };
+  detail::route_migrants(comm_, size_, leaving, pair_h, wall_h, owner, arrived, arrived_pairs,
+                         arrived_walls, bytes_sent_);
   migrated_ += long(leaving.size());
   migrated_histories_ += long(pair_h.size());
-  arrived = exchange_all(comm_, sp, bytes_sent_);
-  arrived_pairs = exchange_all(comm_, sh, bytes_sent_);
-  arrived_walls = exchange_all(comm_, sw, bytes_sent_);
   leave();
 }
 

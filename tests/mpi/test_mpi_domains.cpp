@@ -1,5 +1,5 @@
-// The engine over several MPI ranks (dem/domain.h, dem/mpi/slab_domain.h), run with 2 ranks by
-// the test suite. Every rank also runs the same scene alone (no domain) and compares: the
+// The engine over several MPI ranks (dem/domain.h, dem/mpi/slab_domain.h, rcb_domain.h), run
+// with 2 ranks by the test suite (the RCB tests with 4). Every rank also runs the same scene alone (no domain) and compares: the
 // distributed run evaluates every pair with the partner's exact state, so it differs from one
 // process only by the order in which a particle's contact forces are summed (rounding), and
 // the two stay within a few 1e-12 m over the first thousand steps; a missing halo pair, a
@@ -23,6 +23,9 @@
 
 #include "../dem/test_util.h"
 #include "dem/mpi/slab_domain.h"
+#ifdef AVAL_WITH_ZOLTAN
+#include "dem/mpi/rcb_domain.h"
+#endif
 
 using namespace dem;
 using namespace dem::testing;
@@ -237,10 +240,12 @@ Diff differences(const Simulation& alone, const Simulation& other) {
 constexpr double kHorizon = 1e-10;  // m
 constexpr double kFactor = 30;
 
-std::shared_ptr<mpi::SlabDomain> run_and_compare(const std::function<Simulation()>& make,
-                                                 long max_steps, double min_contacts) {
+template <class D>
+std::shared_ptr<D> run_and_compare(const std::function<Simulation()>& make, long max_steps,
+                                   double min_contacts,
+                                   const std::function<std::shared_ptr<D>(Simulation&)>& attach) {
   Simulation alone = make(), twin = make(), dist = make();
-  auto slabs = attach_slabs(dist, 0);
+  auto domain = attach(dist);
   ParticleStore& tp = twin.particles_mutable();
   for (std::size_t i = 0; i < tp.size(); ++i) {  // a rounding-sized nudge everywhere
     const double sgn = double(int(i * 7919 % 3) - 1);
@@ -284,7 +289,14 @@ std::shared_ptr<mpi::SlabDomain> run_and_compare(const std::function<Simulation(
                 checked * 100, last.state.x, last_twin.state.x, last.state.v, last_twin.state.v,
                 last.hist.ft, last_twin.hist.ft, last.hist.ft_max, last.hist.compared, last.wall,
                 last_twin.wall, last.wall_scale);
-  return slabs;
+  return domain;
+}
+
+/// The same with equal slabs along x.
+std::shared_ptr<mpi::SlabDomain> run_and_compare(const std::function<Simulation()>& make,
+                                                 long max_steps, double min_contacts) {
+  return run_and_compare<mpi::SlabDomain>(make, max_steps, min_contacts,
+                                          [](Simulation& s) { return attach_slabs(s, 0); });
 }
 
 }  // namespace
@@ -480,6 +492,78 @@ TEST(MpiSlab, RefusesWhatItCannotDo) {
   }
 }
 
+#ifdef AVAL_WITH_ZOLTAN
+// Recursive coordinate bisection (Zoltan) over 4 ranks: the closed box's stack (6 x 3 x 8
+// beads, 29 x 15 x 39 mm) is cut across z and then across x, four boxes meeting along a line:
+// copies go to up to three ranks, to the diagonal one across the corner too.
+TEST(MpiRcb, ClosedBoxOnFourRanksMatchesOneProcess) {
+  int size = 0;
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  ASSERT_EQ(size, 4) << "run with 4 ranks";
+  std::function<std::shared_ptr<mpi::RcbDomain>(Simulation&)> attach = [](Simulation& s) {
+    mpi::RcbDomain::Balance fixed;
+    fixed.threshold = 0;  // the first cut for good
+    auto d = std::make_shared<mpi::RcbDomain>(MPI_COMM_WORLD, s.params(), fixed);
+    s.set_domain(d);
+    return d;
+  };
+  auto rcb = run_and_compare<mpi::RcbDomain>([] { return make_box(); }, 20000, 80, attach);
+  EXPECT_TRUE(rcb->partitioned());
+  EXPECT_EQ(rcb->partitions(), 1);
+  // copies crossed the cuts, the boxes met along a line (a rank with three neighbours: the
+  // diagonal one across the corner too), particles migrated
+  EXPECT_GT(sum_all(double(rcb->halo_count())), 40);
+  EXPECT_EQ(max_all(double(rcb->neighbours())), 3) << "four boxes meeting along a line";
+  EXPECT_GT(sum_all(double(rcb->migrated())), 5);
+}
+
+TEST(MpiRcb, RecutsAsTheCountsDriftAndMatchesOneProcess) {
+  // the first cut shares the stack; then the whole stack is moved by hand 10 mm along x (in both
+  // runs alike), so that most beads lie in the boxes right of the x cut: at the next look the
+  // counts are unequal and Zoltan cuts again from the new positions; the run still matches the
+  // run alone
+  auto make = [] { return make_box(-0.02); };
+  Simulation alone = make(), dist = make();
+  mpi::RcbDomain::Balance b;
+  b.every = 5;
+  b.threshold = 0.05;
+  auto rcb = std::make_shared<mpi::RcbDomain>(MPI_COMM_WORLD, dist.params(), b);
+  dist.set_domain(rcb);
+  alone.setup();
+  dist.setup();
+  const double n0 = double(dist.owned_count());
+  EXPECT_EQ(sum_all(n0), double(alone.particles().size()));
+  EXPECT_LE(max_all(n0), 0.3 * double(alone.particles().size())) << "the first cut shares them";
+  for (Simulation* s : {&alone, &dist}) {
+    ParticleStore& p = s->particles_mutable();
+    for (std::size_t i = 0; i < s->owned_count(); ++i) p.x[i][0] += 0.01;
+    s->invalidate_lists();
+  }
+  for (int k = 0; k < 10; ++k) {
+    alone.run(100);
+    dist.run(100);
+  }
+  const StateDiff d = compare_states(alone, dist);
+  if (world_rank() == 0)
+    std::printf("  %d partitions, imbalance at the last look %.3f; ranks |dx| %.1e m\n",
+                rcb->partitions(), rcb->last_imbalance(), d.x);
+  EXPECT_GE(rcb->partitions(), 2) << "cut again";
+  EXPECT_EQ(d.missing, 0);
+  EXPECT_LT(d.x, 1e-10);
+  EXPECT_EQ(sum_all(double(dist.owned_count())), double(alone.particles().size()));
+}
+
+TEST(MpiRcb, RefusesAPeriodicDomain) {
+  Simulation chute = make_chute();
+  try {
+    mpi::RcbDomain d(MPI_COMM_WORLD, chute.params());
+    ADD_FAILURE() << "a periodic domain was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("periodic[0] = true"), std::string::npos) << e.what();
+  }
+}
+#endif
+
 int main(int argc, char** argv) {
   MPI_Init(&argc, &argv);
   ::testing::InitGoogleTest(&argc, argv);
@@ -504,4 +588,3 @@ int main(int argc, char** argv) {
   MPI_Finalize();
   return worst;
 }
-
