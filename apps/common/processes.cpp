@@ -23,7 +23,7 @@ bool launched() {
 }
 }  // namespace
 
-Session::Session(int& argc, char**& argv) {
+MpiRuntime::MpiRuntime(int& argc, char**& argv) {
 #ifdef AVAL_WITH_MPI
   if (!launched()) return;
   MPI_Init(&argc, &argv);
@@ -35,7 +35,7 @@ Session::Session(int& argc, char**& argv) {
 #endif
 }
 
-Session::~Session() {
+MpiRuntime::~MpiRuntime() {
 #ifdef AVAL_WITH_MPI
   if (g_mpi) MPI_Finalize();
 #endif

@@ -14,12 +14,12 @@
 namespace apps_procs {
 
 /// MPI for the life of main (MPI_Init where launched by an MPI launcher, MPI_Finalize at the end).
-class Session {
+class MpiRuntime {
  public:
-  Session(int& argc, char**& argv);
-  ~Session();
-  Session(const Session&) = delete;
-  Session& operator=(const Session&) = delete;
+  MpiRuntime(int& argc, char**& argv);
+  ~MpiRuntime();
+  MpiRuntime(const MpiRuntime&) = delete;
+  MpiRuntime& operator=(const MpiRuntime&) = delete;
 };
 
 /// Number of processes (1 without a launcher or without MPI) and this one's rank.

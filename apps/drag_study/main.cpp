@@ -18,7 +18,7 @@
 #include "study_sweep.h"
 
 int main(int argc, char** argv) {
-  apps_procs::Session mpi(argc, argv);
+  apps_procs::MpiRuntime mpi(argc, argv);
   return apps_procs::finish(apps_cli::guarded("drag_study", [&] {
     apps_cli::po::options_description opts("drag_study options");
     apps_cli::add_common_options(

@@ -18,7 +18,7 @@ namespace sr = structural_response;
 
 int main(int argc, char** argv) {
   // (under mpiexec with several ranks it refuses: the coupling is distributed, this app is not)
-  apps_procs::Session mpi(argc, argv);
+  apps_procs::MpiRuntime mpi(argc, argv);
   return apps_procs::finish(apps_cli::guarded("structural_response", [&] {
     apps_procs::refuse_distributed("structural_response");
     po::options_description opts("structural_response options");
