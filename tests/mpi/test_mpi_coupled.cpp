@@ -15,21 +15,15 @@
 
 #include "coupling/coupling_scene.h"
 #include "dem/mpi/slab_domain.h"
+#include "mpi_test_util.h"
 
 using namespace coupling;
 using namespace coupling::testing;
 
 namespace {
 
-int world_rank() {
-  int r = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &r);
-  return r;
-}
-double max_all(double v) {
-  MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
-  return v;
-}
+using mpi_test::max_all;
+using mpi_test::world_rank;
 
 /// A stream of 16 beads on a 4 x 4 grid of lanes (z = -12 ... 12 mm: 8 lanes in each rank's slab
 /// of z < 0 and z > 0) at 1.5 m/s onto the clamped aluminium plate, obliquely (friction acts).
@@ -136,16 +130,4 @@ TEST(MpiCoupled, SynchronousPlateMatchesOneProcess) { compare(WallMotion::synchr
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  MPI_Init(&argc, &argv);
-  ::testing::InitGoogleTest(&argc, argv);
-  // an exception on one rank would leave the other waiting in a collective: end the whole job
-  ::testing::GTEST_FLAG(catch_exceptions) = false;
-  std::set_terminate([] {
-    std::fprintf(stderr, "rank %d: uncaught exception; aborting all ranks\n", world_rank());
-    MPI_Abort(MPI_COMM_WORLD, 3);
-  });
-  const int rc = RUN_ALL_TESTS();
-  MPI_Finalize();
-  return rc;
-}
+int main(int argc, char** argv) { return mpi_test::run_all_tests(argc, argv); }

@@ -23,6 +23,7 @@
 
 #include "../dem/test_util.h"
 #include "dem/mpi/slab_domain.h"
+#include "mpi_test_util.h"
 #ifdef AVAL_WITH_ZOLTAN
 #include "dem/mpi/rcb_domain.h"
 #endif
@@ -32,23 +33,10 @@ using namespace dem::testing;
 
 namespace {
 
-int world_rank() {
-  int r = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &r);
-  return r;
-}
-double max_all(double v) {
-  MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
-  return v;
-}
-double sum_all(double v) {
-  MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
-  return v;
-}
-Vec3 sum_all(Vec3 v) {
-  MPI_Allreduce(MPI_IN_PLACE, v.data(), 3, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
-  return v;
-}
+using mpi_test::max_all;
+using mpi_test::sum_all;
+using mpi_test::world_rank;
+
 
 /// A periodic chute at 30 deg (x along the slope, periodic in x and y): a block of 16 x 4 x 5
 /// beads stacked on a base of fixed spheres, released at 0.3 m/s down the slope, collapses into
@@ -564,27 +552,4 @@ TEST(MpiRcb, RefusesAPeriodicDomain) {
 }
 #endif
 
-int main(int argc, char** argv) {
-  MPI_Init(&argc, &argv);
-  ::testing::InitGoogleTest(&argc, argv);
-  // an exception on one rank would leave the other waiting in a collective: end the whole job
-  ::testing::GTEST_FLAG(catch_exceptions) = false;
-  std::set_terminate([] {
-    std::string what = "unknown";
-    if (auto e = std::current_exception()) try {
-        std::rethrow_exception(e);
-      } catch (const std::exception& x) {
-        what = x.what();
-      } catch (...) {
-      }
-    std::fprintf(stderr, "rank %d: uncaught exception (%s); aborting all ranks\n", world_rank(),
-                 what.c_str());
-    MPI_Abort(MPI_COMM_WORLD, 3);
-    std::abort();
-  });
-  const int rc = RUN_ALL_TESTS();
-  int worst = rc;
-  MPI_Allreduce(&rc, &worst, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
-  MPI_Finalize();
-  return worst;
-}
+int main(int argc, char** argv) { return mpi_test::run_all_tests(argc, argv); }
