@@ -168,7 +168,7 @@ class DragStudy {
   StudyState st_;
   std::shared_ptr<dem::Domain> domain_;  ///< the slabs over several processes, else null
   dem::GatheredState seen_;              ///< observe()'s gathered state (several processes)
-  long seen_step_ = -1;                  ///< the step seen_ holds
+  long seen_step_ = -1;                  ///< the step of the last observe()
   dem::MomentumLedger end_momentum_;     ///< audit_momentum(): the ledger and the momentum now
   dem::Vec3 end_p_ = dem::Vec3::Zero();
   dem::Box box_;

@@ -106,15 +106,12 @@ double DragStudy::kinetic_energy() const {
 
 const dem::ParticleStore& DragStudy::observe() {
   auto& sim = *scene_.sim;
-  if (!domain_) {
-    sim.update_contact_counts();
-    return sim.particles();
-  }
-  if (seen_step_ != sim.step_count()) {
-    dem::gather_state(sim, *domain_, seen_);
+  if (seen_step_ != sim.step_count()) {  // (once a step: a sample and a profile may coincide)
+    if (domain_) dem::gather_state(sim, *domain_, seen_);
+    else sim.update_contact_counts();
     seen_step_ = sim.step_count();
   }
-  return seen_.particles;
+  return domain_ ? seen_.particles : sim.particles();
 }
 
 const std::vector<dem::WallContactRecord>& DragStudy::obstacle_contacts() const {
